@@ -1,0 +1,28 @@
+# The learning architecture (no middleware types anywhere in it).
+add_library(mosaic_common
+  common/src/responsibility.cpp
+  common/src/spatial_prior.cpp
+  common/src/local_model_bank.cpp
+  common/src/yaml_reader.cpp)
+target_include_directories(mosaic_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common/include ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mosaic_common PUBLIC Eigen3::Eigen yaml-cpp)
+
+add_library(mosaic_reward reward/reward_module_bank.cpp)
+target_link_libraries(mosaic_reward PUBLIC mosaic_common)
+add_library(mosaic_forward forward/forward_module_bank.cpp)
+target_link_libraries(mosaic_forward PUBLIC mosaic_common)
+add_library(mosaic_rl rl/ngnet.cpp rl/rl_module_bank.cpp)
+target_link_libraries(mosaic_rl PUBLIC mosaic_common)
+add_library(mosaic_arbiter arbiter/arbiter.cpp)
+target_link_libraries(mosaic_arbiter PUBLIC mosaic_common)
+add_library(mosaic_agent agent/pendulum_agents.cpp)
+target_link_libraries(mosaic_agent PUBLIC mosaic_reward mosaic_forward mosaic_rl mosaic_arbiter)
+
+add_library(mosaic_experiment
+  experiment/pendulum_config.cpp
+  experiment/pendulum_experiment.cpp
+  experiment/pendulum_results.cpp)
+target_link_libraries(mosaic_experiment PUBLIC mosaic_agent mosaic_sim)
+
+add_executable(mosaic_pendulum experiment/mosaic_pendulum_main.cpp)
+target_link_libraries(mosaic_pendulum PRIVATE mosaic_experiment Threads::Threads)

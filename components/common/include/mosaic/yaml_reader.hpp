@@ -1,0 +1,54 @@
+// Strict reading of YAML maps: every key must be known, every value of the
+// right type; errors name the file and line ("file:line: key: problem").
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mosaic {
+
+struct YamlError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class YamlMap {
+ public:
+  YamlMap(YAML::Node node, std::string file, std::string path);
+
+  bool has(const std::string& key) const { return node_[key].IsDefined(); }
+  /// Reads key into out when present. check(value) returns "" or a problem.
+  void number(const std::string& key, double& out, const std::function<std::string(double)>& check = {});
+  void integer(const std::string& key, int& out, const std::function<std::string(int)>& check = {});
+  void boolean(const std::string& key, bool& out);
+  void string(const std::string& key, std::string& out);
+  void integers(const std::string& key, std::vector<int>& out);
+  /// A nested map; marks key as known.
+  YamlMap map(const std::string& key);
+  /// Throws on any key not read.
+  void finish() const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+  std::string where(const YAML::Node& n) const;
+
+ private:
+  YAML::Node get(const std::string& key);
+  YAML::Node node_;
+  std::string file_, path_;
+  std::set<std::string> known_;
+};
+
+/// Loads a YAML file whose top level is a map; parse errors become YamlError with file:line.
+YAML::Node load_yaml_file(const std::string& path);
+
+// Common checks.
+std::string positive(double v);
+std::string positive_int(int v);
+std::string non_negative(double v);
+std::string open_unit(double v);  // in (0, 1)
+
+}  // namespace mosaic

@@ -1,0 +1,180 @@
+#include "pendulum_experiment.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace mosaic {
+
+using sim::SubEnvironment;
+
+StateSpace pendulum_state_space() { return StateSpace{{true, false}}; }
+
+std::mt19937_64 seed_stream(int seed, int stream) {
+  std::seed_seq seq{static_cast<unsigned>(seed), static_cast<unsigned>(stream), 0x6d6f73u};
+  return std::mt19937_64(seq);
+}
+
+namespace {
+
+Eigen::Vector2d random_initial_state(const sim::PendulumTaskParams& task, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> th(-task.initial_theta_range, task.initial_theta_range);
+  std::uniform_real_distribution<double> om(-task.initial_theta_dot_range, task.initial_theta_dot_range);
+  const double theta = th(rng);
+  return {wrap_angle(theta), om(rng)};
+}
+
+void check_finite(const Eigen::Vector2d& x, int seed, int block, int trial, int step) {
+  if (!x.allFinite())
+    throw NonFiniteState("seed " + std::to_string(seed) + ", block " + std::to_string(block) + ", trial " +
+                         std::to_string(trial) + ", step " + std::to_string(step) +
+                         ": the pendulum state is not finite (theta=" + std::to_string(x[0]) +
+                         ", theta_dot=" + std::to_string(x[1]) + ")");
+}
+
+}  // namespace
+
+PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& c, const PretrainingParams& pre,
+                                            std::mt19937_64& rng) {
+  const sim::Pendulum plant(c.plant);
+  const int steps = std::max(1, static_cast<int>(std::lround(pre.trial_seconds / c.plant.dt)));
+  std::uniform_real_distribution<double> torque(-c.plant.torque_limit, c.plant.torque_limit);
+  std::uniform_int_distribution<int> env_pick(0, sim::kSubEnvironments - 1);
+  std::vector<Eigen::Vector2d> xs;
+  std::vector<double> us, rs;
+  std::vector<Eigen::Vector2d> xdots;
+  std::vector<int> starts, envs;
+  for (int t = 0; t < pre.trials; ++t) {
+    const auto env = static_cast<SubEnvironment>(env_pick(rng));
+    Eigen::Vector2d x = random_initial_state(c.task, rng);
+    starts.push_back(static_cast<int>(xs.size()));
+    for (int k = 0; k < steps; ++k) {
+      const double T = torque(rng);
+      const Eigen::Vector2d next = plant.step(x, T, sim::windy(env), rng);
+      xs.push_back(x);
+      us.push_back(T);
+      rs.push_back(sim::pendulum_reward(c.task, env, x, T));
+      xdots.emplace_back(wrap_angle(next[0] - x[0]) / c.plant.dt, (next[1] - x[1]) / c.plant.dt);
+      envs.push_back(static_cast<int>(env));
+      x = next;
+      if (std::abs(x[1]) > c.task.over_rotation_speed) break;
+    }
+  }
+  const int n = static_cast<int>(xs.size());
+  TransitionData reward_data, forward_data;
+  reward_data.X.resize(2, n);
+  reward_data.U.resize(1, n);
+  reward_data.Y.resize(1, n);
+  for (int i = 0; i < n; ++i) {
+    reward_data.X.col(i) = xs[i];
+    reward_data.U(0, i) = us[i];
+    reward_data.Y(0, i) = rs[i];
+  }
+  reward_data.trial_start = starts;
+  forward_data.X = reward_data.X;
+  forward_data.U = reward_data.U;
+  forward_data.Y.resize(2, n);
+  for (int i = 0; i < n; ++i) forward_data.Y.col(i) = xdots[i];
+  forward_data.trial_start = starts;
+
+  PretrainedModules out{RewardModuleBank(pendulum_state_space(), 1, c.reward),
+                        ForwardModuleBank(pendulum_state_space(), 1, c.forward), {}, {}, 0.0, 0.0, n};
+  Eigen::MatrixXd lr, lf;
+  out.reward_log_evidence = out.reward.fit(reward_data, pre.em_iterations, pre.restarts, rng, &lr);
+  out.forward_log_evidence = out.forward.fit(forward_data, pre.em_iterations, pre.restarts, rng, &lf);
+  // Figure 3b/3d: mean responsibility per ground-truth reward function / dynamics.
+  out.reward_responsibility = Eigen::MatrixXd::Zero(2, lr.rows());
+  out.forward_responsibility = Eigen::MatrixXd::Zero(2, lf.rows());
+  Eigen::Vector2d nr = Eigen::Vector2d::Zero(), nf = Eigen::Vector2d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const auto env = static_cast<SubEnvironment>(envs[i]);
+    const int rrow = sim::leans_left(env) ? 0 : 1, frow = sim::windy(env) ? 1 : 0;
+    out.reward_responsibility.row(rrow) += lr.col(i).transpose();
+    out.forward_responsibility.row(frow) += lf.col(i).transpose();
+    nr[rrow] += 1;
+    nf[frow] += 1;
+  }
+  for (int r = 0; r < 2; ++r) {
+    if (nr[r] > 0) out.reward_responsibility.row(r) /= nr[r];
+    if (nf[r] > 0) out.forward_responsibility.row(r) /= nf[r];
+  }
+  return out;
+}
+
+SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& schedule,
+                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done) {
+  SeedResult result;
+  result.seed = seed;
+  std::mt19937_64 pretrain_rng = seed_stream(seed, 1), agent_rng = seed_stream(seed, 2), plant_rng = seed_stream(seed, 3);
+  result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
+  auto agent = make_pendulum_agent(c.agent, result.modules.reward, result.modules.forward, agent_rng);
+  const sim::Pendulum plant(c.plant);
+  const int steps = static_cast<int>(std::lround(c.task.trial_seconds / c.plant.dt));
+  const int K = agent->rl_modules();
+  const int penalty_steps = static_cast<int>(std::lround(c.task.over_rotation_penalty_seconds / c.plant.dt));
+  const double penalty_rate =
+      c.task.over_rotation_penalty_seconds > 0 ? -c.task.over_rotation_penalty / c.task.over_rotation_penalty_seconds : 0.0;
+  result.trials.reserve(static_cast<size_t>(schedule.blocks()) * schedule.trials_per_block);
+  Eigen::VectorXd lambda_sum(K), td2_sum(K);
+  for (int block = 1; block <= schedule.blocks(); ++block) {
+    const SubEnvironment env = schedule.at(block);
+    const bool wind = sim::windy(env);
+    for (int trial = 1; trial <= schedule.trials_per_block; ++trial) {
+      TrialRecord rec;
+      rec.seed = seed;
+      rec.block = block;
+      rec.trial = trial;
+      rec.sub_environment = env;
+      Eigen::Vector2d x = random_initial_state(c.task, plant_rng);
+      agent->begin_trial();
+      AgentObservation obs;
+      obs.x = x;
+      lambda_sum.setZero();
+      td2_sum.setZero();
+      int actions = 0, transitions = 0;
+      for (int k = 0; k < steps; ++k) {
+        const double T = plant.clip(agent->step(obs));
+        lambda_sum += agent->rl_responsibility();
+        ++actions;
+        if (obs.has_transition) {
+          td2_sum += agent->td_errors().array().square().matrix();
+          ++transitions;
+        }
+        const double r = sim::pendulum_reward(c.task, env, x, T);
+        rec.cumulative_reward += r * c.plant.dt;
+        const Eigen::Vector2d next = plant.step(x, T, wind, plant_rng);
+        check_finite(next, seed, block, trial, k + 1);
+        obs.has_transition = true;
+        obs.x_prev = x;
+        obs.u_prev = T;
+        obs.r_prev = r;
+        obs.x = next;
+        x = next;
+        ++rec.steps;
+        if (std::abs(x[1]) > c.task.over_rotation_speed) {
+          rec.over_rotated = true;
+          break;
+        }
+      }
+      obs.wants_action = false;  // the last transition of the trial is still learned from
+      agent->step(obs);
+      td2_sum += agent->td_errors().array().square().matrix();
+      ++transitions;
+      if (rec.over_rotated) {
+        agent->terminal(x, penalty_rate, penalty_steps);
+        rec.cumulative_reward -= c.task.over_rotation_penalty;
+      }
+      result.control_steps += rec.steps;
+      rec.mean_lambda_c.resize(K);
+      rec.mean_td2.resize(K);
+      for (int m = 0; m < K; ++m) {
+        rec.mean_lambda_c[m] = lambda_sum[m] / actions;
+        rec.mean_td2[m] = td2_sum[m] / transitions;
+      }
+      result.trials.push_back(std::move(rec));
+    }
+    if (blocks_done) blocks_done->fetch_add(1, std::memory_order_relaxed);
+  }
+  return result;
+}
+
+}  // namespace mosaic
