@@ -50,7 +50,7 @@ class MosaicMrAgent final : public PendulumAgent {
       const Eigen::VectorXd& lambda_r = reward_.observe(o.x_prev, u_prev_, o.r_prev);  // Eqs 1-5
       const double r_hat = reward_.reward_estimate();                                   // Eq 21
       const Eigen::VectorXd& lambda_f = forward_.observe(o.x_prev, u_prev_, euler_derivative(o, dt_));  // Eqs 11-15
-      xdot_hat_ = forward_.prediction();                                                // Eq 22
+      forward_.prediction(xdot_hat_);                                                   // Eq 22
       rl_.td_errors(o.x_prev, r_hat, xdot_hat_);                                        // Eq 20
       lambda_c_ = arbiter_.observe(rl_.last_td_errors(), lambda_r, lambda_f);           // Eqs 17, 19, 23, 24
     } else {
@@ -58,8 +58,8 @@ class MosaicMrAgent final : public PendulumAgent {
     }
     double u = 0.0;
     if (o.wants_action) {
-      const Eigen::MatrixXd J = forward_.input_jacobian(forward_.prior(o.x));           // d xdot_hat / d u at x(k)
-      u = Arbiter::mix(rl_.greedy_actions(o.x, J), lambda_c_)[0];                       // Eqs 28, 29
+      forward_.input_jacobian(forward_.prior(o.x), J_);                                 // d xdot_hat / d u at x(k)
+      u = rl_.greedy_actions(o.x, J_).row(0).dot(lambda_c_);                            // Eqs 28, 29
     }
     if (o.has_transition) rl_.learn(lambda_c_);                                         // Eqs 25-27
     return u;
@@ -79,6 +79,7 @@ class MosaicMrAgent final : public PendulumAgent {
   RLModuleBank rl_;
   Arbiter arbiter_;
   Eigen::VectorXd lambda_c_, u_prev_, xdot_hat_;
+  Eigen::MatrixXd J_;
 };
 
 /// Flat RL (Doya 2000, Section 4.2; paper Section 3.3): one value function,

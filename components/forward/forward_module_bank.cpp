@@ -17,10 +17,15 @@ Eigen::MatrixXd ForwardModuleBank::input_matrix(int i) const {
 }
 
 Eigen::MatrixXd ForwardModuleBank::input_jacobian(const Eigen::Ref<const Eigen::VectorXd>& w) const {
-  const int off = bank_.params().features.action_offset();
-  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(bank_.output_dim(), action_dim_);
-  for (int i = 0; i < modules(); ++i) J.noalias() += w[i] * bank_.weights(i).middleCols(off, action_dim_);
+  Eigen::MatrixXd J;
+  input_jacobian(w, J);
   return J;
+}
+
+void ForwardModuleBank::input_jacobian(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::MatrixXd& J) const {
+  const int off = bank_.params().features.action_offset();
+  J.setZero(bank_.output_dim(), action_dim_);
+  for (int i = 0; i < modules(); ++i) J.noalias() += w[i] * bank_.weights(i).middleCols(off, action_dim_);
 }
 
 ForwardModuleReport ForwardModuleBank::report(int i) const {

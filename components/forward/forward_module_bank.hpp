@@ -39,11 +39,13 @@ class ForwardModuleBank {
   }
   /// xdot_hat = sum_i lambda_i^f xdot_hat_i (Eq 22) of the last observation.
   Eigen::VectorXd prediction() const { return bank_.mixed_prediction(); }
+  void prediction(Eigen::VectorXd& out) const { bank_.mixed_prediction(out); }
   const Eigen::MatrixXd& module_predictions() const { return bank_.predictions(); }
   /// Prior P(i) for the next observation at x (Eqs 14, 16).
   const Eigen::VectorXd& prior(const Eigen::Ref<const Eigen::VectorXd>& x) { return bank_.prior(x); }
   /// d xdot_hat / d u = sum_i w_i B_i (n x m) for weights w (Eq 28 needs it).
   Eigen::MatrixXd input_jacobian(const Eigen::Ref<const Eigen::VectorXd>& w) const;
+  void input_jacobian(const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::MatrixXd& J) const;
   /// B_i alone.
   Eigen::MatrixXd input_matrix(int i) const;
   const ResponsibilitySignal& signal() const { return bank_.signal(); }

@@ -5,6 +5,29 @@
 
 namespace mosaic {
 
+namespace {
+
+/// W [c, c'] in one pass over W (column-major): wc = W c, wdc = W c'.
+/// Hand-written because Eigen routes a 15 x 15 by 15 x 2 product through its
+/// general GEMM kernel, whose packing costs more than the arithmetic here.
+void times_basis(const Eigen::MatrixXd& W, const NGNetBasis& b, Eigen::VectorXd& wc, Eigen::VectorXd& wdc) {
+  const Eigen::Index rows = W.rows(), cols = W.cols();
+  wc.setZero(rows);
+  wdc.setZero(rows);
+  double* __restrict pc = wc.data();
+  double* __restrict pd = wdc.data();
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* __restrict col = W.data() + j * rows;
+    const double cj = b.c[j], dcj = b.dc[j];
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      pc[i] += col[i] * cj;
+      pd[i] += col[i] * dcj;
+    }
+  }
+}
+
+}  // namespace
+
 RLModuleBank::RLModuleBank(const RLModuleBankParams& p, std::mt19937_64& rng) : params_(p), net_(p.grid) {
   if (p.modules < 1) throw std::invalid_argument("the RL bank needs at least one module");
   std::normal_distribution<double> n01(0.0, 1.0);
@@ -34,11 +57,10 @@ const Eigen::VectorXd& RLModuleBank::td_errors(const Eigen::Vector2d& x, double 
   const double inv_tau = 1.0 / params_.tau;
   for (int k = 0; k < modules(); ++k) {
     const auto xd = xdot_hat.col(xdot_hat.cols() == 1 ? 0 : k);
-    Wc_.noalias() = W_[k] * td_basis_.c;
-    Wdc_.noalias() = W_[k] * td_basis_.dc;
-    const double V = td_basis_.a.dot(Wc_);
-    const double dV0 = td_basis_.da.dot(Wc_);
-    const double dV1 = td_basis_.a.dot(Wdc_);
+    times_basis(W_[k], td_basis_, wc_, wdc_);
+    const double V = td_basis_.a.dot(wc_);
+    const double dV0 = td_basis_.da.dot(wc_);
+    const double dV1 = td_basis_.a.dot(wdc_);
     delta_[k] = r_hat - inv_tau * V + dV0 * xd[0] + dV1 * xd[1];  // Eq 20
   }
   return delta_;
@@ -54,10 +76,10 @@ const Eigen::MatrixXd& RLModuleBank::greedy_actions_with(const Eigen::Vector2d& 
   const NGNetBasis& b = basis_at(x);
   actions_.resize(action_dim, modules());
   for (int k = 0; k < modules(); ++k) {
-    Wc_.noalias() = W_[k] * b.c;
-    Wdc_.noalias() = W_[k] * b.dc;
-    const Eigen::Vector2d dV(b.da.dot(Wc_), b.a.dot(Wdc_));
-    actions_.col(k) = greedy_action(dV, J(k), params_.action_cost, params_.action_limit);
+    times_basis(W_[k], b, wc_, wdc_);
+    const Eigen::Vector2d dV(b.da.dot(wc_), b.a.dot(wdc_));
+    actions_.col(k).noalias() = J(k).transpose() * dV;  // Eq 28, then S'^-1 and the box
+    actions_.col(k) = (actions_.col(k) / params_.action_cost).cwiseMax(-params_.action_limit).cwiseMin(params_.action_limit);
   }
   return actions_;
 }
@@ -80,9 +102,15 @@ void RLModuleBank::learn(const Eigen::VectorXd& lambda) {
     const double step = params_.learning_rate * params_.dt * lambda[k] * delta_[k];
     if (step == 0.0) continue;
     const auto xd = td_xdot_.col(td_xdot_.cols() == 1 ? 0 : k);
-    const Eigen::VectorXd left = -inv_tau * b.a + xd[0] * b.da;
-    W_[k].noalias() -= (step * left) * b.c.transpose();
-    W_[k].noalias() -= (step * xd[1] * b.a) * b.dc.transpose();
+    // W -= step [(-a/tau + xd0 a') c^T + xd1 a c'^T], one pass over W.
+    left_ = step * (-inv_tau * b.a + xd[0] * b.da);
+    right_ = (step * xd[1]) * b.a;
+    const Eigen::Index rows = W_[k].rows(), cols = W_[k].cols();
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      double* __restrict col = W_[k].data() + j * rows;
+      const double cj = b.c[j], dcj = b.dc[j];
+      for (Eigen::Index i = 0; i < rows; ++i) col[i] -= left_[i] * cj + right_[i] * dcj;
+    }
   }
 }
 

@@ -88,7 +88,7 @@ class RLModuleBank {
   Eigen::MatrixXd td_xdot_;
   Eigen::VectorXd delta_;
   Eigen::MatrixXd actions_;
-  Eigen::VectorXd Wc_, Wdc_;
+  Eigen::VectorXd wc_, wdc_, left_, right_;
 };
 
 }  // namespace mosaic

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace mosaic {
 
@@ -33,6 +34,8 @@ LocalModelBank::LocalModelBank(StateSpace space, int output_dim, int action_dim,
     : space_(std::move(space)), output_dim_(output_dim), action_dim_(action_dim), params_(std::move(params)) {
   if (params_.modules < 1) throw std::invalid_argument("a module bank needs at least one module");
   feature_dim_ = params_.features.size(action_dim_);
+  if (feature_dim_ > kMaxFeatures || output_dim_ > kMaxFeatures)
+    throw std::invalid_argument("a local model may have at most " + std::to_string(kMaxFeatures) + " features and outputs");
   signal_ = ResponsibilitySignal(params_.modules, params_.responsibility);
   for (int m = 0; m < params_.modules; ++m) {
     spatial_.emplace_back(space_, params_.spatial_dims);
@@ -113,10 +116,16 @@ void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
   const auto& lambda = signal_.responsibility();
   for (int m = 0; m < modules(); ++m) {
     features_at(m, x, u, z_);
-    Szz_[m] = (1.0 - eta) * Szz_[m] + eta * lambda[m] * z_ * z_.transpose();
-    Syz_[m] = (1.0 - eta) * Syz_[m] + eta * lambda[m] * y * z_.transpose();
-    const Eigen::MatrixXd A = Szz_[m] + params_.ridge * Eigen::MatrixXd::Identity(feature_dim_, feature_dim_);
-    W_[m] = A.ldlt().solve(Syz_[m].transpose()).transpose();
+    const double w = eta * lambda[m];
+    Szz_[m] *= (1.0 - eta);
+    Szz_[m].noalias() += (w * z_) * z_.transpose();
+    Syz_[m] *= (1.0 - eta);
+    Syz_[m].noalias() += (w * y) * z_.transpose();
+    A_ = Szz_[m];
+    A_.diagonal().array() += params_.ridge;
+    llt_.compute(A_);  // symmetric positive definite: ridge > 0 or data
+    Wt_ = llt_.solve(Syz_[m].transpose());
+    W_[m] = Wt_.transpose();
   }
 }
 
@@ -161,7 +170,7 @@ void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& l
 }
 
 double LocalModelBank::fit_em(const TransitionData& data, int iterations, int restarts, std::mt19937_64& rng,
-                              Eigen::MatrixXd* lambda_out) {
+                              Eigen::MatrixXd* lambda_out, double tolerance) {
   if (data.size() == 0) throw std::invalid_argument("EM needs data");
   const int M = modules();
   Eigen::MatrixXd lambda(M, data.size());
@@ -195,18 +204,21 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
       lambda.col(t) /= std::max(lambda.col(t).sum(), 1e-300);
     }
     m_step(data, lambda);
+    // With the temporal-continuity prior the iteration is not a true EM and
+    // the evidence need not rise monotonically: keep the best parameters seen.
     double evidence = -std::numeric_limits<double>::infinity();
-    for (int it = 0; it < iterations; ++it) {
+    for (int it = 0; it <= iterations; ++it) {
+      const double previous = evidence;
       evidence = e_step(data, lambda);
+      if (evidence > best) {
+        best = evidence;
+        best_spatial = spatial_;
+        best_W = W_;
+        best_Szz = Szz_;
+        best_Syz = Syz_;
+      }
+      if (it == iterations || std::abs(evidence - previous) < tolerance * std::abs(evidence)) break;
       m_step(data, lambda);
-    }
-    evidence = e_step(data, lambda);
-    if (evidence > best) {
-      best = evidence;
-      best_spatial = spatial_;
-      best_W = W_;
-      best_Szz = Szz_;
-      best_Syz = Syz_;
     }
   }
   spatial_ = best_spatial;

@@ -33,6 +33,8 @@ double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
 ResponsibilitySignal::ResponsibilitySignal(int n, const ResponsibilityParams& params)
     : params_(params),
       decay_(std::pow(params.alpha, params.dt)),
+      log_norm_(-0.5 * std::log(2.0 * std::numbers::pi * params.variance)),
+      half_inv_var_(0.5 / params.variance),
       E_(Eigen::VectorXd::Zero(n)),
       prior_(Eigen::VectorXd::Constant(n, 1.0 / n)),
       log_likelihood_(Eigen::VectorXd::Zero(n)),
@@ -49,8 +51,7 @@ void ResponsibilitySignal::reset() {
 void ResponsibilitySignal::log_prior_into(const Eigen::Ref<const Eigen::VectorXd>& extra,
                                           Eigen::VectorXd& out) const {
   // Eq 4: P(m) ∝ 1/(sqrt(2 pi) sigma) exp(-E_m(t - dt) / (2 sigma^2)), times extra.
-  const double v = params_.variance;
-  for (int m = 0; m < size(); ++m) out[m] = log_gaussian(E_[m], v);
+  out = log_norm_ - half_inv_var_ * E_.array();
   if (extra.size() != 0) out += extra;
 }
 
@@ -64,11 +65,8 @@ const Eigen::VectorXd& ResponsibilitySignal::observe(
     const Eigen::Ref<const Eigen::VectorXd>& sq, const Eigen::Ref<const Eigen::VectorXd>& extra) {
   log_prior_into(extra, scratch_);
   scratch_.array() -= normalize_log_weights(scratch_, prior_);  // normalised log prior
-  const double v = params_.variance;
-  for (int m = 0; m < size(); ++m) {
-    log_likelihood_[m] = log_gaussian(sq[m], v);           // Eq 2
-    scratch_[m] += log_likelihood_[m];                      // Eq 1 numerator, log
-  }
+  log_likelihood_ = log_norm_ - half_inv_var_ * sq.array();  // Eq 2
+  scratch_ += log_likelihood_;                                // Eq 1 numerator, log
   log_evidence_ = normalize_log_weights(scratch_, posterior_);
   // Eq 5: E(t) = e(t)^2 + alpha^dt E(t - dt)
   E_ = sq + decay_ * E_;

@@ -61,6 +61,9 @@ struct TransitionData {
 
 class LocalModelBank {
  public:
+  /// Upper bound on the feature dimension p and the output dimension q.
+  static constexpr int kMaxFeatures = 16;
+
   LocalModelBank() = default;
   LocalModelBank(StateSpace space, int output_dim, int action_dim, LocalModelBankParams params);
 
@@ -90,13 +93,19 @@ class LocalModelBank {
   const Eigen::MatrixXd& predictions() const { return predictions_; }
   const ResponsibilitySignal& signal() const { return signal_; }
   /// sum_m lambda_m y_hat_m of the last observe (Eq 21 / 22).
+  template <class Out>
+  void mixed_prediction(Out& out) const {
+    out.noalias() = predictions_ * signal_.responsibility();
+  }
   Eigen::VectorXd mixed_prediction() const { return predictions_ * signal_.responsibility(); }
 
   /// Batch EM (Eqs 7-9) with `restarts` random starts; keeps the start with the
   /// highest log evidence. Returns that log evidence; lambda (modules x T) gets
   /// the final posterior responsibilities.
+  /// EM stops early when an iteration improves the log evidence by less than
+  /// `tolerance` times its magnitude.
   double fit_em(const TransitionData& data, int iterations, int restarts, std::mt19937_64& rng,
-                Eigen::MatrixXd* lambda = nullptr);
+                Eigen::MatrixXd* lambda = nullptr, double tolerance = 1e-6);
 
   const Eigen::MatrixXd& weights(int m) const { return W_[m]; }
   const SpatialPrior& spatial(int m) const { return spatial_[m]; }
@@ -122,7 +131,12 @@ class LocalModelBank {
   // Eq 10 running statistics, per module: <zz^T>, <y z^T>.
   std::vector<Eigen::MatrixXd> Szz_, Syz_;
   // scratch
+  // Small dense scratch with fixed capacity: the on-line solve (Eq 10) runs
+  // every control step for every module and must not touch the heap.
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxFeatures, kMaxFeatures>;
   Eigen::MatrixXd predictions_;
+  Small A_, Wt_;
+  Eigen::LLT<Small> llt_;
   mutable Eigen::VectorXd z_, d_;
   Eigen::VectorXd sq_, log_spatial_;
 };

@@ -79,6 +79,7 @@ class ResponsibilitySignal {
 
   ResponsibilityParams params_;
   double decay_ = 0.0;  // alpha^dt
+  double log_norm_ = 0.0, half_inv_var_ = 0.0;  // log N(e; 0, var) = log_norm_ - half_inv_var_ e^2
   Eigen::VectorXd E_, prior_, log_likelihood_, posterior_, scratch_;
   double log_evidence_ = 0.0;
 };

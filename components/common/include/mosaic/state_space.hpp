@@ -11,8 +11,18 @@ namespace mosaic {
 
 /// Wraps an angle [rad] into [-pi, pi).
 inline double wrap_angle(double a) {
-  constexpr double two_pi = 2.0 * std::numbers::pi;
-  a = std::fmod(a + std::numbers::pi, two_pi);
+  constexpr double pi = std::numbers::pi, two_pi = 2.0 * std::numbers::pi;
+  // Fast path for the common case of at most one turn away.
+  if (a >= -pi && a < pi) return a;
+  if (a >= pi && a < 3.0 * pi) {
+    const double r = a - two_pi;
+    if (r >= -pi && r < pi) return r;
+  }
+  if (a < -pi && a >= -3.0 * pi) {
+    const double r = a + two_pi;
+    if (r >= -pi && r < pi) return r;
+  }
+  a = std::fmod(a + pi, two_pi);
   if (a < 0) a += two_pi;
   return a - std::numbers::pi;
 }
