@@ -50,6 +50,9 @@ PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& c, c
     for (int k = 0; k < steps; ++k) {
       const double T = torque(rng);
       const Eigen::Vector2d next = plant.step(x, T, sim::windy(env), rng);
+      if (!next.allFinite())
+        throw NonFiniteState("pretraining trial " + std::to_string(t + 1) + ", step " + std::to_string(k + 1) +
+                             ": the pendulum state is not finite");
       xs.push_back(x);
       us.push_back(T);
       rs.push_back(sim::pendulum_reward(c.task, env, x, T));

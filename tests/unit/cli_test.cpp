@@ -1,0 +1,141 @@
+// The mosaic_pendulum command line: bad input gets a one-line error naming
+// the problem (file:line for YAML), exit status 2, and nothing half-written;
+// a good run writes its four files, identically for the same seed.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("mosaic-cli-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result run(const std::string& args) {
+    const std::string cmd = std::string(MOSAIC_PENDULUM_BIN) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
+                            (dir_ / "stderr").string() + " </dev/null";
+    const int raw = std::system(cmd.c_str());
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
+  }
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  static int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(Cli, UnknownOptionIsAnErrorWithStatus2) {
+  const auto r = run("--sedes 3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown option '--sedes'"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1);
+}
+
+TEST_F(Cli, ZeroSeedsIsRejected) {
+  const auto r = run("--seeds 0 --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--seeds"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(Cli, MalformedNumbersAreRejected) {
+  EXPECT_EQ(run("--tau -1").status, 2);
+  EXPECT_EQ(run("--tau abc").status, 2);
+  EXPECT_EQ(run("--jobs 1x").status, 2);
+  EXPECT_EQ(run("--algorithm sarsa").status, 2);
+  EXPECT_EQ(run("--out").status, 2);
+}
+
+TEST_F(Cli, YamlWrongTypeNamesFileAndLine) {
+  const auto cfg = write("bad.yaml", "task: pendulum\nplant:\n  mass: heavy\n");
+  const auto r = run("--config " + cfg.string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(cfg.string() + ":3: plant.mass: expected a finite number"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(Cli, YamlUnknownKeyNamesFileAndLine) {
+  const auto cfg = write("bad.yaml", "task: pendulum\narbiter:\n  variance: 0.15\n  alhpa: 0.9\n");
+  const auto r = run("--config " + cfg.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(cfg.string() + ":4: unknown key 'arbiter.alhpa'"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, YamlNonPositiveVarianceIsRejected) {
+  const auto cfg = write("bad.yaml", "task: pendulum\nreward_modules: {variance: 0}\n");
+  const auto r = run("--config " + cfg.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(":2: reward_modules.variance: must be > 0"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, YamlSyntaxErrorNamesTheLine) {
+  const auto cfg = write("bad.yaml", "task: pendulum\nplant: [1, 2\n");
+  const auto r = run("--config " + cfg.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(cfg.string() + ":"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, UnwritableOutputFolderIsRejectedBeforeAnyWork) {
+  write("plainfile", "x");
+  const auto r = run("--quick --seeds 1 --out " + (dir_ / "plainfile" / "sub").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, NonFiniteStateFailsTheRunNamingTheStepAndWritesNothing) {
+  const auto cfg = write("nan.yaml", "task: pendulum\nplant: {mass: 1.0e-300}\n");
+  const fs::path out = dir_ / "out";
+  const auto r = run("--config " + cfg.string() + " --quick --seeds 1 --jobs 1 --out " + out.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("step"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not finite"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(out)) << "the run left files behind";
+}
+
+TEST_F(Cli, QuickRunWritesItsFilesAndTheSameSeedGivesTheSameTrials) {
+  const fs::path a = dir_ / "a", b = dir_ / "b";
+  const auto ra = run("--quick --seeds 2 --jobs 2 --out " + a.string());
+  ASSERT_EQ(ra.status, 0) << ra.err;
+  const auto rb = run("--quick --seeds 2 --jobs 1 --out " + b.string());
+  ASSERT_EQ(rb.status, 0) << rb.err;
+  for (const char* f : {"trials.csv", "blocks.csv", "modules.json", "summary.json"}) EXPECT_TRUE(fs::exists(a / f)) << f;
+  EXPECT_EQ(slurp(a / "trials.csv"), slurp(b / "trials.csv"));
+  const std::string summary = slurp(a / "summary.json");
+  for (const char* key : {"\"task\": \"pendulum\"", "\"algorithm\": \"mosaic-mr\"", "\"compare_block\"", "\"rl_modules_used\"",
+                          "\"wall_seconds\"", "\"control_steps\"", "\"peak_rss_mb\"", "\"best_block_mean\"", "\"rl_module\""})
+    EXPECT_NE(summary.find(key), std::string::npos) << key;
+  EXPECT_NE(ra.out.find("paper"), std::string::npos);
+  // No temporary files are left in the folder.
+  for (const auto& e : fs::directory_iterator(a)) EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+}
