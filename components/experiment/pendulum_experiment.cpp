@@ -108,7 +108,11 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
   SeedResult result;
   result.seed = seed;
   std::mt19937_64 pretrain_rng = seed_stream(seed, 1), agent_rng = seed_stream(seed, 2), plant_rng = seed_stream(seed, 3);
-  result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
+  try {
+    result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
+  } catch (const NonFiniteState& e) {
+    throw NonFiniteState("seed " + std::to_string(seed) + ", " + e.what());
+  }
   auto agent = make_pendulum_agent(c.agent, result.modules.reward, result.modules.forward, agent_rng);
   const sim::Pendulum plant(c.plant);
   const int steps = static_cast<int>(std::lround(c.task.trial_seconds / c.plant.dt));
