@@ -55,12 +55,15 @@ const Eigen::VectorXd& RLModuleBank::td_errors(const Eigen::Vector2d& x, double 
   td_basis_ = basis_at(x);
   td_xdot_ = xdot_hat;
   const double inv_tau = 1.0 / params_.tau;
+  const bool cached = proj_valid_ && proj_x_ == x;
   for (int k = 0; k < modules(); ++k) {
     const auto xd = xdot_hat.col(xdot_hat.cols() == 1 ? 0 : k);
-    times_basis(W_[k], td_basis_, wc_, wdc_);
-    const double V = td_basis_.a.dot(wc_);
-    const double dV0 = td_basis_.da.dot(wc_);
-    const double dV1 = td_basis_.a.dot(wdc_);
+    if (!cached) times_basis(W_[k], td_basis_, wc_, wdc_);
+    const Eigen::VectorXd& wc = cached ? proj_wc_[k] : wc_;
+    const Eigen::VectorXd& wdc = cached ? proj_wdc_[k] : wdc_;
+    const double V = td_basis_.a.dot(wc);
+    const double dV0 = td_basis_.da.dot(wc);
+    const double dV1 = td_basis_.a.dot(wdc);
     delta_[k] = r_hat - inv_tau * V + dV0 * xd[0] + dV1 * xd[1];  // Eq 20
   }
   return delta_;
@@ -75,9 +78,15 @@ template <class JacobianOf>
 const Eigen::MatrixXd& RLModuleBank::greedy_actions_with(const Eigen::Vector2d& x, int action_dim, JacobianOf&& J) {
   const NGNetBasis& b = basis_at(x);
   actions_.resize(action_dim, modules());
+  proj_wc_.resize(modules());
+  proj_wdc_.resize(modules());
+  proj_x_ = x;
+  proj_c_ = b.c;
+  proj_dc_ = b.dc;
+  proj_valid_ = true;
   for (int k = 0; k < modules(); ++k) {
-    times_basis(W_[k], b, wc_, wdc_);
-    const Eigen::Vector2d dV(b.da.dot(wc_), b.a.dot(wdc_));
+    times_basis(W_[k], b, proj_wc_[k], proj_wdc_[k]);
+    const Eigen::Vector2d dV(b.da.dot(proj_wc_[k]), b.a.dot(proj_wdc_[k]));
     actions_.col(k).noalias() = J(k).transpose() * dV;  // Eq 28, then S'^-1 and the box
     actions_.col(k) = (actions_.col(k) / params_.action_cost).cwiseMax(-params_.action_limit).cwiseMin(params_.action_limit);
   }
@@ -111,6 +120,13 @@ void RLModuleBank::learn(const Eigen::VectorXd& lambda) {
       const double cj = b.c[j], dcj = b.dc[j];
       for (Eigen::Index i = 0; i < rows; ++i) col[i] -= left_[i] * cj + right_[i] * dcj;
     }
+    if (proj_valid_) {
+      // (W - L c^T - R c'^T) p = W p - L (c . p) - R (c' . p) for p = proj_c_, proj_dc_.
+      const double cc = b.c.dot(proj_c_), dcc = b.dc.dot(proj_c_);
+      const double cdc = b.c.dot(proj_dc_), dcdc = b.dc.dot(proj_dc_);
+      proj_wc_[k] -= left_ * cc + right_ * dcc;
+      proj_wdc_[k] -= left_ * cdc + right_ * dcdc;
+    }
   }
 }
 
@@ -118,6 +134,7 @@ void RLModuleBank::terminal_update(const Eigen::Vector2d& x_T, double reward_rat
                                    const Eigen::VectorXd& lambda) {
   const NGNetBasis& b = basis_at(x_T);
   const double inv_tau = 1.0 / params_.tau;
+  proj_valid_ = false;
   for (int s = 0; s < steps; ++s)
     for (int k = 0; k < modules(); ++k) {
       const double delta = reward_rate - inv_tau * NGNet2D::value(W_[k], b);

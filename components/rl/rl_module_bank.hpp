@@ -67,7 +67,6 @@ class RLModuleBank {
   double value(int k, const Eigen::Vector2d& x) const;
   Eigen::Vector2d value_gradient(int k, const Eigen::Vector2d& x) const;
   const Eigen::MatrixXd& weights(int k) const { return W_[k]; }
-  Eigen::MatrixXd& weights(int k) { return W_[k]; }
   const NGNet2D& net() const { return net_; }
 
  private:
@@ -89,6 +88,14 @@ class RLModuleBank {
   Eigen::VectorXd delta_;
   Eigen::MatrixXd actions_;
   Eigen::VectorXd wc_, wdc_, left_, right_;
+  // W_k [c, c'] at the state of the last greedy_actions call, kept current
+  // through learn() by its rank-2 change, so the next step's TD error at that
+  // same state costs O(n) instead of a pass over W (an exact identity; only
+  // the rounding differs from recomputing).
+  bool proj_valid_ = false;
+  Eigen::Vector2d proj_x_;
+  Eigen::VectorXd proj_c_, proj_dc_;
+  std::vector<Eigen::VectorXd> proj_wc_, proj_wdc_;
 };
 
 }  // namespace mosaic

@@ -151,3 +151,17 @@ TEST(RLModuleBank, TerminalUpdateMovesValueTowardThePenalty) {
   bank.terminal_update(x, -1.0, 20, Eigen::VectorXd::Ones(1));
   EXPECT_LT(bank.value(0, x), -0.05);
 }
+
+TEST(RLModuleBank, TdErrorAfterLearningMatchesARecomputation) {
+  // The bank carries W [c, c'] at the last action state through learn(); the
+  // next TD error at that state must equal Eq 20 evaluated afresh.
+  std::mt19937_64 rng(6);
+  RLModuleBank bank(params(4), rng);
+  const Eigen::Vector2d x0(0.4, 1.0), x1(0.55, 1.8), xdot(3.0, -2.0);
+  bank.greedy_actions(x1, Eigen::MatrixXd(Eigen::Vector2d(0.0, 1.0)));
+  bank.td_errors(x0, 0.2, xdot);
+  bank.learn(Eigen::Vector4d(0.1, 0.2, 0.3, 0.4));
+  const Eigen::VectorXd delta = bank.td_errors(x1, -0.1, xdot);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NEAR(delta[k], -0.1 - bank.value(k, x1) + bank.value_gradient(k, x1).dot(xdot), 1e-12);
+}

@@ -44,6 +44,7 @@ LocalModelBank::LocalModelBank(StateSpace space, int output_dim, int action_dim,
     Syz_.push_back(Eigen::MatrixXd::Zero(output_dim_, feature_dim_));
   }
   predictions_.resize(output_dim_, params_.modules);
+  Z_.resize(feature_dim_, params_.modules);
   z_.resize(feature_dim_);
   sq_.resize(params_.modules);
   log_spatial_.resize(params_.spatial_dims.empty() ? 0 : params_.modules);
@@ -80,8 +81,9 @@ void LocalModelBank::features_at(int m, const Eigen::Ref<const Eigen::VectorXd>&
 void LocalModelBank::predict(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                              Eigen::Ref<Eigen::MatrixXd> Y) const {
   for (int m = 0; m < modules(); ++m) {
-    features_at(m, x, u, z_);
-    Y.col(m).noalias() = W_[m] * z_;
+    auto z = Z_.col(m);
+    features_at(m, x, u, z);
+    Y.col(m).noalias() = W_[m] * z;
   }
 }
 
@@ -106,6 +108,41 @@ const Eigen::VectorXd& LocalModelBank::observe(const Eigen::Ref<const Eigen::Vec
   return signal_.responsibility();
 }
 
+void LocalModelBank::solve_normal_equations(int m) {
+  // Eq 8 for module m: W (Szz + ridge I) = Syz, by a Cholesky factorisation
+  // written out for the small p here (p <= kMaxFeatures); Eigen's general
+  // dynamic-size LLT costs several times more at p = 3 or 4, and this runs
+  // every control step for every module.
+  const int p = feature_dim_, q = output_dim_;
+  double L[kMaxFeatures][kMaxFeatures], inv_diag[kMaxFeatures];
+  const Eigen::MatrixXd& S = Szz_[m];
+  for (int j = 0; j < p; ++j) {
+    double d = S(j, j) + params_.ridge;
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    L[j][j] = std::sqrt(std::max(d, 1e-300));
+    inv_diag[j] = 1.0 / L[j][j];
+    for (int i = j + 1; i < p; ++i) {
+      double sum = S(i, j);
+      for (int k = 0; k < j; ++k) sum -= L[i][k] * L[j][k];
+      L[i][j] = sum * inv_diag[j];
+    }
+  }
+  double y[kMaxFeatures];
+  for (int r = 0; r < q; ++r) {
+    // L y = Syz(r, :)^T, then L^T w = y.
+    for (int i = 0; i < p; ++i) {
+      double sum = Syz_[m](r, i);
+      for (int k = 0; k < i; ++k) sum -= L[i][k] * y[k];
+      y[i] = sum * inv_diag[i];
+    }
+    for (int i = p - 1; i >= 0; --i) {
+      double sum = y[i];
+      for (int k = i + 1; k < p; ++k) sum -= L[k][i] * W_[m](r, k);
+      W_[m](r, i) = sum * inv_diag[i];
+    }
+  }
+}
+
 void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
                                    const Eigen::Ref<const Eigen::VectorXd>& u,
                                    const Eigen::Ref<const Eigen::VectorXd>& y) {
@@ -114,18 +151,18 @@ void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
   // prior's centre is not moved on-line (it is fixed by the batch fit).
   const double eta = params_.online_learning_rate;
   const auto& lambda = signal_.responsibility();
+  // Called right after predict(x, u): Z_ holds every module's features.
+  const int p = feature_dim_, q = output_dim_;
   for (int m = 0; m < modules(); ++m) {
-    features_at(m, x, u, z_);
-    const double w = eta * lambda[m];
-    Szz_[m] *= (1.0 - eta);
-    Szz_[m].noalias() += (w * z_) * z_.transpose();
-    Syz_[m] *= (1.0 - eta);
-    Syz_[m].noalias() += (w * y) * z_.transpose();
-    A_ = Szz_[m];
-    A_.diagonal().array() += params_.ridge;
-    llt_.compute(A_);  // symmetric positive definite: ridge > 0 or data
-    Wt_ = llt_.solve(Syz_[m].transpose());
-    W_[m] = Wt_.transpose();
+    const double* z = Z_.col(m).data();
+    const double w = eta * lambda[m], keep = 1.0 - eta;
+    Eigen::MatrixXd& S = Szz_[m];
+    for (int j = 0; j < p; ++j)
+      for (int i = j; i < p; ++i) S(i, j) = keep * S(i, j) + w * z[i] * z[j];  // lower triangle: all the solve reads
+    Eigen::MatrixXd& R = Syz_[m];
+    for (int j = 0; j < p; ++j)
+      for (int r = 0; r < q; ++r) R(r, j) = keep * R(r, j) + w * y[r] * z[j];
+    solve_normal_equations(m);
   }
 }
 

@@ -121,6 +121,7 @@ class LocalModelBank {
   void m_step(const TransitionData& data, const Eigen::MatrixXd& lambda);
   void online_update(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                      const Eigen::Ref<const Eigen::VectorXd>& y);
+  void solve_normal_equations(int m);
 
   StateSpace space_;
   int output_dim_ = 0, action_dim_ = 0, feature_dim_ = 0;
@@ -128,15 +129,12 @@ class LocalModelBank {
   ResponsibilitySignal signal_;
   std::vector<SpatialPrior> spatial_;
   std::vector<Eigen::MatrixXd> W_;  // q x p each
-  // Eq 10 running statistics, per module: <zz^T>, <y z^T>.
+  // Eq 10 running statistics, per module: <zz^T> (lower triangle kept current
+  // on-line), <y z^T>.
   std::vector<Eigen::MatrixXd> Szz_, Syz_;
   // scratch
-  // Small dense scratch with fixed capacity: the on-line solve (Eq 10) runs
-  // every control step for every module and must not touch the heap.
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxFeatures, kMaxFeatures>;
   Eigen::MatrixXd predictions_;
-  Small A_, Wt_;
-  Eigen::LLT<Small> llt_;
+  mutable Eigen::MatrixXd Z_;  // features of every module at the last predict(), p x M
   mutable Eigen::VectorXd z_, d_;
   Eigen::VectorXd sq_, log_spatial_;
 };
