@@ -53,8 +53,8 @@ quick_pretraining:
 
 reward_modules:             # Eqs 1-10, 33: four quadratic modules
   count: 4
-  variance: 0.01            # sigma_r^2 (ours)
-  alpha: 0.1                # alpha_r (ours): memory of about 0.4 s
+  variance: 0.05            # sigma_r^2 (ours; chosen by the runs in README "Choosing the free parameters")
+  alpha: 0.001              # alpha_r (ours): memory of about 0.15 s, so r_hat follows theta
   min_spatial_variance: 0.01
   ridge: 1.0e-6
   online_learning_rate: 0.0 # Eq 10 eta during RL; 0 keeps the pretrained modules

@@ -155,7 +155,7 @@ void print_tables(const std::vector<RunOutcome>& runs) {
   const char* envs[] = {"purple", "cyan", "blue", "green"};
   std::printf("\nCumulative reward at the comparison blocks (mean +- std over seeds) beside the paper\n");
   std::printf("%-10s %-5s %-7s %6s %16s %14s %16s %7s %9s\n", "algorithm", "tau", "sub-env", "block", "ours", "best block",
-              "paper", "module", "lambda_c");
+              "paper", "module", "top lambda_c");
   for (const auto& r : runs) {
     const auto& paper = paper_table(r.summary.algorithm);
     for (const char* e : envs) {

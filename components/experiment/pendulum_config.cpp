@@ -26,7 +26,7 @@ PendulumExperimentConfig::PendulumExperimentConfig() {
   // Reward modules (Eq 33): quadratic in the wrapped theta deviation, spatial
   // prior over theta. sigma_r^2 and alpha_r are not given in the paper.
   reward.bank.modules = 4;
-  reward.bank.responsibility = {0.01, 0.1, 0.05};
+  reward.bank.responsibility = {0.05, 0.001, 0.05};
   reward.bank.spatial_dims = {0};
   reward.bank.min_spatial_variance = 0.01;
   reward.bank.features = {{0}, 2, false};

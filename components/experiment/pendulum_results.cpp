@@ -196,14 +196,18 @@ RunSummary summarize(const PendulumExperimentConfig& c, const Schedule& schedule
     }
     es.own_module_fraction = own_total ? static_cast<double>(own) / own_total : 0.0;
     es.part1_fit = fit_learning_curve(fx, fy);
-    const int top = argmax(t.lambda[es.compare_block]);
-    es.rl_module = module_letter(top);
-    es.rl_module_lambda = t.lambda[es.compare_block][top];
+    // Module labels are arbitrary per seed: report each seed's top module at
+    // the comparison block, the most common one, and the mean of the seeds' top lambda_c.
+    std::map<std::string, int> votes;
     for (size_t i = 0; i < seeds.size(); ++i) {
       const int k = argmax(lam[i][es.compare_block]);
       es.rl_module_per_seed.push_back(module_letter(k));
+      ++votes[module_letter(k)];
+      es.rl_module_lambda += lam[i][es.compare_block][k] / static_cast<double>(seeds.size());
       top_at_compare[i].push_back(k);
     }
+    for (const auto& [letter, n] : votes)
+      if (es.rl_module.empty() || n > votes[es.rl_module]) es.rl_module = letter;
     s.sub_environments[sim::name(env)] = es;
   }
   for (size_t i = 0; i < seeds.size(); ++i) {

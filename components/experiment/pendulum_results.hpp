@@ -22,8 +22,8 @@ struct SubEnvironmentSummary {
   double mean = 0, std = 0;        // over seeds, of the block-mean cumulative reward at compare_block
   double best_block_mean = 0;      // max over this sub-environment's blocks of the seed-mean
   int best_block = 0;
-  std::string rl_module;           // largest seed-mean lambda_c at compare_block
-  double rl_module_lambda = 0;
+  std::string rl_module;           // the most common per-seed top module at compare_block
+  double rl_module_lambda = 0;     // mean over seeds of each seed's top lambda_c there
   std::vector<std::string> rl_module_per_seed;
   double own_module_fraction = 0;  // (seed, block > 20) pairs whose top module has mean lambda_c > 0.9
   ExponentialFit part1_fit;        // over part-1 blocks (x: block number)

@@ -96,3 +96,34 @@ TEST(Experiment, NonFiniteStateStopsTheSeedNamingTheStep) {
     EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos) << e.what();
   }
 }
+
+TEST(Experiment, MosaicMrBeatsFlatRlRightAfterRewardSwitches) {
+  // Section 3.3: flat RL has one value function for both reward functions, so
+  // each switch between purple (R_l) and cyan (R_r) makes it relearn; MOSAIC-MR
+  // keeps a module per reward function. Schedule: 8 blocks of part 1, 16 of
+  // part 2 (purple/cyan alternating), 25 trials each, seeds 0-2. Measure: mean
+  // cumulative reward over the first five trials of blocks 17-24. Measured at
+  // commit time: MOSAIC-MR 7.48, flat RL 6.11. Tolerance: MOSAIC-MR must lead
+  // by at least 0.5 (a third of the measured gap; seed-to-seed spread of this
+  // mean is about 0.3).
+  const Schedule schedule{8, 16, 2, 25};
+  auto mean_after_switch = [&](Algorithm a) {
+    auto c = tiny_config(a);
+    double sum = 0;
+    int n = 0;
+    for (int seed = 0; seed < 3; ++seed) {
+      const SeedResult r = run_pendulum_seed(c, schedule, c.pretraining, seed);
+      for (const auto& t : r.trials)
+        if (t.block >= 17 && t.block <= 24 && t.trial <= 5) {
+          sum += t.cumulative_reward;
+          ++n;
+        }
+    }
+    return sum / n;
+  };
+  const double mosaic = mean_after_switch(Algorithm::mosaic_mr);
+  const double flat = mean_after_switch(Algorithm::flat);
+  RecordProperty("mosaic_mr", std::to_string(mosaic));
+  RecordProperty("flat", std::to_string(flat));
+  EXPECT_GT(mosaic, flat + 0.5) << "MOSAIC-MR " << mosaic << " vs flat RL " << flat;
+}
