@@ -16,6 +16,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MOSAIC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOSAIC_BUILD_BENCHMARKS "Build the Google Benchmark cases" ON)
 option(MOSAIC_NATIVE "Tune for this machine's CPU (-march=native)" OFF)
+option(MOSAIC_WITH_CYCLONEDDS "Build the Eclipse Cyclone DDS backend" ON)
+option(MOSAIC_WITH_FASTDDS "Build the eProsima Fast DDS backend" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -29,6 +31,7 @@ if(MOSAIC_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+add_subdirectory(bridge)
 add_subdirectory(sim)
 add_subdirectory(components)
 

@@ -1,0 +1,91 @@
+# The middleware seam: neutral message structs generated from idl/, the
+# neutral pub/sub API (mosaic_bridge), and one backend library per DDS vendor,
+# loaded at run time (libmosaic_bridge_cyclonedds.so, libmosaic_bridge_fastdds.so).
+
+# Debian's ROS/DDS tooling wants Debian's own interpreter, never a venv or pyenv.
+set(MOSAIC_PYTHON /usr/bin/python3 CACHE FILEPATH "Python used by the code generators")
+set(MOSAIC_IDL_DIR ${PROJECT_SOURCE_DIR}/idl/msg)
+file(GLOB MOSAIC_IDL_FILES CONFIGURE_DEPENDS ${MOSAIC_IDL_DIR}/*.idl)
+set(MOSAIC_CODEGEN ${CMAKE_CURRENT_SOURCE_DIR}/codegen/mosaic_idl.py)
+set(GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
+set(MOSAIC_MSG_NAMES)
+foreach(idl ${MOSAIC_IDL_FILES})
+  get_filename_component(n ${idl} NAME_WE)
+  list(APPEND MOSAIC_MSG_NAMES ${n})
+endforeach()
+
+# Neutral structs.
+set(NEUTRAL_HEADERS ${GEN}/neutral/mosaic/msg/all.hpp)
+foreach(n ${MOSAIC_MSG_NAMES})
+  list(APPEND NEUTRAL_HEADERS ${GEN}/neutral/mosaic/msg/${n}.hpp)
+endforeach()
+add_custom_command(OUTPUT ${NEUTRAL_HEADERS}
+  COMMAND ${MOSAIC_PYTHON} ${MOSAIC_CODEGEN} neutral --out ${GEN}/neutral ${MOSAIC_IDL_FILES}
+  DEPENDS ${MOSAIC_IDL_FILES} ${MOSAIC_CODEGEN}
+  COMMENT "Generating neutral message structs from idl/")
+add_custom_target(mosaic_msgs_neutral DEPENDS ${NEUTRAL_HEADERS})
+
+add_library(mosaic_bridge src/node.cpp src/qos.cpp)
+add_dependencies(mosaic_bridge mosaic_msgs_neutral)
+target_include_directories(mosaic_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${GEN}/neutral)
+target_link_libraries(mosaic_bridge PUBLIC Threads::Threads ${CMAKE_DL_LIBS})
+
+# Cyclone DDS backend: idlc on the DDS form of each message.
+if(MOSAIC_WITH_CYCLONEDDS)
+  find_package(CycloneDDS REQUIRED)
+  find_program(MOSAIC_IDLC idlc REQUIRED)
+  set(CY ${GEN}/cyclonedds)
+  set(CY_IDL)
+  set(CY_SRC ${CY}/cyclone_types.cpp)
+  foreach(n ${MOSAIC_MSG_NAMES})
+    list(APPEND CY_IDL ${CY}/${n}.idl)
+    list(APPEND CY_SRC ${CY}/${n}.c)
+  endforeach()
+  add_custom_command(OUTPUT ${CY_IDL} ${CY}/cyclone_types.cpp
+    COMMAND ${MOSAIC_PYTHON} ${MOSAIC_CODEGEN} cyclone --out ${CY} ${MOSAIC_IDL_FILES}
+    DEPENDS ${MOSAIC_IDL_FILES} ${MOSAIC_CODEGEN}
+    COMMENT "Generating DDS-form IDL and Cyclone converters")
+  foreach(n ${MOSAIC_MSG_NAMES})
+    add_custom_command(OUTPUT ${CY}/${n}.c ${CY}/${n}.h
+      COMMAND ${MOSAIC_IDLC} -Wno-implicit-extensibility -o ${CY} ${CY}/${n}.idl
+      DEPENDS ${CY}/${n}.idl
+      COMMENT "idlc ${n}.idl")
+  endforeach()
+  enable_language(C)
+  add_library(mosaic_bridge_cyclonedds MODULE cyclonedds/cyclone_backend.cpp ${CY_SRC})
+  target_include_directories(mosaic_bridge_cyclonedds PRIVATE ${CY} ${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds)
+  target_link_libraries(mosaic_bridge_cyclonedds PRIVATE mosaic_bridge CycloneDDS::ddsc)
+  add_dependencies(mosaic_bridge_cyclonedds mosaic_msgs_neutral)
+endif()
+
+# Fast DDS backend: fastddsgen -typeros2 names the types the ROS 2 way.
+if(MOSAIC_WITH_FASTDDS)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps REQUIRED)
+  find_program(FASTDDSGEN fastddsgen REQUIRED)
+  set(FD ${GEN}/fastdds)
+  set(FD_SRC ${FD}/fastdds_types.cpp)
+  foreach(n ${MOSAIC_MSG_NAMES})
+    set(outs ${FD}/${n}.cxx ${FD}/${n}.h ${FD}/${n}PubSubTypes.cxx ${FD}/${n}PubSubTypes.h
+             ${FD}/${n}TypeObject.cxx ${FD}/${n}TypeObject.h)
+    add_custom_command(OUTPUT ${outs}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${FD}
+      COMMAND ${FASTDDSGEN} -typeros2 -typeobject -replace -d ${FD} ${MOSAIC_IDL_DIR}/${n}.idl > ${FD}/${n}.log 2>&1
+      DEPENDS ${MOSAIC_IDL_DIR}/${n}.idl
+      COMMENT "fastddsgen ${n}.idl")
+    list(APPEND FD_SRC ${FD}/${n}.cxx ${FD}/${n}PubSubTypes.cxx ${FD}/${n}TypeObject.cxx)
+  endforeach()
+  add_custom_command(OUTPUT ${FD}/fastdds_types.cpp
+    COMMAND ${MOSAIC_PYTHON} ${MOSAIC_CODEGEN} fastdds --out ${FD} ${MOSAIC_IDL_FILES}
+    DEPENDS ${MOSAIC_IDL_FILES} ${MOSAIC_CODEGEN}
+    COMMENT "Generating Fast DDS converters")
+  add_library(mosaic_bridge_fastdds MODULE fastdds/fastdds_backend.cpp ${FD_SRC})
+  target_include_directories(mosaic_bridge_fastdds PRIVATE ${FD} ${CMAKE_CURRENT_SOURCE_DIR}/fastdds)
+  target_compile_options(mosaic_bridge_fastdds PRIVATE -Wno-unused-variable -Wno-deprecated-declarations)
+  target_link_libraries(mosaic_bridge_fastdds PRIVATE mosaic_bridge fastrtps fastcdr)
+  add_dependencies(mosaic_bridge_fastdds mosaic_msgs_neutral)
+endif()
+
+add_executable(mosaic_dds_probe tools/mosaic_dds_probe.cpp)
+target_link_libraries(mosaic_dds_probe PRIVATE mosaic_bridge)

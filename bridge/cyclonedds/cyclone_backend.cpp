@@ -1,0 +1,220 @@
+// Eclipse Cyclone DDS 0.10 backend of the bridge.
+#include <dds/dds.h>
+
+#include <cstddef>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "cyclone_types.hpp"
+#include "mosaic/bridge/backend.hpp"
+
+namespace mosaic::bridge::cyclone {
+namespace {
+
+const TypeSupport* find_type(const std::string& name) {
+  for (const auto& t : type_supports())
+    if (name == t.name) return &t;
+  return nullptr;
+}
+
+std::string policy_name(dds_qos_policy_id_t id) {
+  switch (id) {
+    case DDS_RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
+    case DDS_DURABILITY_QOS_POLICY_ID: return "DURABILITY";
+    case DDS_DEADLINE_QOS_POLICY_ID: return "DEADLINE";
+    case DDS_HISTORY_QOS_POLICY_ID: return "HISTORY";
+    case DDS_LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
+    case DDS_OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
+    case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
+    case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
+    case DDS_PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
+    case DDS_DATA_REPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
+    case DDS_TYPE_CONSISTENCY_ENFORCEMENT_QOS_POLICY_ID: return "TYPE_CONSISTENCY";
+    default: return "policy " + std::to_string(static_cast<int>(id));
+  }
+}
+
+dds_duration_t seconds(double s) { return s > 0.0 ? static_cast<dds_duration_t>(s * 1e9) : DDS_INFINITY; }
+
+/// Maps the neutral QoS; every field, the same way the Fast DDS backend does.
+dds_qos_t* make_qos(const Qos& q) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, q.reliability == Qos::Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  dds_qset_durability(qos, q.durability == Qos::Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  dds_qset_history(qos, q.history == Qos::History::keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
+  dds_qset_deadline(qos, seconds(q.deadline_seconds));
+  dds_qset_lifespan(qos, seconds(q.lifespan_seconds));
+  return qos;
+}
+
+std::string loopback_config(const TransportConfig& c) {
+  std::string xml = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>";
+  for (const auto& i : c.interfaces) xml += "<NetworkInterface address=\"" + i + "\"/>";
+  xml += "</Interfaces><AllowMulticast>false</AllowMulticast></General>";
+  xml += "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex><Peers>";
+  for (const auto& p : c.peers) xml += "<Peer address=\"" + p + "\"/>";
+  xml += "</Peers></Discovery></Domain></CycloneDDS>";
+  return xml;
+}
+
+struct Callbacks {
+  std::string topic;
+  QosIncompatibleHandler incompatible;
+  SampleHandler sample;
+  const TypeSupport* type = nullptr;
+};
+
+void on_offered_incompatible(dds_entity_t, const dds_offered_incompatible_qos_status_t st, void* arg) {
+  auto* cb = static_cast<Callbacks*>(arg);
+  if (cb->incompatible) cb->incompatible(cb->topic, policy_name(static_cast<dds_qos_policy_id_t>(st.last_policy_id)));
+}
+
+void on_requested_incompatible(dds_entity_t, const dds_requested_incompatible_qos_status_t st, void* arg) {
+  auto* cb = static_cast<Callbacks*>(arg);
+  if (cb->incompatible) cb->incompatible(cb->topic, policy_name(static_cast<dds_qos_policy_id_t>(st.last_policy_id)));
+}
+
+void on_data_available(dds_entity_t reader, void* arg) {
+  auto* cb = static_cast<Callbacks*>(arg);
+  void* samples[32];
+  dds_sample_info_t infos[32];
+  for (;;) {
+    samples[0] = nullptr;  // loan
+    const dds_return_t n = dds_take(reader, samples, infos, 32, 32);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i)
+      if (infos[i].valid_data) cb->sample(cb->type->from_dds, samples[i]);
+    dds_return_loan(reader, samples, n);
+  }
+}
+
+class CycloneWriter final : public WriterHandle {
+ public:
+  CycloneWriter(dds_entity_t w, const TypeSupport* t, std::unique_ptr<Callbacks> cb)
+      : writer_(w), type_(t), cb_(std::move(cb)), buffer_((t->size + sizeof(std::max_align_t) - 1) / sizeof(std::max_align_t)) {}
+  ~CycloneWriter() override { dds_delete(writer_); }
+  bool write(const void* neutral) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    strings_.clear();
+    type_->to_dds(neutral, buffer_.data(), strings_);
+    return dds_write(writer_, buffer_.data()) == DDS_RETCODE_OK;
+  }
+  int matched_readers() const override {
+    dds_publication_matched_status_t st{};
+    dds_get_publication_matched_status(writer_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  dds_entity_t writer_;
+  const TypeSupport* type_;
+  std::unique_ptr<Callbacks> cb_;
+  std::vector<std::max_align_t> buffer_;
+  std::vector<const char*> strings_;
+  std::mutex mutex_;
+};
+
+class CycloneReader final : public ReaderHandle {
+ public:
+  CycloneReader(dds_entity_t r, std::unique_ptr<Callbacks> cb) : reader_(r), cb_(std::move(cb)) {}
+  ~CycloneReader() override { dds_delete(reader_); }  // waits for a running listener
+  int matched_writers() const override {
+    dds_subscription_matched_status_t st{};
+    dds_get_subscription_matched_status(reader_, &st);
+    return static_cast<int>(st.current_count);
+  }
+
+ private:
+  dds_entity_t reader_;
+  std::unique_ptr<Callbacks> cb_;
+};
+
+class CycloneBackend final : public Backend {
+ public:
+  explicit CycloneBackend(dds_entity_t participant) : participant_(participant) {}
+  ~CycloneBackend() override { dds_delete(participant_); }
+  std::string vendor() const override { return "cyclonedds"; }
+  std::vector<std::string> types() const override {
+    std::vector<std::string> t;
+    for (const auto& s : type_supports()) t.push_back(s.name);
+    return t;
+  }
+
+  std::unique_ptr<WriterHandle> create_writer(const std::string& topic, const std::string& type, const Qos& q,
+                                              QosIncompatibleHandler on_incompatible) override {
+    const TypeSupport* ts = require(type);
+    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), {}, ts});
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
+    dds_qos_t* qos = make_qos(q);
+    const dds_entity_t w = dds_create_writer(participant_, topic_for(topic, ts), qos, l);
+    dds_delete_qos(qos);
+    dds_delete_listener(l);
+    if (w < 0) throw std::runtime_error("cyclonedds: cannot create a writer on " + topic + ": " + dds_strretcode(w));
+    return std::make_unique<CycloneWriter>(w, ts, std::move(cb));
+  }
+
+  std::unique_ptr<ReaderHandle> create_reader(const std::string& topic, const std::string& type, const Qos& q,
+                                              SampleHandler on_sample, QosIncompatibleHandler on_incompatible) override {
+    const TypeSupport* ts = require(type);
+    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts});
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
+    dds_lset_data_available(l, on_data_available);
+    dds_qos_t* qos = make_qos(q);
+    const dds_entity_t r = dds_create_reader(participant_, topic_for(topic, ts), qos, l);
+    dds_delete_qos(qos);
+    dds_delete_listener(l);
+    if (r < 0) throw std::runtime_error("cyclonedds: cannot create a reader on " + topic + ": " + dds_strretcode(r));
+    return std::make_unique<CycloneReader>(r, std::move(cb));
+  }
+
+ private:
+  const TypeSupport* require(const std::string& type) const {
+    const TypeSupport* ts = find_type(type);
+    if (!ts) throw std::runtime_error("cyclonedds: unknown message type '" + type + "'");
+    return ts;
+  }
+  dds_entity_t topic_for(const std::string& name, const TypeSupport* ts) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    const dds_entity_t t = dds_create_topic(participant_, ts->descriptor, name.c_str(), nullptr, nullptr);
+    if (t < 0) throw std::runtime_error("cyclonedds: cannot create topic " + name + ": " + dds_strretcode(t));
+    topics_[name] = t;
+    return t;
+  }
+
+  dds_entity_t participant_;
+  std::map<std::string, dds_entity_t> topics_;
+  std::mutex mutex_;
+};
+
+}  // namespace
+}  // namespace mosaic::bridge::cyclone
+
+extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::bridge::TransportConfig* config,
+                                                                 std::string* error) {
+  using namespace mosaic::bridge::cyclone;
+  const bool vendor_file = config->honour_vendor_environment && std::getenv("CYCLONEDDS_URI");
+  if (!vendor_file && config->profile == "loopback") {
+    const std::string xml = loopback_config(*config);
+    const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(config->domain_id), xml.c_str());
+    if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {  // "already exists" in this process is fine
+      *error = std::string("cannot create the loopback domain: ") + dds_strretcode(d);
+      return nullptr;
+    }
+  } else if (!vendor_file && config->profile != "lan") {
+    *error = "unknown transport profile '" + config->profile + "' (expected loopback or lan)";
+    return nullptr;
+  }
+  const dds_entity_t pp = dds_create_participant(static_cast<dds_domainid_t>(config->domain_id), nullptr, nullptr);
+  if (pp < 0) {
+    *error = std::string("cannot create a participant: ") + dds_strretcode(pp);
+    return nullptr;
+  }
+  return new CycloneBackend(pp);
+}

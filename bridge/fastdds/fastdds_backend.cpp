@@ -1,0 +1,284 @@
+// eProsima Fast DDS 2.9 backend of the bridge.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "fastdds_types.hpp"
+#include "mosaic/bridge/backend.hpp"
+
+namespace mosaic::bridge::fastdds {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+const TypeSupport* find_type(const std::string& name) {
+  for (const auto& t : type_supports())
+    if (name == t.name) return &t;
+  return nullptr;
+}
+
+std::string policy_name(dds::QosPolicyId_t id) {
+  switch (id) {
+    case dds::RELIABILITY_QOS_POLICY_ID: return "RELIABILITY";
+    case dds::DURABILITY_QOS_POLICY_ID: return "DURABILITY";
+    case dds::DEADLINE_QOS_POLICY_ID: return "DEADLINE";
+    case dds::HISTORY_QOS_POLICY_ID: return "HISTORY";
+    case dds::LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
+    case dds::OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
+    case dds::LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
+    case dds::DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
+    case dds::PRESENTATION_QOS_POLICY_ID: return "PRESENTATION";
+    case dds::DATAREPRESENTATION_QOS_POLICY_ID: return "DATA_REPRESENTATION";
+    case dds::TYPECONSISTENCYENFORCEMENT_QOS_POLICY_ID: return "TYPE_CONSISTENCY";
+    default: return "policy " + std::to_string(static_cast<int>(id));
+  }
+}
+
+eprosima::fastrtps::Duration_t seconds(double s) {
+  return s > 0.0 ? eprosima::fastrtps::Duration_t(s) : eprosima::fastrtps::c_TimeInfinite;
+}
+
+/// Maps the neutral QoS; every field, the same way the Cyclone backend does.
+template <class EntityQos>
+void apply(const Qos& q, EntityQos& e) {
+  e.reliability().kind = q.reliability == Qos::Reliability::reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  e.durability().kind = q.durability == Qos::Durability::transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  e.history().kind = q.history == Qos::History::keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
+  e.history().depth = q.depth;
+  e.deadline().period = seconds(q.deadline_seconds);
+  e.lifespan().duration = seconds(q.lifespan_seconds);
+}
+
+class WriterListener final : public dds::DataWriterListener {
+ public:
+  WriterListener(std::string topic, QosIncompatibleHandler h) : topic_(std::move(topic)), h_(std::move(h)) {}
+  void on_offered_incompatible_qos(dds::DataWriter*, const dds::OfferedIncompatibleQosStatus& st) override {
+    if (h_) h_(topic_, policy_name(st.last_policy_id));
+  }
+
+ private:
+  std::string topic_;
+  QosIncompatibleHandler h_;
+};
+
+class ReaderListener final : public dds::DataReaderListener {
+ public:
+  ReaderListener(std::string topic, const TypeSupport* t, SampleHandler s, QosIncompatibleHandler h)
+      : topic_(std::move(topic)), type_(t), sample_(std::move(s)), h_(std::move(h)), data_(t->create()) {}
+  ~ReaderListener() override { type_->destroy(data_); }
+  void on_data_available(dds::DataReader* reader) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dds::SampleInfo info;
+    while (reader->take_next_sample(data_, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) sample_(type_->from_dds, data_);
+  }
+  void on_requested_incompatible_qos(dds::DataReader*, const dds::RequestedIncompatibleQosStatus& st) override {
+    if (h_) h_(topic_, policy_name(st.last_policy_id));
+  }
+
+ private:
+  std::string topic_;
+  const TypeSupport* type_;
+  SampleHandler sample_;
+  QosIncompatibleHandler h_;
+  void* data_;
+  std::mutex mutex_;
+};
+
+class FastWriter final : public WriterHandle {
+ public:
+  FastWriter(dds::Publisher* pub, dds::DataWriter* w, const TypeSupport* t, std::unique_ptr<WriterListener> l)
+      : pub_(pub), writer_(w), type_(t), listener_(std::move(l)), data_(t->create()) {}
+  ~FastWriter() override {
+    pub_->delete_datawriter(writer_);
+    type_->destroy(data_);
+  }
+  bool write(const void* neutral) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    type_->to_dds(neutral, data_);
+    return writer_->write(data_);
+  }
+  int matched_readers() const override {
+    dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  dds::Publisher* pub_;
+  dds::DataWriter* writer_;
+  const TypeSupport* type_;
+  std::unique_ptr<WriterListener> listener_;
+  void* data_;
+  std::mutex mutex_;
+};
+
+class FastReader final : public ReaderHandle {
+ public:
+  FastReader(dds::Subscriber* sub, dds::DataReader* r, std::unique_ptr<ReaderListener> l)
+      : sub_(sub), reader_(r), listener_(std::move(l)) {}
+  ~FastReader() override {
+    reader_->set_listener(nullptr);
+    sub_->delete_datareader(reader_);
+  }
+  int matched_writers() const override {
+    dds::SubscriptionMatchedStatus st;
+    reader_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
+
+ private:
+  dds::Subscriber* sub_;
+  dds::DataReader* reader_;
+  std::unique_ptr<ReaderListener> listener_;
+};
+
+class FastBackend final : public Backend {
+ public:
+  explicit FastBackend(dds::DomainParticipant* p) : participant_(p) {
+    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  }
+  ~FastBackend() override {
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  std::string vendor() const override { return "fastdds"; }
+  std::vector<std::string> types() const override {
+    std::vector<std::string> t;
+    for (const auto& s : type_supports()) t.push_back(s.name);
+    return t;
+  }
+
+  std::unique_ptr<WriterHandle> create_writer(const std::string& topic, const std::string& type, const Qos& q,
+                                              QosIncompatibleHandler on_incompatible) override {
+    const TypeSupport* ts = require(type);
+    dds::Topic* t = topic_for(topic, ts);
+    dds::DataWriterQos wq = publisher_->get_default_datawriter_qos();
+    apply(q, wq);
+    auto listener = std::make_unique<WriterListener>(topic, std::move(on_incompatible));
+    dds::DataWriter* w = publisher_->create_datawriter(t, wq, listener.get(), dds::StatusMask::all());
+    if (!w) throw std::runtime_error("fastdds: cannot create a writer on " + topic);
+    return std::make_unique<FastWriter>(publisher_, w, ts, std::move(listener));
+  }
+
+  std::unique_ptr<ReaderHandle> create_reader(const std::string& topic, const std::string& type, const Qos& q,
+                                              SampleHandler on_sample, QosIncompatibleHandler on_incompatible) override {
+    const TypeSupport* ts = require(type);
+    dds::Topic* t = topic_for(topic, ts);
+    dds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
+    apply(q, rq);
+    auto listener = std::make_unique<ReaderListener>(topic, ts, std::move(on_sample), std::move(on_incompatible));
+    dds::DataReader* r = subscriber_->create_datareader(t, rq, listener.get(), dds::StatusMask::all());
+    if (!r) throw std::runtime_error("fastdds: cannot create a reader on " + topic);
+    return std::make_unique<FastReader>(subscriber_, r, std::move(listener));
+  }
+
+ private:
+  const TypeSupport* require(const std::string& type) {
+    const TypeSupport* ts = find_type(type);
+    if (!ts) throw std::runtime_error("fastdds: unknown message type '" + type + "'");
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!registered_.count(ts->name)) {
+      dds::TypeSupport support = ts->make_type();
+      if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error(std::string("fastdds: cannot register type ") + ts->ros_type);
+      registered_[ts->name] = support;
+    }
+    return ts;
+  }
+  dds::Topic* topic_for(const std::string& name, const TypeSupport* ts) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    dds::Topic* t = participant_->create_topic(name, registered_[ts->name].get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (!t) throw std::runtime_error("fastdds: cannot create topic " + name);
+    topics_[name] = t;
+    return t;
+  }
+
+  dds::DomainParticipant* participant_;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, dds::TypeSupport> registered_;
+  std::map<std::string, dds::Topic*> topics_;
+  std::mutex mutex_;
+};
+
+/// The shipped loopback profile: one UDPv4 transport allowed only on the
+/// listed interfaces, unicast locators there (port 0: Fast DDS assigns the
+/// well-known ports), no multicast, and initial peers at the metatraffic
+/// unicast ports of participants 0..29 (7410 + 250 d + 2 i, the same formula
+/// Cyclone uses), so Fast DDS and Cyclone participants find each other.
+void loopback_qos(const TransportConfig& c, dds::DomainParticipantQos& q) {
+  q.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  for (const auto& i : c.interfaces) udp->interfaceWhiteList.emplace_back(i);
+  q.transport().user_transports.push_back(udp);
+  if (c.shared_memory)
+    q.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  auto& b = q.wire_protocol().builtin;
+  b.metatrafficMulticastLocatorList.clear();
+  b.metatrafficUnicastLocatorList.clear();
+  b.initialPeersList.clear();
+  q.wire_protocol().default_multicast_locator_list.clear();
+  q.wire_protocol().default_unicast_locator_list.clear();
+  for (const auto& i : c.interfaces) {
+    Locator_t l;
+    IPLocator::setIPv4(l, i);
+    l.port = 0;
+    b.metatrafficUnicastLocatorList.push_back(l);
+    q.wire_protocol().default_unicast_locator_list.push_back(l);
+  }
+  for (const auto& p : c.peers)
+    for (int idx = 0; idx < 30; ++idx) {
+      Locator_t l;
+      IPLocator::setIPv4(l, p);
+      l.port = static_cast<uint32_t>(7410 + 250 * c.domain_id + 2 * idx);
+      b.initialPeersList.push_back(l);
+    }
+}
+
+}  // namespace
+}  // namespace mosaic::bridge::fastdds
+
+extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::bridge::TransportConfig* config,
+                                                                 std::string* error) {
+  namespace fdds = eprosima::fastdds::dds;
+  using mosaic::bridge::fastdds::FastBackend;
+  using mosaic::bridge::fastdds::loopback_qos;
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos q = factory->get_default_participant_qos();
+  const bool vendor_file = config->honour_vendor_environment && std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  if (!vendor_file) {
+    if (config->profile == "loopback") {
+      loopback_qos(*config, q);
+    } else if (config->profile != "lan") {
+      *error = "unknown transport profile '" + config->profile + "' (expected loopback or lan)";
+      return nullptr;
+    }
+  }
+  q.name("mosaic");
+  fdds::DomainParticipant* p = factory->create_participant(config->domain_id, q);
+  if (!p) {
+    *error = "cannot create a participant on domain " + std::to_string(config->domain_id);
+    return nullptr;
+  }
+  return new FastBackend(p);
+}

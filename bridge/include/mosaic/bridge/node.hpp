@@ -1,0 +1,134 @@
+// The neutral pub/sub API components use: a Node on a backend, typed
+// Publisher<T> and Subscription<T>, and a single-threaded executor that runs
+// subscription callbacks. T is a neutral message struct (mosaic/msg/*.hpp).
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <string>
+
+#include "mosaic/bridge/backend.hpp"
+
+namespace mosaic::bridge {
+
+struct BridgeError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// The vendor to use, highest first: `flag` (from --dds), MOSAIC_DDS_VENDOR,
+/// RMW_IMPLEMENTATION (rmw_fastrtps_cpp, rmw_cyclonedds_cpp), else cyclonedds.
+/// Throws BridgeError naming the bad value and its source.
+std::string select_vendor(const std::string& flag = "");
+
+/// Loads libmosaic_bridge_<vendor>.so (from MOSAIC_BRIDGE_PATH, else the
+/// executable's ../lib) and creates its participant. Throws BridgeError.
+std::shared_ptr<Backend> load_backend(const std::string& vendor, const TransportConfig& config);
+
+/// ROS 2 topic name mangling: "rt/<namespace>/<name>" (namespace may be empty).
+std::string ros_topic(const std::string& ns, const std::string& name);
+
+/// Runs callbacks posted from vendor threads on the thread that spins.
+class Executor {
+ public:
+  void post(std::function<void()> work);
+  /// Runs posted work until `timeout` passes with nothing to do, or `until` is true.
+  void spin_for(std::chrono::duration<double> timeout);
+  /// Runs everything posted so far; waits up to `timeout` for the first item.
+  int spin_some(std::chrono::duration<double> timeout);
+  void stop();
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> queue_;
+  bool stopped_ = false;
+};
+
+template <class T>
+class Publisher {
+ public:
+  Publisher(std::unique_ptr<WriterHandle> w, std::string topic) : writer_(std::move(w)), topic_(std::move(topic)) {}
+  void publish(const T& msg) {
+    if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
+  }
+  int matched_readers() const { return writer_->matched_readers(); }
+  /// Waits until at least n readers are matched, so no sample is lost to discovery.
+  bool wait_for_readers(int n, std::chrono::duration<double> timeout) const {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (matched_readers() < n) {
+      if (std::chrono::steady_clock::now() > end) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
+  }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  std::unique_ptr<WriterHandle> writer_;
+  std::string topic_;
+};
+
+template <class T>
+class Subscription {
+ public:
+  explicit Subscription(std::string topic) : topic_(std::move(topic)) {}
+  void attach(std::unique_ptr<ReaderHandle> r) { reader_ = std::move(r); }
+  int matched_writers() const { return reader_->matched_writers(); }
+  const std::string& topic() const { return topic_; }
+
+ private:
+  std::unique_ptr<ReaderHandle> reader_;
+  std::string topic_;
+};
+
+class Node {
+ public:
+  Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor = nullptr);
+
+  const std::string& name() const { return name_; }
+  const std::string& ns() const { return ns_; }
+  Backend& backend() { return *backend_; }
+  Executor& executor() { return *executor_; }
+  std::shared_ptr<Executor> executor_ptr() { return executor_; }
+
+  /// Called with (topic, policy) when a peer's QoS is incompatible.
+  void on_qos_incompatible(QosIncompatibleHandler h) { *qos_handler_ptr_ = std::move(h); }
+
+  template <class T>
+  std::shared_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& qos) {
+    const std::string wire = ros_topic(ns_, topic);
+    return std::make_shared<Publisher<T>>(backend_->create_writer(wire, T::kName, qos, qos_handler()), wire);
+  }
+
+  /// `callback` runs on the executor's thread, never on a vendor thread.
+  template <class T>
+  std::shared_ptr<Subscription<T>> create_subscription(const std::string& topic, const Qos& qos,
+                                                       std::function<void(const T&)> callback) {
+    const std::string wire = ros_topic(ns_, topic);
+    auto sub = std::make_shared<Subscription<T>>(wire);
+    std::weak_ptr<Executor> ex = executor_;
+    auto handler = [ex, callback](FromVendor convert, const void* sample) {
+      auto msg = std::make_shared<T>();
+      convert(sample, msg.get());
+      if (auto e = ex.lock()) e->post([callback, msg] { callback(*msg); });
+    };
+    sub->attach(backend_->create_reader(wire, T::kName, qos, handler, qos_handler()));
+    return sub;
+  }
+
+ private:
+  QosIncompatibleHandler qos_handler();
+
+  std::shared_ptr<Backend> backend_;
+  std::string ns_, name_;
+  std::shared_ptr<Executor> executor_;
+  std::shared_ptr<QosIncompatibleHandler> qos_handler_ptr_ = std::make_shared<QosIncompatibleHandler>();
+};
+
+}  // namespace mosaic::bridge

@@ -1,0 +1,131 @@
+#include "mosaic/bridge/node.hpp"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <climits>
+#include <cstdlib>
+#include <filesystem>
+
+namespace mosaic::bridge {
+
+namespace {
+
+std::string from_env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::string(v) : std::string();
+}
+
+bool known_vendor(const std::string& v) { return v == "cyclonedds" || v == "fastdds"; }
+
+std::filesystem::path executable_dir() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return std::filesystem::current_path();
+  buf[n] = '\0';
+  return std::filesystem::path(buf).parent_path();
+}
+
+}  // namespace
+
+std::string select_vendor(const std::string& flag) {
+  if (!flag.empty()) {
+    if (!known_vendor(flag)) throw BridgeError("--dds: unknown vendor '" + flag + "' (expected fastdds or cyclonedds)");
+    return flag;
+  }
+  const std::string env = from_env("MOSAIC_DDS_VENDOR");
+  if (!env.empty()) {
+    if (!known_vendor(env))
+      throw BridgeError("MOSAIC_DDS_VENDOR: unknown vendor '" + env + "' (expected fastdds or cyclonedds)");
+    return env;
+  }
+  const std::string rmw = from_env("RMW_IMPLEMENTATION");
+  if (rmw == "rmw_fastrtps_cpp" || rmw == "rmw_fastrtps_dynamic_cpp") return "fastdds";
+  if (rmw == "rmw_cyclonedds_cpp") return "cyclonedds";
+  if (!rmw.empty())
+    throw BridgeError("RMW_IMPLEMENTATION: '" + rmw + "' has no mosaic backend (use rmw_fastrtps_cpp or rmw_cyclonedds_cpp)");
+  return "cyclonedds";
+}
+
+std::shared_ptr<Backend> load_backend(const std::string& vendor, const TransportConfig& config) {
+  if (!known_vendor(vendor)) throw BridgeError("unknown DDS vendor '" + vendor + "' (expected fastdds or cyclonedds)");
+  const std::string file = "libmosaic_bridge_" + vendor + ".so";
+  std::vector<std::filesystem::path> candidates;
+  if (const std::string dir = from_env("MOSAIC_BRIDGE_PATH"); !dir.empty()) candidates.push_back(std::filesystem::path(dir) / file);
+  candidates.push_back(executable_dir() / ".." / "lib" / file);
+  std::string errors;
+  for (const auto& path : candidates) {
+    if (!std::filesystem::exists(path)) {
+      errors += " " + path.string() + " (missing)";
+      continue;
+    }
+    // RTLD_LOCAL: the two vendors' symbols never meet.
+    void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      errors += std::string(" ") + ::dlerror();
+      continue;
+    }
+    auto create = reinterpret_cast<decltype(&mosaic_bridge_create_backend)>(::dlsym(handle, "mosaic_bridge_create_backend"));
+    if (!create) throw BridgeError(path.string() + ": not a mosaic bridge backend (no mosaic_bridge_create_backend)");
+    std::string error;
+    Backend* b = create(&config, &error);
+    if (!b) throw BridgeError(vendor + ": " + error);
+    // The library stays loaded for the life of the process: its threads may
+    // still be winding down when the backend object is destroyed.
+    return std::shared_ptr<Backend>(b);
+  }
+  throw BridgeError("the " + vendor + " backend is not available:" + errors +
+                    " (was it left out of the build? see MOSAIC_WITH_" + (vendor == "fastdds" ? "FASTDDS" : "CYCLONEDDS") + ")");
+}
+
+std::string ros_topic(const std::string& ns, const std::string& name) {
+  std::string n = ns;
+  while (!n.empty() && n.front() == '/') n.erase(n.begin());
+  while (!n.empty() && n.back() == '/') n.pop_back();
+  return n.empty() ? "rt/" + name : "rt/" + n + "/" + name;
+}
+
+void Executor::post(std::function<void()> work) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(std::move(work));
+  }
+  cv_.notify_one();
+}
+
+int Executor::spin_some(std::chrono::duration<double> timeout) {
+  std::deque<std::function<void()>> batch;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, timeout, [&] { return !queue_.empty() || stopped_; });
+    batch.swap(queue_);
+  }
+  for (auto& w : batch) w();
+  return static_cast<int>(batch.size());
+}
+
+void Executor::spin_for(std::chrono::duration<double> timeout) {
+  while (spin_some(timeout) > 0) {
+  }
+}
+
+void Executor::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopped_ = true;
+  }
+  cv_.notify_all();
+}
+
+Node::Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor)
+    : backend_(std::move(backend)), ns_(std::move(ns)), name_(std::move(name)),
+      executor_(executor ? std::move(executor) : std::make_shared<Executor>()) {}
+
+QosIncompatibleHandler Node::qos_handler() {
+  std::weak_ptr<QosIncompatibleHandler> h = qos_handler_ptr_;
+  return [h](const std::string& topic, const std::string& policy) {
+    if (auto p = h.lock(); p && *p) (*p)(topic, policy);
+  };
+}
+
+}  // namespace mosaic::bridge

@@ -1,0 +1,149 @@
+// mosaic_dds_probe: publishes or receives known State and Responsibility
+// samples through the bridge, to test a vendor pair end to end.
+//   mosaic_dds_probe pub|sub --dds VENDOR [--domain D] [--ns NS] [--count N]
+//                    [--qos PROFILE] [--timeout S]
+// pub waits for a reader, sends N samples of each type and waits until the
+// reader is gone (so reliable samples are not cut off); sub checks every
+// field of every sample and exits 0 once it has all of them. Incompatible QoS
+// is printed as "incompatible qos: TOPIC POLICY" and exits 3.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <thread>
+
+#include "mosaic/bridge/node.hpp"
+#include "mosaic/msg/all.hpp"
+
+using namespace mosaic;
+using namespace std::chrono_literals;
+
+namespace {
+
+msg::State make_state(int i) {
+  msg::State s;
+  s.run_id = "probe";
+  s.step = 1000000000000ull + static_cast<uint64_t>(i);
+  s.sim_time = 0.05 * i;
+  s.seed = 7;
+  s.block = static_cast<uint32_t>(i / 10 + 1);
+  s.trial = static_cast<uint32_t>(i % 10 + 1);
+  s.trial_step = static_cast<uint32_t>(i);
+  s.trial_start = (i % 3) == 0;
+  s.trial_end = (i % 5) == 0;
+  s.over_rotated = (i % 7) == 0;
+  s.x = {std::sin(i * 0.1), -1.0 * i};
+  if (i % 2) s.x_prev = {0.25, -0.5};  // empty sequence on even samples
+  s.u_prev = {3.5 * i};
+  s.r_prev = -0.125 * i;
+  s.xdot_prev = {1e300, -1e-300};
+  s.sub_environment = i % 2 ? "cyan" : "";
+  return s;
+}
+
+msg::Responsibility make_resp(int i) {
+  msg::Responsibility r;
+  r.run_id = "probe";
+  r.step = static_cast<uint64_t>(i);
+  r.sim_time = 0.05 * i;
+  r.layer = "rl";
+  r.module_ids = {"A", "B", "", "D with spaces"};
+  r.lambda = {0.1, 0.2, 0.3, 0.4};
+  r.prior = {0.25, 0.25, 0.25, 0.25};
+  r.log_likelihood = {-1.0, -2.0, -3.0, -1e9};
+  r.error = {};
+  r.next_prior = {static_cast<double>(i)};
+  return r;
+}
+
+[[noreturn]] void usage(const std::string& m) {
+  std::cerr << "mosaic_dds_probe: " << m << "\nusage: mosaic_dds_probe pub|sub --dds VENDOR [--domain D] [--ns NS] "
+               "[--count N] [--qos PROFILE] [--timeout S]\n";
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) usage("say pub or sub");
+  const std::string mode = argv[1];
+  std::string vendor, ns = "probe", qos_name = "control";
+  int domain = 0, count = 20;
+  double timeout = 20.0;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) usage(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--dds") vendor = next();
+    else if (a == "--domain") domain = std::stoi(next());
+    else if (a == "--ns") ns = next();
+    else if (a == "--count") count = std::stoi(next());
+    else if (a == "--qos") qos_name = next();
+    else if (a == "--timeout") timeout = std::stod(next());
+    else usage("unknown option '" + a + "'");
+  }
+  if (mode != "pub" && mode != "sub") usage("say pub or sub");
+  try {
+    const auto qos = bridge::qos_profile(qos_name);
+    if (!qos) usage("unknown QoS profile '" + qos_name + "'");
+    bridge::TransportConfig tc;
+    tc.domain_id = domain;
+    auto backend = bridge::load_backend(bridge::select_vendor(vendor), tc);
+    bridge::Node node(backend, ns, "probe_" + mode);
+    std::atomic<bool> incompatible{false};
+    node.on_qos_incompatible([&](const std::string& topic, const std::string& policy) {
+      std::printf("incompatible qos: %s %s\n", topic.c_str(), policy.c_str());
+      std::fflush(stdout);
+      incompatible = true;
+    });
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    if (mode == "pub") {
+      auto ps = node.create_publisher<msg::State>("state", *qos);
+      auto pr = node.create_publisher<msg::Responsibility>("responsibility", *qos);
+      while ((ps->matched_readers() < 1 || pr->matched_readers() < 1) && !incompatible) {
+        if (std::chrono::steady_clock::now() > deadline) {
+          std::cerr << "mosaic_dds_probe pub: no reader matched on " << ps->topic() << " within " << timeout << " s\n";
+          return 1;
+        }
+        std::this_thread::sleep_for(10ms);
+      }
+      if (incompatible) return 3;
+      for (int i = 0; i < count; ++i) {
+        ps->publish(make_state(i));
+        pr->publish(make_resp(i));
+      }
+      // Stay until the reader has left: it leaves once it has everything.
+      while (ps->matched_readers() > 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+      std::printf("published %d\n", count);
+      return 0;
+    }
+    int states = 0, resps = 0, bad = 0;
+    auto ss = node.create_subscription<msg::State>("state", *qos, [&](const msg::State& s) {
+      if (!(s == make_state(states))) ++bad;
+      ++states;
+    });
+    auto sr = node.create_subscription<msg::Responsibility>("responsibility", *qos, [&](const msg::Responsibility& r) {
+      if (!(r == make_resp(resps))) ++bad;
+      ++resps;
+    });
+    while ((states < count || resps < count) && !incompatible) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        std::cerr << "mosaic_dds_probe sub: got " << states << " State and " << resps << " Responsibility of " << count
+                  << " on " << ss->topic() << " (" << ss->matched_writers() << " writers matched)\n";
+        return 1;
+      }
+      node.executor().spin_some(50ms);
+    }
+    if (incompatible) return 3;
+    std::printf("received %d %d mismatched %d\n", states, resps, bad);
+    return bad == 0 ? 0 : 4;
+  } catch (const std::exception& e) {
+    std::cerr << "mosaic_dds_probe: " << e.what() << '\n';
+    return 2;
+  }
+}

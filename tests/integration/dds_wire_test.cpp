@@ -1,0 +1,113 @@
+// Both DDS backends end to end, across processes on loopback: every vendor
+// pairing delivers every field of State and Responsibility (strings, string
+// sequences, empty sequences); a best-effort writer against a reliable reader
+// is reported on both sides naming the topic and the policy. Each test uses
+// its own domain id so ctest -j runs do not see each other, and ends every
+// process it starts.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+struct Proc {
+  pid_t pid = -1;
+  std::string out_file;
+};
+
+Proc spawn(const std::vector<std::string>& args, const std::string& out_file) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  Proc p;
+  p.out_file = out_file;
+  if (posix_spawn(&p.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) p.pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return p;
+}
+
+/// Exit status, or -1 after killing the process at the timeout.
+int wait_for(Proc& p, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (waitpid(p.pid, &status, WNOHANG) == p.pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(p.pid, SIGKILL);
+  waitpid(p.pid, &status, 0);
+  return -1;
+}
+
+std::string slurp(const std::string& f) {
+  std::ifstream in(f);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Pair {
+  const char* pub;
+  const char* sub;
+  int domain;
+};
+
+class DdsPair : public ::testing::TestWithParam<Pair> {};
+
+std::string tmp(const std::string& name) {
+  return (std::string(::testing::TempDir()) + "/mosaic-dds-" + std::to_string(getpid()) + "-" + name);
+}
+
+}  // namespace
+
+TEST_P(DdsPair, EveryFieldArrivesAcrossProcesses) {
+  const Pair p = GetParam();
+  const std::string d = std::to_string(p.domain);
+  Proc sub = spawn({MOSAIC_DDS_PROBE, "sub", "--dds", p.sub, "--domain", d, "--count", "50", "--timeout", "30"}, tmp("sub.log"));
+  ASSERT_GT(sub.pid, 0);
+  Proc pub = spawn({MOSAIC_DDS_PROBE, "pub", "--dds", p.pub, "--domain", d, "--count", "50", "--timeout", "30"}, tmp("pub.log"));
+  ASSERT_GT(pub.pid, 0);
+  const int sub_rc = wait_for(sub, 40), pub_rc = wait_for(pub, 40);
+  EXPECT_EQ(sub_rc, 0) << slurp(sub.out_file);
+  EXPECT_EQ(pub_rc, 0) << slurp(pub.out_file);
+  EXPECT_NE(slurp(sub.out_file).find("received 50 50 mismatched 0"), std::string::npos) << slurp(sub.out_file);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, DdsPair,
+                         ::testing::Values(Pair{"cyclonedds", "cyclonedds", 11}, Pair{"fastdds", "fastdds", 12},
+                                           Pair{"fastdds", "cyclonedds", 13}, Pair{"cyclonedds", "fastdds", 14}),
+                         [](const auto& info) { return std::string(info.param.pub) + "_to_" + info.param.sub; });
+
+class DdsVendor : public ::testing::TestWithParam<std::pair<const char*, int>> {};
+
+TEST_P(DdsVendor, BestEffortWriterAgainstReliableReaderIsReported) {
+  const auto [vendor, domain] = GetParam();
+  const std::string d = std::to_string(domain);
+  Proc sub = spawn({MOSAIC_DDS_PROBE, "sub", "--dds", vendor, "--domain", d, "--qos", "control", "--timeout", "30"}, tmp("isub.log"));
+  Proc pub = spawn({MOSAIC_DDS_PROBE, "pub", "--dds", vendor, "--domain", d, "--qos", "telemetry", "--timeout", "30"}, tmp("ipub.log"));
+  const int sub_rc = wait_for(sub, 45), pub_rc = wait_for(pub, 45);
+  EXPECT_EQ(sub_rc, 3) << slurp(sub.out_file);
+  EXPECT_EQ(pub_rc, 3) << slurp(pub.out_file);
+  EXPECT_NE(slurp(sub.out_file).find("incompatible qos: rt/probe/state RELIABILITY"), std::string::npos) << slurp(sub.out_file);
+  EXPECT_NE(slurp(pub.out_file).find("incompatible qos: rt/probe/state RELIABILITY"), std::string::npos) << slurp(pub.out_file);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, DdsVendor,
+                         ::testing::Values(std::make_pair("cyclonedds", 15), std::make_pair("fastdds", 16)),
+                         [](const auto& info) { return std::string(info.param.first); });
