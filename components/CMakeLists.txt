@@ -26,3 +26,26 @@ target_link_libraries(mosaic_experiment PUBLIC mosaic_agent mosaic_sim)
 
 add_executable(mosaic_pendulum experiment/mosaic_pendulum_main.cpp)
 target_link_libraries(mosaic_pendulum PRIVATE mosaic_experiment Threads::Threads)
+
+# The component system: a shared framework library (the registry must be one
+# instance per process), one plug-in library per component, the container.
+add_library(mosaic_framework SHARED
+  framework/component_registry.cpp
+  framework/pendulum_run.cpp
+  framework/launch_file.cpp)
+target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_experiment yaml-cpp)
+
+function(mosaic_component target)
+  add_library(mosaic_component_${target} MODULE ${ARGN})
+  target_link_libraries(mosaic_component_${target} PRIVATE mosaic_framework)
+endfunction()
+mosaic_component(pendulum_plant plant/pendulum_plant_node.cpp)
+mosaic_component(reward reward/reward_node.cpp)
+mosaic_component(forward forward/forward_node.cpp)
+mosaic_component(rl rl/rl_node.cpp)
+mosaic_component(arbiter arbiter/arbiter_node.cpp)
+mosaic_component(recorder recorder/recorder_node.cpp)
+
+add_executable(mosaic_container framework/container_main.cpp)
+target_link_libraries(mosaic_container PRIVATE mosaic_framework ${CMAKE_DL_LIBS})

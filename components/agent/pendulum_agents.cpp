@@ -24,11 +24,11 @@ bool parse_algorithm(const std::string& s, Algorithm& out) {
   return false;
 }
 
-namespace {
-
 Eigen::Vector2d euler_derivative(const AgentObservation& o, double dt) {
   return {wrap_angle(o.x[0] - o.x_prev[0]) / dt, (o.x[1] - o.x_prev[1]) / dt};
 }
+
+namespace {
 
 /// MOSAIC-MR: reward, forward and RL banks with the arbiter (Figure 1).
 class MosaicMrAgent final : public PendulumAgent {

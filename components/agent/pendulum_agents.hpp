@@ -30,6 +30,9 @@ struct AgentObservation {
   bool wants_action = true;
 };
 
+/// xdot(k-1) = (x(k) ⊖ x(k-1)) / dt, the Euler derivative (Figure 2 caption).
+Eigen::Vector2d euler_derivative(const AgentObservation& o, double dt);
+
 enum class Algorithm { mosaic_mr, flat, mmrl };
 const char* name(Algorithm a);
 bool parse_algorithm(const std::string& s, Algorithm& out);

@@ -410,6 +410,7 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
       first = false;
     }
     o << "},\n \"over_rotation_rate\": " << json_number(s.over_rotation_rate)
+      << ", \"deadline_misses\": " << s.deadline_misses
       << ", \"wall_seconds\": " << json_number(s.wall_seconds) << ", \"control_steps\": " << s.control_steps
       << ", \"peak_rss_mb\": " << json_number(s.peak_rss_mb) << ", \"config\": \"" << c.source << "\"}\n";
   }

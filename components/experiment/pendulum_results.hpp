@@ -42,6 +42,7 @@ struct RunSummary {
   double wall_seconds = 0, peak_rss_mb = 0;
   long long control_steps = 0;
   double over_rotation_rate = 0;
+  long long deadline_misses = 0;  // component runs: Actions that missed the plant's deadline
 };
 
 /// Mean and std over seeds of each block's mean cumulative reward, per block (1-based index).

@@ -86,6 +86,15 @@ YamlMap YamlMap::map(const std::string& key) {
   return YamlMap(n, file_, path_.empty() ? key : path_ + "." + key);
 }
 
+std::vector<YamlMap> YamlMap::maps(const std::string& key) {
+  const YAML::Node n = get(key);
+  if (!n.IsSequence() || n.size() == 0) fail(key, "expected a non-empty list");
+  std::vector<YamlMap> out;
+  for (size_t i = 0; i < n.size(); ++i)
+    out.emplace_back(n[i], file_, (path_.empty() ? key : path_ + "." + key) + "[" + std::to_string(i) + "]");
+  return out;
+}
+
 void YamlMap::finish() const {
   for (const auto& kv : node_) {
     const std::string key = kv.first.Scalar();

@@ -29,6 +29,11 @@ class YamlMap {
   void integers(const std::string& key, std::vector<int>& out);
   /// A nested map; marks key as known.
   YamlMap map(const std::string& key);
+  /// A nested non-empty list of maps; marks key as known.
+  std::vector<YamlMap> maps(const std::string& key);
+  /// The raw node under key (marks it known); undefined when absent.
+  YAML::Node raw(const std::string& key) { return get(key); }
+  const std::string& file() const { return file_; }
   /// Throws on any key not read.
   void finish() const;
 

@@ -1,0 +1,108 @@
+// Arbiter component: lambda_c and the mixed action (Eqs 17, 19, 23, 24, 29).
+//
+// Ports (lock-step QoS):
+//   subscribes state, rl/candidates, reward/responsibility, forward/responsibility (step k)
+//   publishes  action             mosaic_msgs/Action          u(k) (not on a trial's last state)
+//              rl/responsibility  mosaic_msgs/Responsibility  lambda_c, prior, log-likelihood, delta
+// Parameters: config, run_id.
+#include <map>
+
+#include "arbiter.hpp"
+#include "framework/component.hpp"
+#include "framework/pendulum_run.hpp"
+#include "mosaic/msg/all.hpp"
+#include "experiment/pendulum_results.hpp"
+
+namespace mosaic {
+
+class ArbiterNode final : public Component {
+ public:
+  void configure(bridge::Node& node, const ComponentContext& ctx) override {
+    run_ = load_pendulum_run(ctx);
+    action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
+    resp_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
+    auto q = lockstep_qos();
+    s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) { states_[m.step] = m; pump(); });
+    s2_ = node.create_subscription<msg::RlCandidates>(topics::rl_candidates, q,
+                                                      [this](const msg::RlCandidates& m) { cands_[m.step] = m; pump(); });
+    s3_ = node.create_subscription<msg::Responsibility>(topics::reward_responsibility, q,
+                                                        [this](const msg::Responsibility& m) { lr_[m.step] = m; pump(); });
+    s4_ = node.create_subscription<msg::Responsibility>(topics::forward_responsibility, q,
+                                                        [this](const msg::Responsibility& m) { lf_[m.step] = m; pump(); });
+    for (int k = 0; k < run_.config.agent.rl.modules; ++k) ids_.push_back(module_letter(k));
+    require_readers(action_pub_, 1);
+    require_readers(resp_pub_, 2);
+  }
+  bool done() const override { return done_; }
+
+ private:
+  void pump() {
+    while (!states_.empty()) {
+      const uint64_t k = states_.begin()->first;
+      auto c = cands_.find(k);
+      auto r = lr_.find(k);
+      auto f = lf_.find(k);
+      if (c == cands_.end() || r == lr_.end() || f == lf_.end()) return;
+      step(states_.begin()->second, c->second, r->second, f->second);
+      states_.erase(states_.begin());
+      cands_.erase(cands_.begin(), std::next(c));
+      lr_.erase(lr_.begin(), std::next(r));
+      lf_.erase(lf_.begin(), std::next(f));
+    }
+  }
+
+  void step(const msg::State& s, const msg::RlCandidates& c, const msg::Responsibility& r, const msg::Responsibility& f) {
+    if (!arbiter_ || static_cast<int>(s.seed) != seed_) {
+      seed_ = static_cast<int>(s.seed);
+      arbiter_ = std::make_unique<Arbiter>(run_.config.agent.arbiter);
+    }
+    if (s.trial_start) arbiter_->reset();
+    const Eigen::VectorXd lambda_r = as_vector(r.lambda), lambda_f = as_vector(f.lambda);
+    if (!s.trial_start) {
+      lambda_c_ = arbiter_->observe(as_vector(c.td_error), lambda_r, lambda_f);  // Eqs 17, 19, 23, 24
+    } else {
+      lambda_c_ = arbiter_->prior(lambda_r, lambda_f);  // Eq 23 alone
+    }
+    msg::Responsibility out;
+    out.run_id = s.run_id;
+    out.step = s.step;
+    out.sim_time = s.sim_time;
+    out.layer = "rl";
+    out.module_ids = ids_;
+    out.lambda = to_std(lambda_c_);
+    out.prior = to_std(arbiter_->signal().last_prior());
+    if (!s.trial_start) out.log_likelihood = to_std(arbiter_->signal().log_likelihood());
+    out.error = c.td_error;
+    if (!s.trial_end) {
+      const Eigen::MatrixXd actions = Eigen::Map<const Eigen::MatrixXd>(c.actions.data(), 1, static_cast<Eigen::Index>(c.actions.size()));
+      msg::Action a;
+      a.run_id = s.run_id;
+      a.step = s.step;
+      a.sim_time = s.sim_time;
+      a.u = {actions.row(0).dot(lambda_c_)};  // Eq 29
+      action_pub_->publish(a);
+    }
+    resp_pub_->publish(out);
+    done_ = s.run_end;
+  }
+
+  PendulumRun run_;
+  std::unique_ptr<Arbiter> arbiter_;
+  int seed_ = -1;
+  bool done_ = false;
+  Eigen::VectorXd lambda_c_;
+  std::vector<std::string> ids_;
+  std::map<uint64_t, msg::State> states_;
+  std::map<uint64_t, msg::RlCandidates> cands_;
+  std::map<uint64_t, msg::Responsibility> lr_, lf_;
+  std::shared_ptr<bridge::Publisher<msg::Action>> action_pub_;
+  std::shared_ptr<bridge::Publisher<msg::Responsibility>> resp_pub_;
+  std::shared_ptr<bridge::Subscription<msg::State>> s1_;
+  std::shared_ptr<bridge::Subscription<msg::RlCandidates>> s2_;
+  std::shared_ptr<bridge::Subscription<msg::Responsibility>> s3_, s4_;
+};
+
+}  // namespace mosaic
+
+using mosaic::ArbiterNode;
+MOSAIC_REGISTER_COMPONENT(ArbiterNode, "mosaic::Arbiter")

@@ -1,0 +1,209 @@
+// mosaic_container: hosts plug-in components in one process (the analogue of
+// rclcpp_components' component_container).
+//
+//   mosaic_container --launch FILE --process NAME [options]
+//   mosaic_container --component PLUGIN[=NAME] ... --params FILE [options]
+// options: --dds fastdds|cyclonedds, --ns NS, --domain D, --quick, --seeds N,
+//          --out DIR, --ready-timeout S, --executor single
+// Exit status: 0 when every component finished, 1 when one failed (named on
+// stderr), 2 for bad input (unknown plug-in, missing library, duplicate
+// name, bad parameter), 130/143 after SIGINT/SIGTERM (stopped within 2 s).
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <thread>
+
+#include "component.hpp"
+#include "launch_file.hpp"
+
+using namespace mosaic;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_signal{0};
+void on_signal(int s) { g_signal = s; }
+
+[[noreturn]] void fail(int code, const std::string& msg) {
+  std::cerr << "mosaic_container: " << msg << '\n';
+  std::exit(code);
+}
+
+fs::path exe_dir() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return fs::current_path();
+  buf[n] = 0;
+  return fs::path(buf).parent_path();
+}
+
+/// Loads every libmosaic_component_*.so beside the bridge backends.
+void load_component_libraries() {
+  std::vector<fs::path> dirs;
+  if (const char* d = std::getenv("MOSAIC_COMPONENT_PATH")) dirs.emplace_back(d);
+  dirs.push_back(exe_dir() / ".." / "lib");
+  for (const auto& dir : dirs) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string f = e.path().filename().string();
+      if (f.rfind("libmosaic_component_", 0) != 0 || e.path().extension() != ".so") continue;
+      if (!::dlopen(e.path().c_str(), RTLD_NOW | RTLD_LOCAL))
+        fail(2, "cannot load component library " + e.path().string() + ": " + ::dlerror());
+    }
+  }
+}
+
+struct Spec {
+  std::string plugin, name;
+  YAML::Node parameters;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string launch, process, dds, ns, params_file, out, executor = "single";
+  int domain = -1, seeds = 0;
+  double ready_timeout = 60.0;
+  bool quick = false;
+  std::vector<std::string> component_args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) fail(2, a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--launch") launch = next();
+    else if (a == "--process") process = next();
+    else if (a == "--dds") dds = next();
+    else if (a == "--ns") ns = next();
+    else if (a == "--domain") domain = std::stoi(next());
+    else if (a == "--component") component_args.push_back(next());
+    else if (a == "--params") params_file = next();
+    else if (a == "--quick") quick = true;
+    else if (a == "--seeds") seeds = std::stoi(next());
+    else if (a == "--out") out = next();
+    else if (a == "--ready-timeout") ready_timeout = std::stod(next());
+    else if (a == "--executor") executor = next();
+    else if (a == "-h" || a == "--help") {
+      std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... --params FILE)\n"
+                   "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--out DIR]\n"
+                   "       [--ready-timeout S] [--executor single]\n";
+      return 0;
+    } else fail(2, "unknown option '" + a + "'");
+  }
+  if (executor != "single") fail(2, "--executor: only 'single' is available in this version, got '" + executor + "'");
+
+  std::vector<Spec> specs;
+  std::string transport = "loopback", source;
+  try {
+    if (!launch.empty()) {
+      const LaunchFile lf = load_launch_file(launch);
+      const LaunchProcess* p = lf.find(process);
+      if (!p) fail(2, launch + ": no process named '" + process + "'");
+      if (dds.empty()) dds = p->dds.empty() ? lf.dds : p->dds;
+      if (ns.empty()) ns = lf.ns;
+      if (domain < 0) domain = lf.domain_id;
+      transport = lf.transport;
+      source = launch;
+      for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters});
+    } else {
+      YAML::Node params;
+      if (!params_file.empty()) params = YAML::LoadFile(params_file);
+      source = params_file.empty() ? "(command line)" : params_file;
+      for (const auto& c : component_args) {
+        const auto eq = c.find('=');
+        Spec s{c.substr(0, eq), eq == std::string::npos ? c : c.substr(eq + 1), YAML::Node(YAML::NodeType::Map)};
+        // ROS 2 parameter file shape: <name>: {ros__parameters: {...}}
+        if (params && params[s.name] && params[s.name]["ros__parameters"]) s.parameters = params[s.name]["ros__parameters"];
+        specs.push_back(s);
+      }
+    }
+  } catch (const std::exception& e) {
+    fail(2, e.what());
+  }
+  if (specs.empty()) fail(2, "no components to run (give --launch and --process, or --component)");
+  if (domain < 0) domain = 0;
+
+  load_component_libraries();
+  std::set<std::string> names;
+  for (const auto& s : specs) {
+    if (!component_registry().count(s.plugin)) {
+      std::string known;
+      for (const auto& [k, v] : component_registry()) known += (known.empty() ? "" : ", ") + k;
+      fail(2, "unknown plug-in '" + s.plugin + "' for component '" + s.name + "' (known: " + (known.empty() ? "none found" : known) + ")");
+    }
+    if (!names.insert(s.name).second) fail(2, "duplicate component name '" + s.name + "'");
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::shared_ptr<bridge::Backend> backend;
+  try {
+    bridge::TransportConfig tc;
+    tc.domain_id = domain;
+    tc.profile = transport;
+    backend = bridge::load_backend(bridge::select_vendor(dds), tc);
+  } catch (const std::exception& e) {
+    fail(2, e.what());
+  }
+  auto executor_ptr = std::make_shared<bridge::Executor>();
+  std::vector<std::unique_ptr<Component>> components;
+  std::vector<std::unique_ptr<bridge::Node>> nodes;
+  for (const auto& s : specs) {
+    nodes.push_back(std::make_unique<bridge::Node>(backend, ns, s.name, executor_ptr));
+    nodes.back()->on_qos_incompatible([name = s.name](const std::string& topic, const std::string& policy) {
+      std::fprintf(stderr, "%s: incompatible QoS on %s: %s\n", name.c_str(), topic.c_str(), policy.c_str());
+    });
+    components.push_back(component_registry().at(s.plugin)());
+    ComponentContext ctx{s.name, s.parameters, source, quick, seeds, out};
+    try {
+      components.back()->configure(*nodes.back(), ctx);
+    } catch (const std::exception& e) {
+      fail(2, "component '" + s.name + "': " + e.what());
+    }
+  }
+  // Lock-step start: every expected reader matched, or a named error.
+  const auto ready_by = std::chrono::steady_clock::now() + std::chrono::duration<double>(ready_timeout);
+  for (;;) {
+    std::string missing;
+    for (size_t i = 0; i < components.size(); ++i)
+      for (const auto& m : components[i]->missing_readers()) missing += (missing.empty() ? "" : ", ") + specs[i].name + ": " + m;
+    if (missing.empty()) break;
+    if (g_signal) return 128 + g_signal;
+    if (std::chrono::steady_clock::now() > ready_by)
+      fail(1, "not every reader matched within " + std::to_string(static_cast<int>(ready_timeout)) + " s: " + missing);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  for (auto& c : components) c->start();
+  int code = 0;
+  for (;;) {
+    executor_ptr->spin_some(std::chrono::milliseconds(10));
+    const auto now = std::chrono::steady_clock::now();
+    bool all_done = true;
+    for (size_t i = 0; i < components.size(); ++i) {
+      components[i]->tick(now);
+      if (components[i]->exit_code() != 0) {
+        std::fprintf(stderr, "mosaic_container: component '%s' failed: %s\n", specs[i].name.c_str(),
+                     components[i]->status().c_str());
+        code = 1;
+      }
+      all_done = all_done && components[i]->done();
+    }
+    if (code || all_done) break;
+    if (g_signal) {
+      code = 128 + g_signal;
+      break;
+    }
+  }
+  executor_ptr->stop();
+  components.clear();
+  nodes.clear();
+  backend.reset();
+  return code;
+}

@@ -1,0 +1,33 @@
+#include "pendulum_run.hpp"
+
+#include <stdexcept>
+
+namespace mosaic {
+
+PendulumRun load_pendulum_run(const ComponentContext& ctx) {
+  const YAML::Node p = ctx.parameters;
+  if (!p || !p["config"] || !p["config"].IsScalar())
+    throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': parameter 'config' (the experiment YAML) is required");
+  PendulumRun run;
+  run.config = load_pendulum_config(p["config"].as<std::string>());
+  if (ctx.seeds > 0) run.config.seeds = ctx.seeds;
+  run.schedule = ctx.quick ? run.config.quick_schedule : run.config.schedule;
+  run.pretraining = ctx.quick ? run.config.quick_pretraining : run.config.pretraining;
+  run.run_id = p["run_id"] ? p["run_id"].as<std::string>() : "run";
+  for (const auto& kv : p) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "config" && k != "run_id")
+      throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': unknown parameter '" + k +
+                               "' (known: config, run_id)");
+  }
+  return run;
+}
+
+bridge::Qos lockstep_qos() {
+  bridge::Qos q = *bridge::qos_profile("control");
+  q.history = bridge::Qos::History::keep_all;
+  q.deadline_seconds = 0.0;  // the plant enforces its own deadline on Action
+  return q;
+}
+
+}  // namespace mosaic

@@ -1,0 +1,46 @@
+// What every pendulum component reads from its parameters: the experiment
+// file (the same launch_scripts/pendulum.yaml the library runner uses), with
+// --quick and --seeds applied, and the topic names of one control step.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "component.hpp"
+#include "experiment/pendulum_config.hpp"
+
+namespace mosaic {
+
+struct PendulumRun {
+  PendulumExperimentConfig config;
+  Schedule schedule;
+  PretrainingParams pretraining;
+  std::string run_id;
+};
+
+/// Parameters: config (path, required), run_id (default "run").
+PendulumRun load_pendulum_run(const ComponentContext& context);
+
+/// Topic names (relative to the run's namespace) and their QoS profile.
+namespace topics {
+inline constexpr const char* state = "state";
+inline constexpr const char* action = "action";
+inline constexpr const char* reward_estimate = "reward/estimate";
+inline constexpr const char* reward_responsibility = "reward/responsibility";
+inline constexpr const char* forward_prediction = "forward/prediction";
+inline constexpr const char* forward_responsibility = "forward/responsibility";
+inline constexpr const char* rl_candidates = "rl/candidates";
+inline constexpr const char* rl_responsibility = "rl/responsibility";
+inline constexpr const char* trial_summary = "trial_summary";
+}  // namespace topics
+
+/// The lock-step topics: reliable, keep-all, so no step is ever dropped.
+bridge::Qos lockstep_qos();
+
+inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) {
+  return {v.data(), static_cast<Eigen::Index>(v.size())};
+}
+inline std::vector<double> to_std(const Eigen::Ref<const Eigen::VectorXd>& v) { return {v.data(), v.data() + v.size()}; }
+
+}  // namespace mosaic
