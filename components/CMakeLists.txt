@@ -49,3 +49,7 @@ mosaic_component(recorder recorder/recorder_node.cpp)
 
 add_executable(mosaic_container framework/container_main.cpp)
 target_link_libraries(mosaic_container PRIVATE mosaic_framework ${CMAKE_DL_LIBS})
+
+add_executable(mosaic_launch framework/launch_main.cpp)
+target_link_libraries(mosaic_launch PRIVATE mosaic_framework)
+add_dependencies(mosaic_launch mosaic_container)

@@ -54,7 +54,10 @@ std::string loopback_config(const TransportConfig& c) {
   std::string xml = "<CycloneDDS><Domain id=\"any\"><General><Interfaces>";
   for (const auto& i : c.interfaces) xml += "<NetworkInterface address=\"" + i + "\"/>";
   xml += "</Interfaces><AllowMulticast>false</AllowMulticast></General>";
-  xml += "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex><Peers>";
+  // SPDPInterval 1 s: a participant that starts after our first announcements
+  // still finds us within a second (the default is 30 s).
+  xml += "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>"
+         "<SPDPInterval>1s</SPDPInterval><Peers>";
   for (const auto& p : c.peers) xml += "<Peer address=\"" + p + "\"/>";
   xml += "</Peers></Discovery></Domain></CycloneDDS>";
   return xml;
@@ -150,11 +153,16 @@ class CycloneBackend final : public Backend {
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
     dds_qos_t* qos = make_qos(q);
-    const dds_entity_t w = dds_create_writer(participant_, topic_for(topic, ts), qos, l);
+    const dds_entity_t w = dds_create_writer(publisher(), topic_for(topic, ts), qos, l);
     dds_delete_qos(qos);
     dds_delete_listener(l);
     if (w < 0) throw std::runtime_error("cyclonedds: cannot create a writer on " + topic + ": " + dds_strretcode(w));
     return std::make_unique<CycloneWriter>(w, ts, std::move(cb));
+  }
+
+  void flush(double seconds) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (publisher_ > 0) dds_wait_for_acks(publisher_, static_cast<dds_duration_t>(seconds * 1e9));  // every writer under it
   }
 
   std::unique_ptr<ReaderHandle> create_reader(const std::string& topic, const std::string& type, const Qos& q,
@@ -188,7 +196,14 @@ class CycloneBackend final : public Backend {
     return t;
   }
 
+  dds_entity_t publisher() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (publisher_ <= 0) publisher_ = dds_create_publisher(participant_, nullptr, nullptr);
+    return publisher_;
+  }
+
   dds_entity_t participant_;
+  dds_entity_t publisher_ = 0;
   std::map<std::string, dds_entity_t> topics_;
   std::mutex mutex_;
 };

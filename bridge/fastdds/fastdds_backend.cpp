@@ -12,6 +12,10 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -155,6 +159,9 @@ class FastBackend final : public Backend {
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   }
+  void flush(double seconds) override {
+    publisher_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(seconds));
+  }
   ~FastBackend() override {
     participant_->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -255,6 +262,23 @@ void loopback_qos(const TransportConfig& c, dds::DomainParticipantQos& q) {
     }
 }
 
+/// Participant index for the loopback profile. Cyclone's automatic indices
+/// start at 0 and bind the wildcard address, Fast DDS binds 127.0.0.1: if both
+/// took the same index at the same moment, unicast discovery to that port
+/// would reach only one of them. Fast DDS participants therefore take indices
+/// from 15 up, each held by a lock file for the life of the process, so
+/// concurrent starts on one host never pick the same one. Returns -1 if none is free.
+int claim_participant_index(int domain) {
+  for (int idx = 15; idx < 30; ++idx) {
+    const std::string path = "/tmp/mosaic-fastdds-d" + std::to_string(domain) + "-p" + std::to_string(idx) + ".lock";
+    const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return idx;  // fd stays open: the lock lives with the process
+    ::close(fd);
+  }
+  return -1;
+}
+
 }  // namespace
 }  // namespace mosaic::bridge::fastdds
 
@@ -269,6 +293,12 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
   if (!vendor_file) {
     if (config->profile == "loopback") {
       loopback_qos(*config, q);
+      const int idx = mosaic::bridge::fastdds::claim_participant_index(config->domain_id);
+      if (idx < 0) {
+        *error = "no free participant index in 15..29 on domain " + std::to_string(config->domain_id);
+        return nullptr;
+      }
+      q.wire_protocol().participant_id = idx;
     } else if (config->profile != "lan") {
       *error = "unknown transport profile '" + config->profile + "' (expected loopback or lan)";
       return nullptr;

@@ -180,6 +180,8 @@ int main(int argc, char** argv) {
       fail(1, "not every reader matched within " + std::to_string(static_cast<int>(ready_timeout)) + " s: " + missing);
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d\n", components.size(),
+               backend->vendor().c_str(), ns.c_str(), domain);
   for (auto& c : components) c->start();
   int code = 0;
   for (;;) {
@@ -202,6 +204,7 @@ int main(int argc, char** argv) {
     }
   }
   executor_ptr->stop();
+  backend->flush(code == 0 ? 10.0 : 0.5);  // let the last reliable samples reach their readers
   components.clear();
   nodes.clear();
   backend.reset();

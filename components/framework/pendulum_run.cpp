@@ -24,9 +24,11 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
 }
 
 bridge::Qos lockstep_qos() {
+  // Lock-step keeps at most two steps in flight per topic, so keep-last 100
+  // never overwrites an unacknowledged sample; keep-all would only add the
+  // vendors' resource limits. The plant enforces its own deadline on Action.
   bridge::Qos q = *bridge::qos_profile("control");
-  q.history = bridge::Qos::History::keep_all;
-  q.deadline_seconds = 0.0;  // the plant enforces its own deadline on Action
+  q.deadline_seconds = 0.0;
   return q;
 }
 

@@ -61,6 +61,10 @@ class Backend {
   virtual std::unique_ptr<ReaderHandle> create_reader(const std::string& dds_topic, const std::string& type,
                                                       const Qos& qos, SampleHandler on_sample,
                                                       QosIncompatibleHandler on_incompatible) = 0;
+  /// Waits up to `seconds` until every reliable sample written so far is
+  /// acknowledged by its matched readers; call before a process exits, or the
+  /// last samples may die with the participant.
+  virtual void flush(double seconds) = 0;
 };
 
 }  // namespace mosaic::bridge

@@ -1,0 +1,205 @@
+// mosaic_launch: starts one mosaic_container per process group of a launch
+// YAML, prefixes and collects their output, forwards SIGINT/SIGTERM, and ends
+// the run with a non-zero status naming the process if one dies.
+//
+//   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
+//                 [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "launch_file.hpp"
+
+extern char** environ;
+using namespace mosaic;
+
+namespace {
+
+std::atomic<int> g_signal{0};
+void on_signal(int s) { g_signal = s; }
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  int fd = -1;
+  std::string pending;
+  bool running = true;
+  int status = 0;
+};
+
+std::string exe_dir() {
+  char buf[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  buf[n] = 0;
+  return std::filesystem::path(buf).parent_path().string();
+}
+
+void flush_lines(Child& c, bool all) {
+  size_t pos;
+  while ((pos = c.pending.find('\n')) != std::string::npos) {
+    std::printf("[%s] %s\n", c.name.c_str(), c.pending.substr(0, pos).c_str());
+    c.pending.erase(0, pos + 1);
+  }
+  if (all && !c.pending.empty()) {
+    std::printf("[%s] %s\n", c.name.c_str(), c.pending.c_str());
+    c.pending.clear();
+  }
+  std::fflush(stdout);
+}
+
+void stop_all(std::vector<Child>& children, int sig) {
+  for (auto& c : children)
+    if (c.running) ::kill(c.pid, sig);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  for (auto& c : children) {
+    while (c.running && std::chrono::steady_clock::now() < end) {
+      int st;
+      if (::waitpid(c.pid, &st, WNOHANG) == c.pid) {
+        c.running = false;
+        c.status = st;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
+    if (c.running) {
+      ::kill(c.pid, SIGKILL);
+      ::waitpid(c.pid, &c.status, 0);
+      c.running = false;
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") {
+    std::cout << "usage: mosaic launch FILE.yaml [--dds fastdds|cyclonedds] [--seeds N] [--quick] [--out DIR]\n"
+                 "                            [--domain D] [--ns NS] [--ready-timeout S]\n";
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string file = argv[1];
+  std::vector<std::string> pass;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool takes_value = a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout";
+    if (!takes_value && a != "--quick") {
+      std::cerr << "mosaic launch: unknown option '" << a << "'\n";
+      return 2;
+    }
+    pass.push_back(a);
+    if (takes_value) {
+      if (i + 1 >= argc) {
+        std::cerr << "mosaic launch: " << a << " needs a value\n";
+        return 2;
+      }
+      pass.push_back(argv[++i]);
+    }
+  }
+  LaunchFile lf;
+  try {
+    lf = load_launch_file(file);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << '\n';
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const std::string container = exe_dir() + "/mosaic_container";
+  std::vector<Child> children;
+  for (const auto& p : lf.processes) {
+    int pipefd[2];
+    if (::pipe(pipefd) != 0) return 1;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, pipefd[1], 1);
+    posix_spawn_file_actions_adddup2(&fa, pipefd[1], 2);
+    posix_spawn_file_actions_addclose(&fa, pipefd[0]);
+    std::vector<std::string> args = {container, "--launch", file, "--process", p.name};
+    args.insert(args.end(), pass.begin(), pass.end());
+    std::vector<char*> argvv;
+    for (auto& a : args) argvv.push_back(a.data());
+    argvv.push_back(nullptr);
+    Child c;
+    c.name = p.name;
+    if (posix_spawn(&c.pid, container.c_str(), &fa, nullptr, argvv.data(), environ) != 0) {
+      std::cerr << "mosaic launch: cannot start " << container << " for process '" << p.name << "'\n";
+      stop_all(children, SIGTERM);
+      return 1;
+    }
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(pipefd[1]);
+    c.fd = pipefd[0];
+    ::fcntl(c.fd, F_SETFL, O_NONBLOCK);
+    children.push_back(std::move(c));
+  }
+  int exit_code = 0;
+  std::string failed;
+  for (;;) {
+    std::vector<pollfd> fds;
+    for (auto& c : children)
+      if (c.fd >= 0) fds.push_back({c.fd, POLLIN, 0});
+    if (!fds.empty()) ::poll(fds.data(), fds.size(), 50);
+    for (auto& c : children) {
+      if (c.fd < 0) continue;
+      char buf[4096];
+      ssize_t n;
+      while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
+      flush_lines(c, false);
+      if (n == 0) {
+        ::close(c.fd);
+        c.fd = -1;
+        flush_lines(c, true);
+      }
+    }
+    bool any_running = false;
+    for (auto& c : children) {
+      if (!c.running) continue;
+      int st;
+      if (::waitpid(c.pid, &st, WNOHANG) == c.pid) {
+        c.running = false;
+        c.status = st;
+        const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        if (code != 0 && failed.empty()) {
+          failed = c.name;
+          std::fprintf(stderr, "mosaic launch: process '%s' %s %d; stopping the run\n", c.name.c_str(),
+                       WIFEXITED(st) ? "exited with status" : "was killed by signal", WIFEXITED(st) ? code : WTERMSIG(st));
+          exit_code = 1;
+        }
+      }
+      any_running = any_running || c.running;
+    }
+    if (!failed.empty() && any_running) {
+      stop_all(children, SIGTERM);
+      any_running = false;
+    }
+    if (g_signal && any_running) {
+      stop_all(children, g_signal);
+      exit_code = 128 + g_signal;
+      any_running = false;
+    }
+    if (!any_running) break;
+  }
+  for (auto& c : children)
+    if (c.fd >= 0) {
+      char buf[4096];
+      ssize_t n;
+      while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
+      flush_lines(c, true);
+      ::close(c.fd);
+    }
+  return exit_code;
+}
