@@ -12,7 +12,9 @@ if(MOSAIC_BUILD_TESTS)
   file(GLOB MOSAIC_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cpp)
   add_executable(mosaic_integration_tests ${MOSAIC_INTEGRATION_TESTS})
   target_link_libraries(mosaic_integration_tests PRIVATE GTest::gtest GTest::gtest_main Threads::Threads)
-  target_compile_definitions(mosaic_integration_tests PRIVATE MOSAIC_DDS_PROBE="$<TARGET_FILE:mosaic_dds_probe>")
+  target_compile_definitions(mosaic_integration_tests PRIVATE MOSAIC_DDS_PROBE="$<TARGET_FILE:mosaic_dds_probe>"
+    MOSAIC_LAUNCH_BIN="$<TARGET_FILE:mosaic_launch>" MOSAIC_PENDULUM_BIN="$<TARGET_FILE:mosaic_pendulum>"
+    MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set(MOSAIC_BACKENDS)
   if(MOSAIC_WITH_CYCLONEDDS)
     list(APPEND MOSAIC_BACKENDS mosaic_bridge_cyclonedds)
@@ -20,7 +22,9 @@ if(MOSAIC_BUILD_TESTS)
   if(MOSAIC_WITH_FASTDDS)
     list(APPEND MOSAIC_BACKENDS mosaic_bridge_fastdds)
   endif()
-  add_dependencies(mosaic_integration_tests mosaic_dds_probe ${MOSAIC_BACKENDS})
+  add_dependencies(mosaic_integration_tests mosaic_dds_probe mosaic_launch mosaic_container mosaic_pendulum ${MOSAIC_BACKENDS}
+    mosaic_component_pendulum_plant mosaic_component_reward mosaic_component_forward mosaic_component_rl
+    mosaic_component_arbiter mosaic_component_recorder)
   if(MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
     gtest_discover_tests(mosaic_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)
   endif()

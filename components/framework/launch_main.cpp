@@ -148,6 +148,7 @@ int main(int argc, char** argv) {
   }
   int exit_code = 0;
   std::string failed;
+  std::chrono::steady_clock::time_point grace_until{};
   for (;;) {
     std::vector<pollfd> fds;
     for (auto& c : children)
@@ -183,8 +184,13 @@ int main(int argc, char** argv) {
       any_running = any_running || c.running;
     }
     if (!failed.empty() && any_running) {
-      stop_all(children, SIGTERM);
-      any_running = false;
+      // A grace second first, so the survivors can report what they saw
+      // (the plant's deadline misses), then stop them.
+      if (grace_until == std::chrono::steady_clock::time_point{}) grace_until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+      if (std::chrono::steady_clock::now() >= grace_until) {
+        stop_all(children, SIGTERM);
+        any_running = false;
+      }
     }
     if (g_signal && any_running) {
       stop_all(children, g_signal);
