@@ -1,11 +1,15 @@
 // mosaic_dds_probe: publishes or receives known State and Responsibility
 // samples through the bridge, to test a vendor pair end to end.
-//   mosaic_dds_probe pub|sub --dds VENDOR [--domain D] [--ns NS] [--count N]
-//                    [--qos PROFILE] [--timeout S]
+//   mosaic_dds_probe pub|sub|ping|pong --dds VENDOR [--domain D] [--ns NS]
+//                    [--count N] [--qos PROFILE] [--timeout S]
 // pub waits for a reader, sends N samples of each type and waits until the
 // reader is gone (so reliable samples are not cut off); sub checks every
 // field of every sample and exits 0 once it has all of them. Incompatible QoS
 // is printed as "incompatible qos: TOPIC POLICY" and exits 3.
+// ping/pong: a raw two-process round trip of a State sample (the size the
+// plant sends) over the bridge; ping prints the median round trip, the floor
+// of one lock-step hop (one way = half of it).
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -87,7 +91,7 @@ int main(int argc, char** argv) {
     else if (a == "--timeout") timeout = std::stod(next());
     else usage("unknown option '" + a + "'");
   }
-  if (mode != "pub" && mode != "sub") usage("say pub or sub");
+  if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong") usage("say pub, sub, ping or pong");
   try {
     const auto qos = bridge::qos_profile(qos_name);
     if (!qos) usage("unknown QoS profile '" + qos_name + "'");
@@ -102,6 +106,40 @@ int main(int argc, char** argv) {
       incompatible = true;
     });
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    if (mode == "ping" || mode == "pong") {
+      const bool ping = mode == "ping";
+      auto out = node.create_publisher<msg::State>(ping ? "ping" : "pong", *qos);
+      std::atomic<uint64_t> last{~0ull};
+      std::shared_ptr<bridge::Publisher<msg::State>> echo = out;
+      auto in = node.create_subscription<msg::State>(ping ? "pong" : "ping", *qos, [&, echo](const msg::State& s) {
+        if (ping) last = s.step;
+        else echo->publish(s);
+      });
+      while (out->matched_readers() < 1 || in->matched_writers() < 1) {
+        if (std::chrono::steady_clock::now() > deadline) return 1;
+        std::this_thread::sleep_for(10ms);
+      }
+      if (!ping) {
+        while (std::chrono::steady_clock::now() < deadline && out->matched_readers() > 0) node.executor().spin_some(50ms);
+        return 0;
+      }
+      std::vector<double> rtt;
+      msg::State s = make_state(1);
+      for (int i = 0; i < count + 100; ++i) {  // the first 100 warm up
+        s.step = static_cast<uint64_t>(i);
+        const auto t0 = std::chrono::steady_clock::now();
+        out->publish(s);
+        while (last.load() != s.step) {
+          node.executor().spin_some(std::chrono::microseconds(0));
+          if (std::chrono::steady_clock::now() > deadline) return 1;
+        }
+        if (i >= 100) rtt.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      }
+      std::sort(rtt.begin(), rtt.end());
+      std::printf("round trip median %.1f us (p10 %.1f, p90 %.1f) over %d samples\n", rtt[rtt.size() / 2], rtt[rtt.size() / 10],
+                  rtt[rtt.size() * 9 / 10], count);
+      return 0;
+    }
     if (mode == "pub") {
       auto ps = node.create_publisher<msg::State>("state", *qos);
       auto pr = node.create_publisher<msg::Responsibility>("responsibility", *qos);

@@ -24,6 +24,7 @@ struct ComponentContext {
   std::string source;     // where the parameters came from, for messages
   bool quick = false;     // --quick
   int seeds = 0;          // --seeds (0: from the experiment file)
+  int first_seed = -1;    // --first-seed (-1: from the experiment file)
   std::string out_dir;    // --out
 };
 

@@ -4,7 +4,7 @@
 //   mosaic_container --launch FILE --process NAME [options]
 //   mosaic_container --component PLUGIN[=NAME] ... --params FILE [options]
 // options: --dds fastdds|cyclonedds, --ns NS, --domain D, --quick, --seeds N,
-//          --out DIR, --ready-timeout S, --executor single
+//          --first-seed N, --out DIR, --ready-timeout S, --executor single
 // Exit status: 0 when every component finished, 1 when one failed (named on
 // stderr), 2 for bad input (unknown plug-in, missing library, duplicate
 // name, bad parameter), 130/143 after SIGINT/SIGTERM (stopped within 2 s).
@@ -68,7 +68,7 @@ struct Spec {
 
 int main(int argc, char** argv) {
   std::string launch, process, dds, ns, params_file, out, executor = "single";
-  int domain = -1, seeds = 0;
+  int domain = -1, seeds = 0, first_seed = -1;
   double ready_timeout = 60.0;
   bool quick = false;
   std::vector<std::string> component_args;
@@ -87,12 +87,14 @@ int main(int argc, char** argv) {
     else if (a == "--params") params_file = next();
     else if (a == "--quick") quick = true;
     else if (a == "--seeds") seeds = std::stoi(next());
+    else if (a == "--first-seed") first_seed = std::stoi(next());
     else if (a == "--out") out = next();
     else if (a == "--ready-timeout") ready_timeout = std::stod(next());
     else if (a == "--executor") executor = next();
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... --params FILE)\n"
-                   "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--out DIR]\n"
+                   "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
+                   "       [--out DIR]\n"
                    "       [--ready-timeout S] [--executor single]\n";
       return 0;
     } else fail(2, "unknown option '" + a + "'");
@@ -161,7 +163,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: incompatible QoS on %s: %s\n", name.c_str(), topic.c_str(), policy.c_str());
     });
     components.push_back(component_registry().at(s.plugin)());
-    ComponentContext ctx{s.name, s.parameters, source, quick, seeds, out};
+    ComponentContext ctx{s.name, s.parameters, source, quick, seeds, first_seed, out};
     try {
       components.back()->configure(*nodes.back(), ctx);
     } catch (const std::exception& e) {

@@ -3,7 +3,7 @@
 // the run with a non-zero status naming the process if one dies.
 //
 //   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
-//                 [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
+//                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -88,14 +88,16 @@ void stop_all(std::vector<Child>& children, int sig) {
 int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") {
     std::cout << "usage: mosaic launch FILE.yaml [--dds fastdds|cyclonedds] [--seeds N] [--quick] [--out DIR]\n"
-                 "                            [--domain D] [--ns NS] [--ready-timeout S]\n";
+                 "                            [--first-seed N] [--domain D] [--ns NS] [--ready-timeout S]\n"
+                 "Several runs can share a machine: give each its own --domain (or --ns).\n";
     return argc < 2 ? 2 : 0;
   }
   const std::string file = argv[1];
   std::vector<std::string> pass;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    const bool takes_value = a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout";
+    const bool takes_value = a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
+                             a == "--first-seed";
     if (!takes_value && a != "--quick") {
       std::cerr << "mosaic launch: unknown option '" << a << "'\n";
       return 2;

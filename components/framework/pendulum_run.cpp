@@ -11,6 +11,7 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
   PendulumRun run;
   run.config = load_pendulum_config(p["config"].as<std::string>());
   if (ctx.seeds > 0) run.config.seeds = ctx.seeds;
+  if (ctx.first_seed >= 0) run.config.first_seed = ctx.first_seed;
   run.schedule = ctx.quick ? run.config.quick_schedule : run.config.schedule;
   run.pretraining = ctx.quick ? run.config.quick_pretraining : run.config.pretraining;
   run.run_id = p["run_id"] ? p["run_id"].as<std::string>() : "run";
