@@ -64,9 +64,7 @@ class ArbiterNode final : public Component {
       lambda_c_ = arbiter_->prior(lambda_r, lambda_f);  // Eq 23 alone
     }
     msg::Responsibility out;
-    out.run_id = s.run_id;
-    out.step = s.step;
-    out.sim_time = s.sim_time;
+    stamp(out, s);
     out.layer = "rl";
     out.module_ids = ids_;
     out.lambda = to_std(lambda_c_);
@@ -76,9 +74,7 @@ class ArbiterNode final : public Component {
     if (!s.trial_end) {
       const Eigen::MatrixXd actions = Eigen::Map<const Eigen::MatrixXd>(c.actions.data(), 1, static_cast<Eigen::Index>(c.actions.size()));
       msg::Action a;
-      a.run_id = s.run_id;
-      a.step = s.step;
-      a.sim_time = s.sim_time;
+      stamp(a, s);
       a.u = {actions.row(0).dot(lambda_c_)};  // Eq 29
       action_pub_->publish(a);
     }

@@ -78,6 +78,33 @@ ExponentialFit fit_learning_curve(const std::vector<double>& x, const std::vecto
   return best;
 }
 
+std::vector<SeedBlock> seed_blocks(const SeedResult& seed, int blocks, int K) {
+  std::vector<SeedBlock> out(blocks + 1);
+  for (auto& b : out) {
+    b.lambda.assign(K, 0.0);
+    b.td2.assign(K, 0.0);
+  }
+  for (const auto& tr : seed.trials) {
+    SeedBlock& b = out.at(tr.block);
+    b.mean_reward += tr.cumulative_reward;
+    ++b.trials;
+    b.over_rotations += tr.over_rotated;
+    for (int k = 0; k < K; ++k) {
+      b.lambda[k] += tr.mean_lambda_c[k];
+      b.td2[k] += tr.mean_td2[k];
+    }
+  }
+  for (auto& b : out) {
+    const double n = std::max(1, b.trials);
+    b.mean_reward /= n;
+    for (int k = 0; k < K; ++k) {
+      b.lambda[k] /= n;
+      b.td2[k] /= n;
+    }
+  }
+  return out;
+}
+
 BlockTable block_table(const std::vector<SeedResult>& seeds, const Schedule& schedule, int K) {
   const int B = schedule.blocks();
   BlockTable t;
@@ -87,19 +114,15 @@ BlockTable block_table(const std::vector<SeedResult>& seeds, const Schedule& sch
   t.td2.assign(B + 1, std::vector<double>(K, 0.0));
   std::vector<std::vector<double>> per_seed(B + 1);
   for (const auto& s : seeds) {
-    std::vector<double> sum(B + 1, 0.0);
-    std::vector<int> count(B + 1, 0);
-    for (const auto& tr : s.trials) {
-      sum[tr.block] += tr.cumulative_reward;
-      ++count[tr.block];
+    const auto blocks = seed_blocks(s, B, K);
+    for (int b = 1; b <= B; ++b) {
+      per_seed[b].push_back(blocks[b].mean_reward);
       for (int k = 0; k < K; ++k) {
-        t.lambda[tr.block][k] += tr.mean_lambda_c[k];
-        t.td2[tr.block][k] += tr.mean_td2[k];
+        t.lambda[b][k] += blocks[b].lambda[k] / static_cast<double>(seeds.size());
+        t.td2[b][k] += blocks[b].td2[k] / static_cast<double>(seeds.size());
       }
     }
-    for (int b = 1; b <= B; ++b) per_seed[b].push_back(count[b] ? sum[b] / count[b] : 0.0);
   }
-  const double trials_total = static_cast<double>(seeds.size()) * schedule.trials_per_block;
   for (int b = 1; b <= B; ++b) {
     const auto& v = per_seed[b];
     double m = 0;
@@ -109,10 +132,6 @@ BlockTable block_table(const std::vector<SeedResult>& seeds, const Schedule& sch
     for (double e : v) var += (e - m) * (e - m);
     t.mean[b] = m;
     t.std[b] = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;  // sample std over seeds
-    for (int k = 0; k < K; ++k) {
-      t.lambda[b][k] /= trials_total;
-      t.td2[b][k] /= trials_total;
-    }
   }
   return t;
 }
@@ -125,19 +144,6 @@ double peak_rss_mb() {
   while (std::getline(in, line))
     if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
   return 0.0;
-}
-
-/// Per seed and block: mean lambda_c per module.
-std::vector<double> seed_block_lambda(const SeedResult& s, int block, int K) {
-  std::vector<double> sum(K, 0.0);
-  int n = 0;
-  for (const auto& tr : s.trials)
-    if (tr.block == block) {
-      for (int k = 0; k < K; ++k) sum[k] += tr.mean_lambda_c[k];
-      ++n;
-    }
-  for (auto& v : sum) v /= std::max(1, n);
-  return sum;
 }
 
 int argmax(const std::vector<double>& v) { return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin()); }
@@ -165,8 +171,10 @@ RunSummary summarize(const PendulumExperimentConfig& c, const Schedule& schedule
 
   // Per-seed per-block lambda, once.
   std::vector<std::vector<std::vector<double>>> lam(seeds.size(), std::vector<std::vector<double>>(s.blocks + 1));
-  for (size_t i = 0; i < seeds.size(); ++i)
-    for (int b = 1; b <= s.blocks; ++b) lam[i][b] = seed_block_lambda(seeds[i], b, K);
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    const auto blocks = seed_blocks(seeds[i], s.blocks, K);
+    for (int b = 1; b <= s.blocks; ++b) lam[i][b] = blocks[b].lambda;
+  }
 
   std::vector<std::vector<int>> top_at_compare(seeds.size());
   for (int e = 0; e < sim::kSubEnvironments; ++e) {
@@ -326,24 +334,12 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
     for (int k = 0; k < K; ++k) o << ",td2_" << module_letter(k);
     o << '\n';
     for (const auto& sd : seeds) {
-      const int B = schedule.blocks();
-      std::vector<double> sum(B + 1, 0.0);
-      std::vector<int> n(B + 1, 0), over(B + 1, 0);
-      std::vector<std::vector<double>> lam(B + 1, std::vector<double>(K, 0.0)), td(B + 1, std::vector<double>(K, 0.0));
-      for (const auto& tr : sd.trials) {
-        sum[tr.block] += tr.cumulative_reward;
-        ++n[tr.block];
-        over[tr.block] += tr.over_rotated;
-        for (int k = 0; k < K; ++k) {
-          lam[tr.block][k] += tr.mean_lambda_c[k];
-          td[tr.block][k] += tr.mean_td2[k];
-        }
-      }
-      for (int b = 1; b <= B; ++b) {
-        const double nb = std::max(1, n[b]);
-        o << sd.seed << ',' << b << ',' << sim::name(schedule.at(b)) << ',' << sum[b] / nb << ',' << over[b];
-        for (int k = 0; k < K; ++k) o << ',' << lam[b][k] / nb;
-        for (int k = 0; k < K; ++k) o << ',' << td[b][k] / nb;
+      const auto per_block = seed_blocks(sd, schedule.blocks(), K);
+      for (int b = 1; b <= schedule.blocks(); ++b) {
+        const SeedBlock& blk = per_block[b];
+        o << sd.seed << ',' << b << ',' << sim::name(schedule.at(b)) << ',' << blk.mean_reward << ',' << blk.over_rotations;
+        for (double v : blk.lambda) o << ',' << v;
+        for (double v : blk.td2) o << ',' << v;
         o << '\n';
       }
     }

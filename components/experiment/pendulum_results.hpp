@@ -52,6 +52,15 @@ struct BlockTable {
   std::vector<std::vector<double>> td2;        // [block][module]
 };
 
+/// One seed's block means: cumulative reward, over-rotations, lambda_c and
+/// squared TD error per module. Index = block number (1-based; 0 unused).
+struct SeedBlock {
+  double mean_reward = 0;
+  int trials = 0, over_rotations = 0;
+  std::vector<double> lambda, td2;
+};
+std::vector<SeedBlock> seed_blocks(const SeedResult& seed, int blocks, int modules);
+
 BlockTable block_table(const std::vector<SeedResult>& seeds, const Schedule& schedule, int modules);
 RunSummary summarize(const PendulumExperimentConfig& config, const Schedule& schedule,
                      const std::vector<SeedResult>& seeds);

@@ -32,15 +32,13 @@ class ForwardNode final : public Component {
   void on_state(const msg::State& s) {
     if (!bank_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
-      std::mt19937_64 rng = seed_stream(seed_, 1);
-      bank_ = std::make_unique<ForwardModuleBank>(pretrain_pendulum_modules(run_.config, run_.pretraining, rng).forward);
+      bank_ = std::make_unique<ForwardModuleBank>(pretrained_modules(run_, seed_).forward);
     }
     if (s.trial_start) bank_->reset();
     msg::ForwardPrediction p;
     msg::Responsibility r;
-    p.run_id = r.run_id = s.run_id;
-    p.step = r.step = s.step;
-    p.sim_time = r.sim_time = s.sim_time;
+    stamp(p, s);
+    stamp(r, s);
     p.state_dim = 2;
     p.action_dim = 1;
     r.layer = "forward";

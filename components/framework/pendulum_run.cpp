@@ -24,6 +24,11 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
   return run;
 }
 
+PretrainedModules pretrained_modules(const PendulumRun& run, int seed) {
+  std::mt19937_64 rng = seed_stream(seed, 1);
+  return pretrain_pendulum_modules(run.config, run.pretraining, rng);
+}
+
 bridge::Qos lockstep_qos() {
   // Lock-step keeps at most two steps in flight per topic, so keep-last 100
   // never overwrites an unacknowledged sample; keep-all would only add the

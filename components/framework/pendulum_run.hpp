@@ -8,7 +8,8 @@
 #include <vector>
 
 #include "component.hpp"
-#include "experiment/pendulum_config.hpp"
+#include "experiment/pendulum_experiment.hpp"
+#include "mosaic/msg/State.hpp"
 
 namespace mosaic {
 
@@ -21,6 +22,18 @@ struct PendulumRun {
 
 /// Parameters: config (path, required), run_id (default "run").
 PendulumRun load_pendulum_run(const ComponentContext& context);
+
+/// Seed `seed`'s reward and forward banks after Section 3.1's pretraining
+/// (seed stream 1): the same modules the library runner builds.
+PretrainedModules pretrained_modules(const PendulumRun& run, int seed);
+
+/// The fields every message of step k carries, copied from State(k).
+template <class M>
+void stamp(M& m, const msg::State& s) {
+  m.run_id = s.run_id;
+  m.step = s.step;
+  m.sim_time = s.sim_time;
+}
 
 /// Topic names (relative to the run's namespace) and their QoS profile.
 namespace topics {

@@ -54,8 +54,7 @@ class RecorderNode final : public Component {
     try {
       std::vector<SeedResult> results;
       for (auto& [s, r] : seeds_) {
-        std::mt19937_64 rng = seed_stream(s, 1);
-        r.modules = pretrain_pendulum_modules(run_.config, run_.pretraining, rng);
+        r.modules = pretrained_modules(run_, s);
         results.push_back(std::move(r));
       }
       PendulumExperimentConfig c = run_.config;

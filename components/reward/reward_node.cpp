@@ -31,15 +31,13 @@ class RewardNode final : public Component {
   void on_state(const msg::State& s) {
     if (!bank_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
-      std::mt19937_64 rng = seed_stream(seed_, 1);
-      bank_ = std::make_unique<RewardModuleBank>(pretrain_pendulum_modules(run_.config, run_.pretraining, rng).reward);
+      bank_ = std::make_unique<RewardModuleBank>(pretrained_modules(run_, seed_).reward);
     }
     if (s.trial_start) bank_->reset();
     msg::RewardEstimate e;
     msg::Responsibility r;
-    e.run_id = r.run_id = s.run_id;
-    e.step = r.step = s.step;
-    e.sim_time = r.sim_time = s.sim_time;
+    stamp(e, s);
+    stamp(r, s);
     r.layer = "reward";
     r.module_ids = ids_;
     if (!s.trial_start) {

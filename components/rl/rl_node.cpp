@@ -72,9 +72,7 @@ class RlNode final : public Component {
       bank_ = std::make_unique<RLModuleBank>(run_.config.agent.rl, rng);
     }
     msg::RlCandidates c;
-    c.run_id = s.run_id;
-    c.step = s.step;
-    c.sim_time = s.sim_time;
+    stamp(c, s);
     c.action_dim = 1;
     if (!s.trial_start) {
       const Eigen::MatrixXd xdot_hat = as_vector(p.xdot_hat);
