@@ -26,7 +26,8 @@ if(MOSAIC_BUILD_TESTS)
     mosaic_component_pendulum_plant mosaic_component_reward mosaic_component_forward mosaic_component_rl
     mosaic_component_arbiter mosaic_component_recorder)
   if(MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
-    gtest_discover_tests(mosaic_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds)
+    # One DDS run at a time, so their timing does not depend on each other.
+    gtest_discover_tests(mosaic_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds RESOURCE_LOCK dds_runs)
   endif()
 endif()
 if(MOSAIC_BUILD_BENCHMARKS)

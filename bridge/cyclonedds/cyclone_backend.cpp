@@ -59,7 +59,13 @@ std::string loopback_config(const TransportConfig& c) {
   xml += "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>"
          "<SPDPInterval>1s</SPDPInterval><Peers>";
   for (const auto& p : c.peers) xml += "<Peer address=\"" + p + "\"/>";
-  xml += "</Peers></Discovery></Domain></CycloneDDS>";
+  xml += "</Peers></Discovery>";
+  // Cap the heartbeat interval: Cyclone backs it off to 8 s towards a reader
+  // that does not acknowledge the way it expects (seen with Fast DDS 2.9
+  // readers), so a lost sample could wait seconds for its repair and miss the
+  // plant's deadline. On loopback 50 ms costs nothing.
+  xml += "<Internal><HeartbeatInterval min=\"5ms\" minsched=\"20ms\" max=\"50ms\">20ms</HeartbeatInterval></Internal>";
+  xml += "</Domain></CycloneDDS>";
   return xml;
 }
 
@@ -147,12 +153,13 @@ class CycloneBackend final : public Backend {
   }
 
   std::unique_ptr<WriterHandle> create_writer(const std::string& topic, const std::string& type, const Qos& q,
-                                              QosIncompatibleHandler on_incompatible) override {
+                                              QosIncompatibleHandler on_incompatible, bool ignore_local) override {
     const TypeSupport* ts = require(type);
     auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), {}, ts});
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
     dds_qos_t* qos = make_qos(q);
+    if (ignore_local) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
     const dds_entity_t w = dds_create_writer(publisher(), topic_for(topic, ts), qos, l);
     dds_delete_qos(qos);
     dds_delete_listener(l);
@@ -166,13 +173,15 @@ class CycloneBackend final : public Backend {
   }
 
   std::unique_ptr<ReaderHandle> create_reader(const std::string& topic, const std::string& type, const Qos& q,
-                                              SampleHandler on_sample, QosIncompatibleHandler on_incompatible) override {
+                                              SampleHandler on_sample, QosIncompatibleHandler on_incompatible,
+                                              bool ignore_local) override {
     const TypeSupport* ts = require(type);
     auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts});
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
     dds_lset_data_available(l, on_data_available);
     dds_qos_t* qos = make_qos(q);
+    if (ignore_local) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
     const dds_entity_t r = dds_create_reader(participant_, topic_for(topic, ts), qos, l);
     dds_delete_qos(qos);
     dds_delete_listener(l);

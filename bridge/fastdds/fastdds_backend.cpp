@@ -65,32 +65,61 @@ void apply(const Qos& q, EntityQos& e) {
   e.durability().kind = q.durability == Qos::Durability::transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   e.history().kind = q.history == Qos::History::keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
   e.history().depth = q.depth;
+  if (q.history == Qos::History::keep_all) {
+    // Fast DDS bounds keep-all at 5000 samples by default and then blocks the
+    // writer; unacknowledged samples are few with a 50 ms heartbeat, but a
+    // starved reader must not stall the writer.
+    e.resource_limits().max_samples = 1000000;
+    e.resource_limits().max_samples_per_instance = 1000000;
+  }
   e.deadline().period = seconds(q.deadline_seconds);
   e.lifespan().duration = seconds(q.lifespan_seconds);
 }
 
+/// True when the instance handle (a GUID) belongs to participant `prefix`.
+bool same_participant(const eprosima::fastrtps::rtps::InstanceHandle_t& h, const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+  return eprosima::fastrtps::rtps::iHandle2GUID(h).guidPrefix == prefix;
+}
+
 class WriterListener final : public dds::DataWriterListener {
  public:
-  WriterListener(std::string topic, QosIncompatibleHandler h) : topic_(std::move(topic)), h_(std::move(h)) {}
+  WriterListener(std::string topic, QosIncompatibleHandler h, eprosima::fastrtps::rtps::GuidPrefix_t own)
+      : topic_(std::move(topic)), h_(std::move(h)), own_(own) {}
   void on_offered_incompatible_qos(dds::DataWriter*, const dds::OfferedIncompatibleQosStatus& st) override {
     if (h_) h_(topic_, policy_name(st.last_policy_id));
+  }
+  /// Fast DDS 2.9 cannot list matched readers (get_matched_subscriptions is
+  /// unsupported), so remote ones are counted from the match events.
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& st) override {
+    if (same_participant(st.last_subscription_handle, own_)) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    remote_ += st.current_count_change;
+  }
+  int remote() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return remote_;
   }
 
  private:
   std::string topic_;
   QosIncompatibleHandler h_;
+  eprosima::fastrtps::rtps::GuidPrefix_t own_;
+  mutable std::mutex mutex_;
+  int remote_ = 0;
 };
 
 class ReaderListener final : public dds::DataReaderListener {
  public:
-  ReaderListener(std::string topic, const TypeSupport* t, SampleHandler s, QosIncompatibleHandler h)
-      : topic_(std::move(topic)), type_(t), sample_(std::move(s)), h_(std::move(h)), data_(t->create()) {}
+  ReaderListener(std::string topic, const TypeSupport* t, SampleHandler s, QosIncompatibleHandler h, bool ignore_local,
+                 eprosima::fastrtps::rtps::GuidPrefix_t own)
+      : topic_(std::move(topic)), type_(t), sample_(std::move(s)), h_(std::move(h)), data_(t->create()),
+        ignore_local_(ignore_local), own_(own) {}
   ~ReaderListener() override { type_->destroy(data_); }
   void on_data_available(dds::DataReader* reader) override {
     std::lock_guard<std::mutex> lock(mutex_);
     dds::SampleInfo info;
     while (reader->take_next_sample(data_, &info) == ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) sample_(type_->from_dds, data_);
+      if (info.valid_data && !(ignore_local_ && same_participant(info.publication_handle, own_))) sample_(type_->from_dds, data_);
   }
   void on_requested_incompatible_qos(dds::DataReader*, const dds::RequestedIncompatibleQosStatus& st) override {
     if (h_) h_(topic_, policy_name(st.last_policy_id));
@@ -102,13 +131,15 @@ class ReaderListener final : public dds::DataReaderListener {
   SampleHandler sample_;
   QosIncompatibleHandler h_;
   void* data_;
+  bool ignore_local_;
+  eprosima::fastrtps::rtps::GuidPrefix_t own_;
   std::mutex mutex_;
 };
 
 class FastWriter final : public WriterHandle {
  public:
-  FastWriter(dds::Publisher* pub, dds::DataWriter* w, const TypeSupport* t, std::unique_ptr<WriterListener> l)
-      : pub_(pub), writer_(w), type_(t), listener_(std::move(l)), data_(t->create()) {}
+  FastWriter(dds::Publisher* pub, dds::DataWriter* w, const TypeSupport* t, std::unique_ptr<WriterListener> l, bool ignore_local)
+      : pub_(pub), writer_(w), type_(t), listener_(std::move(l)), data_(t->create()), ignore_local_(ignore_local) {}
   ~FastWriter() override {
     pub_->delete_datawriter(writer_);
     type_->destroy(data_);
@@ -119,6 +150,7 @@ class FastWriter final : public WriterHandle {
     return writer_->write(data_);
   }
   int matched_readers() const override {
+    if (ignore_local_) return listener_->remote();
     dds::PublicationMatchedStatus st;
     writer_->get_publication_matched_status(st);
     return st.current_count;
@@ -130,6 +162,7 @@ class FastWriter final : public WriterHandle {
   const TypeSupport* type_;
   std::unique_ptr<WriterListener> listener_;
   void* data_;
+  bool ignore_local_;
   std::mutex mutex_;
 };
 
@@ -174,24 +207,30 @@ class FastBackend final : public Backend {
   }
 
   std::unique_ptr<WriterHandle> create_writer(const std::string& topic, const std::string& type, const Qos& q,
-                                              QosIncompatibleHandler on_incompatible) override {
+                                              QosIncompatibleHandler on_incompatible, bool ignore_local) override {
     const TypeSupport* ts = require(type);
     dds::Topic* t = topic_for(topic, ts);
     dds::DataWriterQos wq = publisher_->get_default_datawriter_qos();
     apply(q, wq);
-    auto listener = std::make_unique<WriterListener>(topic, std::move(on_incompatible));
+    // Heartbeat every 50 ms (Fast DDS's default is 3 s): a sample lost when a
+    // starved process's receive buffer overflows is repaired at the next
+    // heartbeat, and lock-step waits for every sample.
+    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0.05);
+    auto listener = std::make_unique<WriterListener>(topic, std::move(on_incompatible), participant_->guid().guidPrefix);
     dds::DataWriter* w = publisher_->create_datawriter(t, wq, listener.get(), dds::StatusMask::all());
     if (!w) throw std::runtime_error("fastdds: cannot create a writer on " + topic);
-    return std::make_unique<FastWriter>(publisher_, w, ts, std::move(listener));
+    return std::make_unique<FastWriter>(publisher_, w, ts, std::move(listener), ignore_local);
   }
 
   std::unique_ptr<ReaderHandle> create_reader(const std::string& topic, const std::string& type, const Qos& q,
-                                              SampleHandler on_sample, QosIncompatibleHandler on_incompatible) override {
+                                              SampleHandler on_sample, QosIncompatibleHandler on_incompatible,
+                                              bool ignore_local) override {
     const TypeSupport* ts = require(type);
     dds::Topic* t = topic_for(topic, ts);
     dds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
     apply(q, rq);
-    auto listener = std::make_unique<ReaderListener>(topic, ts, std::move(on_sample), std::move(on_incompatible));
+    auto listener = std::make_unique<ReaderListener>(topic, ts, std::move(on_sample), std::move(on_incompatible), ignore_local,
+                                                     participant_->guid().guidPrefix);
     dds::DataReader* r = subscriber_->create_datareader(t, rq, listener.get(), dds::StatusMask::all());
     if (!r) throw std::runtime_error("fastdds: cannot create a reader on " + topic);
     return std::make_unique<FastReader>(subscriber_, r, std::move(listener));

@@ -117,9 +117,56 @@ void Executor::stop() {
   cv_.notify_all();
 }
 
-Node::Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor)
+Node::Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor,
+           bool intra_process)
     : backend_(std::move(backend)), ns_(std::move(ns)), name_(std::move(name)),
-      executor_(executor ? std::move(executor) : std::make_shared<Executor>()) {}
+      executor_(executor ? std::move(executor) : std::make_shared<Executor>()), intra_(intra_process) {}
+
+IntraProcess& IntraProcess::instance() {
+  static IntraProcess ipm;
+  return ipm;
+}
+
+int IntraProcess::add(const std::string& topic, std::type_index type, Deliver deliver) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  entries_.push_back({next_id_, topic, type, std::move(deliver)});
+  return next_id_++;
+}
+
+int IntraProcess::add_publisher(const std::string& topic, std::type_index type) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  entries_.push_back({next_id_, topic, type, Deliver{}});
+  return next_id_++;
+}
+
+int IntraProcess::count_publishers(const std::string& topic, std::type_index type) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  int n = 0;
+  for (const auto& e : entries_) n += e.topic == topic && e.type == type && !e.deliver;
+  return n;
+}
+
+void IntraProcess::remove(int id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto it = entries_.begin(); it != entries_.end(); ++it)
+    if (it->id == id) {
+      entries_.erase(it);
+      return;
+    }
+}
+
+int IntraProcess::count(const std::string& topic, std::type_index type) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  int n = 0;
+  for (const auto& e : entries_) n += e.topic == topic && e.type == type && e.deliver;
+  return n;
+}
+
+void IntraProcess::publish(const std::string& topic, std::type_index type, const std::shared_ptr<const void>& msg) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& e : entries_)
+    if (e.topic == topic && e.type == type && e.deliver) e.deliver(msg);
+}
 
 QosIncompatibleHandler Node::qos_handler() {
   std::weak_ptr<QosIncompatibleHandler> h = qos_handler_ptr_;

@@ -143,14 +143,23 @@ int main(int argc, char** argv) {
     if (mode == "pub") {
       auto ps = node.create_publisher<msg::State>("state", *qos);
       auto pr = node.create_publisher<msg::Responsibility>("responsibility", *qos);
-      while ((ps->matched_readers() < 1 || pr->matched_readers() < 1) && !incompatible) {
+      // The reader says when it sees us from its side too; a writer-side match
+      // alone can come first, and samples sent then would be dropped.
+      std::atomic<bool> ready{false};
+      auto rs = node.create_subscription<msg::Action>("ready", *bridge::qos_profile("latched"),
+                                                      [&](const msg::Action&) { ready = true; });
+      while ((ps->matched_readers() < 1 || pr->matched_readers() < 1 || !ready) && !incompatible) {
+        node.executor().spin_some(std::chrono::milliseconds(0));
         if (std::chrono::steady_clock::now() > deadline) {
           std::cerr << "mosaic_dds_probe pub: no reader matched on " << ps->topic() << " within " << timeout << " s\n";
           return 1;
         }
         std::this_thread::sleep_for(10ms);
       }
-      if (incompatible) return 3;
+      if (incompatible) {
+        std::this_thread::sleep_for(3s);  // stay, so the peer's discovery sees us and reports it too
+        return 3;
+      }
       for (int i = 0; i < count; ++i) {
         ps->publish(make_state(i));
         pr->publish(make_resp(i));
@@ -169,7 +178,13 @@ int main(int argc, char** argv) {
       if (!(r == make_resp(resps))) ++bad;
       ++resps;
     });
+    auto ready = node.create_publisher<msg::Action>("ready", *bridge::qos_profile("latched"));
+    bool announced = false;
     while ((states < count || resps < count) && !incompatible) {
+      if (!announced && ss->matched_writers() > 0 && sr->matched_writers() > 0) {
+        ready->publish(msg::Action{});  // latched: reaches the writer whenever it matches
+        announced = true;
+      }
       if (std::chrono::steady_clock::now() > deadline) {
         std::cerr << "mosaic_dds_probe sub: got " << states << " State and " << resps << " Responsibility of " << count
                   << " on " << ss->topic() << " (" << ss->matched_writers() << " writers matched)\n";
@@ -177,7 +192,10 @@ int main(int argc, char** argv) {
       }
       node.executor().spin_some(50ms);
     }
-    if (incompatible) return 3;
+    if (incompatible) {
+      std::this_thread::sleep_for(3s);  // stay, so the peer's discovery sees us and reports it too
+      return 3;
+    }
     std::printf("received %d %d mismatched %d\n", states, resps, bad);
     return bad == 0 ? 0 : 4;
   } catch (const std::exception& e) {

@@ -32,6 +32,10 @@ class ArbiterNode final : public Component {
     for (int k = 0; k < run_.config.agent.rl.modules; ++k) ids_.push_back(module_letter(k));
     require_readers(action_pub_, 1);
     require_readers(resp_pub_, 2);
+    require_writers(s1_);
+    require_writers(s2_);
+    require_writers(s3_);
+    require_writers(s4_);
   }
   bool done() const override { return done_; }
 

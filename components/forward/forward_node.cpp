@@ -25,6 +25,7 @@ class ForwardNode final : public Component {
     for (int i = 0; i < run_.config.forward.bank.modules; ++i) ids_.push_back("f_" + std::to_string(i + 1));
     require_readers(pred_pub_, 1);
     require_readers(resp_pub_, 1);
+    require_writers(sub_);
   }
   bool done() const override { return done_; }
 

@@ -34,14 +34,15 @@ class Component {
   /// Create publishers and subscriptions. Throws std::runtime_error with a
   /// message naming the bad parameter.
   virtual void configure(bridge::Node& node, const ComponentContext& context) = 0;
-  /// Publishers whose expected readers are not matched yet, as
-  /// "topic (m of n readers)". The container starts the run only when every
+  /// Publishers whose expected readers, and subscriptions whose expected
+  /// writers, are not matched yet, as "topic (m of n readers)". The container starts the run only when every
   /// component's list is empty (lock-step: no sample is lost to discovery).
   std::vector<std::string> missing_readers() const {
     std::vector<std::string> out;
     for (const auto& r : requirements_) {
       const int m = r.matched();
-      if (m < r.readers) out.push_back(r.topic + " (" + std::to_string(m) + " of " + std::to_string(r.readers) + " readers)");
+      if (m < r.count)
+        out.push_back(r.topic + " (" + std::to_string(m) + " of " + std::to_string(r.count) + (r.writers ? " writers)" : " readers)"));
     }
     return out;
   }
@@ -59,13 +60,21 @@ class Component {
   /// Declares that `publisher` needs `readers` matched readers before the run starts.
   template <class P>
   void require_readers(const std::shared_ptr<P>& publisher, int readers) {
-    requirements_.push_back({publisher->topic(), readers, [publisher] { return publisher->matched_readers(); }});
+    requirements_.push_back({publisher->topic(), readers, false, [publisher] { return publisher->matched_readers(); }});
+  }
+  /// Declares that `subscription` needs `writers` matched writers, seen from
+  /// the reader's side: some vendor pairings match a writer to a reader before
+  /// the reader knows the writer, and the first samples would be lost.
+  template <class S>
+  void require_writers(const std::shared_ptr<S>& subscription, int writers = 1) {
+    requirements_.push_back({subscription->topic(), writers, true, [subscription] { return subscription->matched_writers(); }});
   }
 
  private:
   struct Requirement {
     std::string topic;
-    int readers;
+    int count;
+    bool writers;
     std::function<int()> matched;
   };
   std::vector<Requirement> requirements_;

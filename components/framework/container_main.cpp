@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
 
   std::vector<Spec> specs;
   std::string transport = "loopback", source;
+  bool intra_process = true;
   try {
     if (!launch.empty()) {
       const LaunchFile lf = load_launch_file(launch);
@@ -112,6 +113,7 @@ int main(int argc, char** argv) {
       if (ns.empty()) ns = lf.ns;
       if (domain < 0) domain = lf.domain_id;
       transport = lf.transport;
+      intra_process = lf.intra_process;
       source = launch;
       for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters});
     } else {
@@ -158,7 +160,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<Component>> components;
   std::vector<std::unique_ptr<bridge::Node>> nodes;
   for (const auto& s : specs) {
-    nodes.push_back(std::make_unique<bridge::Node>(backend, ns, s.name, executor_ptr));
+    nodes.push_back(std::make_unique<bridge::Node>(backend, ns, s.name, executor_ptr, intra_process));
     nodes.back()->on_qos_incompatible([name = s.name](const std::string& topic, const std::string& policy) {
       std::fprintf(stderr, "%s: incompatible QoS on %s: %s\n", name.c_str(), topic.c_str(), policy.c_str());
     });

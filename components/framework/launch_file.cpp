@@ -26,6 +26,7 @@ LaunchFile load_launch_file(const std::string& path) {
     run.string("dds", lf.dds);
     run.string("transport", lf.transport);
     run.string("parameters", experiment);
+    run.boolean("intra_process", lf.intra_process);
     if (lf.transport != "loopback" && lf.transport != "lan")
       run.fail("transport", "expected loopback or lan, got '" + lf.transport + "'");
     if (!lf.dds.empty() && lf.dds != "fastdds" && lf.dds != "cyclonedds")

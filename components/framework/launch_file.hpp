@@ -6,6 +6,7 @@
 //     domain_id: 0
 //     dds: cyclonedds            # default vendor; --dds overrides every process
 //     transport: loopback        # loopback | lan
+//     intra_process: true        # deliver in-process without serialising (default)
 //     parameters: pendulum.yaml  # experiment file, relative to this file
 //   processes:
 //     - name: learners
@@ -37,6 +38,7 @@ struct LaunchProcess {
 struct LaunchFile {
   std::string path, ns = "mosaic", dds, transport = "loopback";
   int domain_id = 0;
+  bool intra_process = true;
   std::vector<LaunchProcess> processes;
   const LaunchProcess* find(const std::string& name) const;
 };

@@ -30,10 +30,13 @@ PretrainedModules pretrained_modules(const PendulumRun& run, int seed) {
 }
 
 bridge::Qos lockstep_qos() {
-  // Lock-step keeps at most two steps in flight per topic, so keep-last 100
-  // never overwrites an unacknowledged sample; keep-all would only add the
-  // vendors' resource limits. The plant enforces its own deadline on Action.
+  // Keep-all: a writer must never drop a sample a reader has not
+  // acknowledged yet. With keep-last, a reader that lost a sample on the wire
+  // and acknowledges late (a starved process, or Fast DDS's slow default
+  // heartbeat) could find it overwritten in the writer's history, and the
+  // lock-step run would stall for good. The plant enforces its own deadline.
   bridge::Qos q = *bridge::qos_profile("control");
+  q.history = bridge::Qos::History::keep_all;
   q.deadline_seconds = 0.0;
   return q;
 }

@@ -48,7 +48,7 @@ inline constexpr const char* rl_responsibility = "rl/responsibility";
 inline constexpr const char* trial_summary = "trial_summary";
 }  // namespace topics
 
-/// The lock-step topics: reliable keep-last 100 (the control profile without its deadline).
+/// The lock-step topics: reliable, keep-all (the control profile, keep-all, no deadline).
 bridge::Qos lockstep_qos();
 
 inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) {

@@ -47,6 +47,8 @@ class PendulumPlant final : public Component {
         topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) { rl_[r.step] = r; advance(); });
     require_readers(state_pub_, 4);
     require_readers(summary_pub_, 1);
+    require_writers(action_sub_);
+    require_writers(resp_sub_);
   }
   void start() override {
     seed_index_ = 0;

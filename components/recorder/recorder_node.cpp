@@ -25,6 +25,7 @@ class RecorderNode final : public Component {
     expected_ = static_cast<long long>(run_.config.seeds) * run_.schedule.blocks() * run_.schedule.trials_per_block;
     sub_ = node.create_subscription<msg::TrialSummary>(topics::trial_summary, lockstep_qos(),
                                                        [this](const msg::TrialSummary& t) { on_trial(t); });
+    require_writers(sub_);
   }
   void start() override { t0_ = std::chrono::steady_clock::now(); }
   bool done() const override { return done_; }

@@ -24,6 +24,7 @@ class RewardNode final : public Component {
     for (int j = 0; j < run_.config.reward.bank.modules; ++j) ids_.push_back("r_" + std::to_string(j + 1));
     require_readers(estimate_pub_, 1);
     require_readers(resp_pub_, 1);
+    require_writers(sub_);
   }
   bool done() const override { return done_; }
 

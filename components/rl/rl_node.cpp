@@ -32,6 +32,10 @@ class RlNode final : public Component {
     s4_ = node.create_subscription<msg::Responsibility>(topics::rl_responsibility, q,
                                                         [this](const msg::Responsibility& m) { resps_[m.step] = m; pump(); });
     require_readers(pub_, 1);
+    require_writers(s1_);
+    require_writers(s2_);
+    require_writers(s3_);
+    require_writers(s4_);
   }
   bool done() const override { return done_; }
 

@@ -40,6 +40,7 @@ class WriterHandle {
   virtual ~WriterHandle() = default;
   /// Publishes the neutral message at `neutral` (type as created). False on failure.
   virtual bool write(const void* neutral) = 0;
+  /// Matched readers; with ignore_local, only those of other participants.
   virtual int matched_readers() const = 0;
 };
 
@@ -56,11 +57,15 @@ class Backend {
   /// Message types this backend can carry (the neutral names, e.g. "State").
   virtual std::vector<std::string> types() const = 0;
   /// dds_topic: the wire name, e.g. "rt/run1/state"; type: a neutral name.
+  /// ignore_local: this participant's own readers and writers are not
+  /// matched (or their samples are dropped): the Node delivers those
+  /// in-process, without serialising.
   virtual std::unique_ptr<WriterHandle> create_writer(const std::string& dds_topic, const std::string& type,
-                                                      const Qos& qos, QosIncompatibleHandler on_incompatible) = 0;
+                                                      const Qos& qos, QosIncompatibleHandler on_incompatible,
+                                                      bool ignore_local) = 0;
   virtual std::unique_ptr<ReaderHandle> create_reader(const std::string& dds_topic, const std::string& type,
                                                       const Qos& qos, SampleHandler on_sample,
-                                                      QosIncompatibleHandler on_incompatible) = 0;
+                                                      QosIncompatibleHandler on_incompatible, bool ignore_local) = 0;
   /// Waits up to `seconds` until every reliable sample written so far is
   /// acknowledged by its matched readers; call before a process exits, or the
   /// last samples may die with the participant.

@@ -11,6 +11,9 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <typeindex>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include "mosaic/bridge/backend.hpp"
@@ -50,14 +53,59 @@ class Executor {
   bool stopped_ = false;
 };
 
+/// In-process delivery, as rclcpp's intra-process manager does: a sample
+/// published in this process reaches this process's subscriptions of the
+/// same topic as a shared, immutable object, without serialisation; DDS
+/// carries it only when a reader in another participant is matched.
+class IntraProcess {
+ public:
+  using Deliver = std::function<void(const std::shared_ptr<const void>&)>;
+  static IntraProcess& instance();
+  int add(const std::string& topic, std::type_index type, Deliver deliver);
+  /// A publisher of this process (no delivery function): counted by count_publishers.
+  int add_publisher(const std::string& topic, std::type_index type);
+  void remove(int id);
+  int count(const std::string& topic, std::type_index type) const;
+  int count_publishers(const std::string& topic, std::type_index type) const;
+  void publish(const std::string& topic, std::type_index type, const std::shared_ptr<const void>& msg) const;
+
+ private:
+  struct Entry {
+    int id;
+    std::string topic;
+    std::type_index type;
+    Deliver deliver;  // empty for a publisher
+  };
+  mutable std::mutex mutex_;
+  std::vector<Entry> entries_;
+  int next_id_ = 1;
+};
+
 template <class T>
 class Publisher {
  public:
-  Publisher(std::unique_ptr<WriterHandle> w, std::string topic) : writer_(std::move(w)), topic_(std::move(topic)) {}
+  Publisher(std::unique_ptr<WriterHandle> w, std::string topic, bool intra_process)
+      : writer_(std::move(w)), topic_(std::move(topic)), intra_(intra_process) {
+    if (intra_) intra_id_ = IntraProcess::instance().add_publisher(topic_, typeid(T));
+  }
+  ~Publisher() {
+    if (intra_id_) IntraProcess::instance().remove(intra_id_);
+  }
+  Publisher(const Publisher&) = delete;
+  Publisher& operator=(const Publisher&) = delete;
   void publish(const T& msg) {
+    if (intra_) {
+      auto& ipm = IntraProcess::instance();
+      if (ipm.count(topic_, typeid(T)) > 0) ipm.publish(topic_, typeid(T), std::make_shared<const T>(msg));
+      if (writer_->matched_readers() == 0) return;  // no reader outside this participant
+    }
     if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
   }
-  int matched_readers() const { return writer_->matched_readers(); }
+  /// Readers in other participants, plus this process's subscriptions when
+  /// delivering in-process.
+  int matched_readers() const {
+    return writer_->matched_readers() + (intra_ ? IntraProcess::instance().count(topic_, typeid(T)) : 0);
+  }
   /// Waits until at least n readers are matched, so no sample is lost to discovery.
   bool wait_for_readers(int n, std::chrono::duration<double> timeout) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
@@ -72,24 +120,38 @@ class Publisher {
  private:
   std::unique_ptr<WriterHandle> writer_;
   std::string topic_;
+  bool intra_;
+  int intra_id_ = 0;
 };
 
 template <class T>
 class Subscription {
  public:
   explicit Subscription(std::string topic) : topic_(std::move(topic)) {}
+  ~Subscription() {
+    if (intra_id_) IntraProcess::instance().remove(intra_id_);
+  }
   void attach(std::unique_ptr<ReaderHandle> r) { reader_ = std::move(r); }
-  int matched_writers() const { return reader_->matched_writers(); }
+  void attach_intra_process(int id) { intra_id_ = id; }
+  /// Writers in other participants, plus this process's publishers when
+  /// delivering in-process.
+  int matched_writers() const {
+    return reader_->matched_writers() + (intra_id_ ? IntraProcess::instance().count_publishers(topic_, typeid(T)) : 0);
+  }
   const std::string& topic() const { return topic_; }
 
  private:
   std::unique_ptr<ReaderHandle> reader_;
   std::string topic_;
+  int intra_id_ = 0;
 };
 
 class Node {
  public:
-  Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor = nullptr);
+  /// intra_process: deliver to this process's subscriptions without DDS
+  /// (the default); false sends every sample through the vendor.
+  Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor = nullptr,
+       bool intra_process = true);
 
   const std::string& name() const { return name_; }
   const std::string& ns() const { return ns_; }
@@ -103,7 +165,7 @@ class Node {
   template <class T>
   std::shared_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& qos) {
     const std::string wire = ros_topic(ns_, topic);
-    return std::make_shared<Publisher<T>>(backend_->create_writer(wire, T::kName, qos, qos_handler()), wire);
+    return std::make_shared<Publisher<T>>(backend_->create_writer(wire, T::kName, qos, qos_handler(), intra_), wire, intra_);
   }
 
   /// `callback` runs on the executor's thread, never on a vendor thread.
@@ -118,7 +180,13 @@ class Node {
       convert(sample, msg.get());
       if (auto e = ex.lock()) e->post([callback, msg] { callback(*msg); });
     };
-    sub->attach(backend_->create_reader(wire, T::kName, qos, handler, qos_handler()));
+    sub->attach(backend_->create_reader(wire, T::kName, qos, handler, qos_handler(), intra_));
+    if (intra_) {
+      sub->attach_intra_process(IntraProcess::instance().add(wire, typeid(T), [ex, callback](const std::shared_ptr<const void>& m) {
+        auto msg = std::static_pointer_cast<const T>(m);
+        if (auto e = ex.lock()) e->post([callback, msg] { callback(*msg); });
+      }));
+    }
     return sub;
   }
 
@@ -128,6 +196,7 @@ class Node {
   std::shared_ptr<Backend> backend_;
   std::string ns_, name_;
   std::shared_ptr<Executor> executor_;
+  bool intra_ = true;
   std::shared_ptr<QosIncompatibleHandler> qos_handler_ptr_ = std::make_shared<QosIncompatibleHandler>();
 };
 
