@@ -14,14 +14,21 @@ std::mt19937_64 seed_stream(int seed, int stream) {
   return std::mt19937_64(seq);
 }
 
-namespace {
-
 Eigen::Vector2d random_initial_state(const sim::PendulumTaskParams& task, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> th(-task.initial_theta_range, task.initial_theta_range);
   std::uniform_real_distribution<double> om(-task.initial_theta_dot_range, task.initial_theta_dot_range);
   const double theta = th(rng);
   return {wrap_angle(theta), om(rng)};
 }
+
+OverRotationTerminal over_rotation_terminal(const sim::PendulumTaskParams& task, double dt) {
+  OverRotationTerminal t;
+  t.steps = static_cast<int>(std::lround(task.over_rotation_penalty_seconds / dt));
+  t.reward_rate = task.over_rotation_penalty_seconds > 0 ? -task.over_rotation_penalty / task.over_rotation_penalty_seconds : 0.0;
+  return t;
+}
+
+namespace {
 
 void check_finite(const Eigen::Vector2d& x, int seed, int block, int trial, int step) {
   if (!x.allFinite())
@@ -117,9 +124,7 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
   const sim::Pendulum plant(c.plant);
   const int steps = static_cast<int>(std::lround(c.task.trial_seconds / c.plant.dt));
   const int K = agent->rl_modules();
-  const int penalty_steps = static_cast<int>(std::lround(c.task.over_rotation_penalty_seconds / c.plant.dt));
-  const double penalty_rate =
-      c.task.over_rotation_penalty_seconds > 0 ? -c.task.over_rotation_penalty / c.task.over_rotation_penalty_seconds : 0.0;
+  const OverRotationTerminal terminal = over_rotation_terminal(c.task, c.plant.dt);
   result.trials.reserve(static_cast<size_t>(schedule.blocks()) * schedule.trials_per_block);
   Eigen::VectorXd lambda_sum(K), td2_sum(K);
   for (int block = 1; block <= schedule.blocks(); ++block) {
@@ -167,7 +172,7 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
       td2_sum += agent->td_errors().array().square().matrix();
       ++transitions;
       if (rec.over_rotated) {
-        agent->terminal(x, penalty_rate, penalty_steps);
+        agent->terminal(x, terminal.reward_rate, terminal.steps);
         rec.cumulative_reward -= c.task.over_rotation_penalty;
       }
       result.control_steps += rec.steps;

@@ -51,6 +51,19 @@ struct NonFiniteState : std::runtime_error {
 
 StateSpace pendulum_state_space();
 
+/// theta(0) ~ U[-a, a] (wrapped), theta_dot(0) ~ U[-b, b] (Section 3.2). The
+/// library runner and the plant component both draw through this, so their
+/// random streams stay identical.
+Eigen::Vector2d random_initial_state(const sim::PendulumTaskParams& task, std::mt19937_64& rng);
+
+/// Over-rotation as terminal TD steps (Doya's "-1 for 1 s"): the reward rate
+/// and the number of steps at the final state (see RLModuleBank::terminal_update).
+struct OverRotationTerminal {
+  double reward_rate = 0.0;
+  int steps = 0;
+};
+OverRotationTerminal over_rotation_terminal(const sim::PendulumTaskParams& task, double dt);
+
 PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& config, const PretrainingParams& pretraining,
                                             std::mt19937_64& rng);
 

@@ -79,10 +79,7 @@ class PendulumPlant final : public Component {
     begin_trial();
   }
   void begin_trial() {
-    std::uniform_real_distribution<double> th(-run_.config.task.initial_theta_range, run_.config.task.initial_theta_range);
-    std::uniform_real_distribution<double> om(-run_.config.task.initial_theta_dot_range, run_.config.task.initial_theta_dot_range);
-    const double theta = th(rng_);
-    x_ = Eigen::Vector2d(wrap_angle(theta), om(rng_));
+    x_ = random_initial_state(run_.config.task, rng_);
     env_ = run_.schedule.at(block_);
     cumulative_ = 0.0;
     trial_steps_ = 0;

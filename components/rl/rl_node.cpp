@@ -48,10 +48,8 @@ class RlNode final : public Component {
         const Eigen::VectorXd lambda = as_vector(it->second.lambda);
         if (!pending_.trial_start) bank_->learn(lambda);  // Eqs 25-27
         if (pending_.trial_end && pending_.over_rotated) {
-          const auto& t = run_.config.task;
-          const int steps = static_cast<int>(std::lround(t.over_rotation_penalty_seconds / run_.config.plant.dt));
-          const double rate = t.over_rotation_penalty_seconds > 0 ? -t.over_rotation_penalty / t.over_rotation_penalty_seconds : 0.0;
-          bank_->terminal_update(as_vector(pending_.x), rate, steps, lambda);
+          const OverRotationTerminal t = over_rotation_terminal(run_.config.task, run_.config.plant.dt);
+          bank_->terminal_update(as_vector(pending_.x), t.reward_rate, t.steps, lambda);
         }
         resps_.erase(resps_.begin(), std::next(it));
         learning_pending_ = false;
