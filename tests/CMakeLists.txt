@@ -29,6 +29,14 @@ if(MOSAIC_BUILD_TESTS)
     # One DDS run at a time, so their timing does not depend on each other.
     gtest_discover_tests(mosaic_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds RESOURCE_LOCK dds_runs)
   endif()
+
+  # ROS 2 wire compatibility: our samples decoded by rosidl introspection.
+  if(MOSAIC_ROSIDL_ENABLED AND MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
+    add_executable(mosaic_interop_tests interop/wire_compat_test.cpp interop/introspection_cdr.cpp)
+    target_link_libraries(mosaic_interop_tests PRIVATE mosaic_bridge mosaic_msgs_introspection_cpp GTest::gtest Threads::Threads)
+    add_dependencies(mosaic_interop_tests ${MOSAIC_BACKENDS})
+    gtest_discover_tests(mosaic_interop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS "dds;ros2" RESOURCE_LOCK dds_runs)
+  endif()
 endif()
 if(MOSAIC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -107,7 +107,16 @@ def neutral_header(name, fields):
         else:
             out.append("  %s %s = %s;" % (SCALARS[kind][0], member, SCALARS[kind][2]))
     out.append("  bool operator==(const %s&) const = default;" % name)
-    out += ["};", "", "}  // namespace mosaic::msg", ""]
+    out.append("};")
+    # A field visitor in declaration order: generic code (the wire tests, a
+    # printer) walks a message without knowing its type.
+    for const in ("const ", ""):
+        out += ["", "/// Calls f(\"field\", value) for every field of m, in IDL order.",
+                "template <class F>",
+                "void for_each_field(%s%s& m, F&& f) {" % (const, name)]
+        out += ['  f("%s", m.%s);' % (member, member) for _, member in fields]
+        out.append("}")
+    out += ["", "}  // namespace mosaic::msg", ""]
     return "\n".join(out)
 
 

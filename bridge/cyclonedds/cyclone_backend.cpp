@@ -1,5 +1,6 @@
 // Eclipse Cyclone DDS 0.10 backend of the bridge.
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 #include <cstddef>
 #include <cstdlib>
@@ -44,7 +45,13 @@ dds_qos_t* make_qos(const Qos& q) {
   dds_qset_reliability(qos, q.reliability == Qos::Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_MSECS(100));
   dds_qset_durability(qos, q.durability == Qos::Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(qos, q.history == Qos::History::keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST, q.depth);
+  const dds_history_kind_t history = q.history == Qos::History::keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST;
+  dds_qset_history(qos, history, q.depth);
+  // What a transient-local writer keeps for late joiners is the durability
+  // service's history, which Cyclone defaults to keep-last 1; Fast DDS keeps
+  // the writer's history. Make it the history, as rmw_cyclonedds_cpp does.
+  if (q.durability == Qos::Durability::transient_local)
+    dds_qset_durability_service(qos, 0, history, q.depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   dds_qset_deadline(qos, seconds(q.deadline_seconds));
   dds_qset_lifespan(qos, seconds(q.lifespan_seconds));
   return qos;
@@ -74,6 +81,8 @@ struct Callbacks {
   QosIncompatibleHandler incompatible;
   SampleHandler sample;
   const TypeSupport* type = nullptr;
+  SerializedHandler serialized;
+  std::vector<std::uint8_t> buffer;  // reused by on_serialized_available
 };
 
 void on_offered_incompatible(dds_entity_t, const dds_offered_incompatible_qos_status_t st, void* arg) {
@@ -97,6 +106,22 @@ void on_data_available(dds_entity_t reader, void* arg) {
     for (dds_return_t i = 0; i < n; ++i)
       if (infos[i].valid_data) cb->sample(cb->type->from_dds, samples[i]);
     dds_return_loan(reader, samples, n);
+  }
+}
+
+void on_serialized_available(dds_entity_t reader, void* arg) {
+  auto* cb = static_cast<Callbacks*>(arg);
+  for (;;) {
+    ddsi_serdata* sd = nullptr;
+    dds_sample_info_t info;
+    if (dds_takecdr(reader, &sd, 1, &info, DDS_ANY_STATE) <= 0) break;
+    if (info.valid_data) {
+      const uint32_t size = ddsi_serdata_size(sd);  // includes the encapsulation header
+      cb->buffer.resize(size);
+      ddsi_serdata_to_ser(sd, 0, size, cb->buffer.data());
+      cb->serialized(cb->buffer.data(), size);
+    }
+    ddsi_serdata_unref(sd);
   }
 }
 
@@ -155,7 +180,7 @@ class CycloneBackend final : public Backend {
   std::unique_ptr<WriterHandle> create_writer(const std::string& topic, const std::string& type, const Qos& q,
                                               QosIncompatibleHandler on_incompatible, bool ignore_local) override {
     const TypeSupport* ts = require(type);
-    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), {}, ts});
+    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), {}, ts, {}, {}});
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
     dds_qos_t* qos = make_qos(q);
@@ -176,12 +201,28 @@ class CycloneBackend final : public Backend {
                                               SampleHandler on_sample, QosIncompatibleHandler on_incompatible,
                                               bool ignore_local) override {
     const TypeSupport* ts = require(type);
-    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts});
+    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts, {}, {}});
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
     dds_lset_data_available(l, on_data_available);
     dds_qos_t* qos = make_qos(q);
     if (ignore_local) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
+    const dds_entity_t r = dds_create_reader(participant_, topic_for(topic, ts), qos, l);
+    dds_delete_qos(qos);
+    dds_delete_listener(l);
+    if (r < 0) throw std::runtime_error("cyclonedds: cannot create a reader on " + topic + ": " + dds_strretcode(r));
+    return std::make_unique<CycloneReader>(r, std::move(cb));
+  }
+
+  std::unique_ptr<ReaderHandle> create_serialized_reader(const std::string& topic, const std::string& type, const Qos& q,
+                                                         SerializedHandler on_sample,
+                                                         QosIncompatibleHandler on_incompatible) override {
+    const TypeSupport* ts = require(type);
+    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), {}, ts, std::move(on_sample), {}});
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
+    dds_lset_data_available(l, on_serialized_available);
+    dds_qos_t* qos = make_qos(q);
     const dds_entity_t r = dds_create_reader(participant_, topic_for(topic, ts), qos, l);
     dds_delete_qos(qos);
     dds_delete_listener(l);

@@ -8,6 +8,7 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -136,6 +137,51 @@ class ReaderListener final : public dds::DataReaderListener {
   std::mutex mutex_;
 };
 
+/// The type support of a serialised reader: deserialize() keeps the payload
+/// as it arrived (encapsulation header first) in a std::vector<uint8_t>.
+class SerializedType final : public dds::TopicDataType {
+ public:
+  explicit SerializedType(const char* wire_name) {
+    setName(wire_name);
+    m_typeSize = 64 * 1024;  // the largest payload buffered without reallocation; larger ones grow
+    m_isGetKeyDefined = false;
+  }
+  bool serialize(void*, eprosima::fastrtps::rtps::SerializedPayload_t*) override { return false; }  // read-only
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    auto* bytes = static_cast<std::vector<std::uint8_t>*>(data);
+    bytes->assign(payload->data, payload->data + payload->length);
+    return true;
+  }
+  std::function<uint32_t()> getSerializedSizeProvider(void*) override {
+    return [] { return 0u; };
+  }
+  void* createData() override { return new std::vector<std::uint8_t>(); }
+  void deleteData(void* data) override { delete static_cast<std::vector<std::uint8_t>*>(data); }
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
+};
+
+class SerializedListener final : public dds::DataReaderListener {
+ public:
+  SerializedListener(std::string topic, SerializedHandler s, QosIncompatibleHandler h)
+      : topic_(std::move(topic)), sample_(std::move(s)), h_(std::move(h)) {}
+  void on_data_available(dds::DataReader* reader) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&bytes_, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) sample_(bytes_.data(), bytes_.size());
+  }
+  void on_requested_incompatible_qos(dds::DataReader*, const dds::RequestedIncompatibleQosStatus& st) override {
+    if (h_) h_(topic_, policy_name(st.last_policy_id));
+  }
+
+ private:
+  std::string topic_;
+  SerializedHandler sample_;
+  QosIncompatibleHandler h_;
+  std::vector<std::uint8_t> bytes_;
+  std::mutex mutex_;
+};
+
 class FastWriter final : public WriterHandle {
  public:
   FastWriter(dds::Publisher* pub, dds::DataWriter* w, const TypeSupport* t, std::unique_ptr<WriterListener> l, bool ignore_local)
@@ -168,7 +214,7 @@ class FastWriter final : public WriterHandle {
 
 class FastReader final : public ReaderHandle {
  public:
-  FastReader(dds::Subscriber* sub, dds::DataReader* r, std::unique_ptr<ReaderListener> l)
+  FastReader(dds::Subscriber* sub, dds::DataReader* r, std::unique_ptr<dds::DataReaderListener> l)
       : sub_(sub), reader_(r), listener_(std::move(l)) {}
   ~FastReader() override {
     reader_->set_listener(nullptr);
@@ -183,7 +229,7 @@ class FastReader final : public ReaderHandle {
  private:
   dds::Subscriber* sub_;
   dds::DataReader* reader_;
-  std::unique_ptr<ReaderListener> listener_;
+  std::unique_ptr<dds::DataReaderListener> listener_;
 };
 
 class FastBackend final : public Backend {
@@ -236,11 +282,44 @@ class FastBackend final : public Backend {
     return std::make_unique<FastReader>(subscriber_, r, std::move(listener));
   }
 
+  std::unique_ptr<ReaderHandle> create_serialized_reader(const std::string& topic, const std::string& type, const Qos& q,
+                                                         SerializedHandler on_sample,
+                                                         QosIncompatibleHandler on_incompatible) override {
+    const TypeSupport* ts = find_type(type);
+    if (!ts) throw std::runtime_error("fastdds: unknown message type '" + type + "'");
+    dds::Topic* t = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const std::string key = std::string("serialized:") + ts->name;
+      if (registered_.count(ts->name))
+        throw std::runtime_error(std::string("fastdds: a serialised reader of ") + ts->ros_type +
+                                 " needs a participant without typed endpoints of that type");
+      if (!registered_.count(key)) {
+        dds::TypeSupport support(new SerializedType(ts->ros_type));
+        if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+          throw std::runtime_error(std::string("fastdds: cannot register type ") + ts->ros_type);
+        registered_[key] = support;
+      }
+      auto it = topics_.find(topic);
+      t = it != topics_.end() ? it->second : participant_->create_topic(topic, ts->ros_type, dds::TOPIC_QOS_DEFAULT);
+      if (!t) throw std::runtime_error("fastdds: cannot create topic " + topic);
+      topics_[topic] = t;
+    }
+    dds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
+    apply(q, rq);
+    auto listener = std::make_unique<SerializedListener>(topic, std::move(on_sample), std::move(on_incompatible));
+    dds::DataReader* r = subscriber_->create_datareader(t, rq, listener.get(), dds::StatusMask::all());
+    if (!r) throw std::runtime_error("fastdds: cannot create a reader on " + topic);
+    return std::make_unique<FastReader>(subscriber_, r, std::move(listener));
+  }
+
  private:
   const TypeSupport* require(const std::string& type) {
     const TypeSupport* ts = find_type(type);
     if (!ts) throw std::runtime_error("fastdds: unknown message type '" + type + "'");
     std::lock_guard<std::mutex> lock(mutex_);
+    if (registered_.count(std::string("serialized:") + ts->name))
+      throw std::runtime_error(std::string("fastdds: ") + ts->ros_type + " is taken by a serialised reader in this participant");
     if (!registered_.count(ts->name)) {
       dds::TypeSupport support = ts->make_type();
       if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK)

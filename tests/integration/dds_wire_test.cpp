@@ -5,62 +5,18 @@
 // its own domain id so ctest -j runs do not see each other, and ends every
 // process it starts.
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
-#include <fstream>
-#include <sstream>
 #include <string>
-#include <thread>
-#include <vector>
 
-extern char** environ;
+#include "../support/child_process.hpp"
 
 namespace {
 
-struct Proc {
-  pid_t pid = -1;
-  std::string out_file;
-};
-
-Proc spawn(const std::vector<std::string>& args, const std::string& out_file) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  Proc p;
-  p.out_file = out_file;
-  if (posix_spawn(&p.pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) p.pid = -1;
-  posix_spawn_file_actions_destroy(&fa);
-  return p;
-}
-
-/// Exit status, or -1 after killing the process at the timeout.
-int wait_for(Proc& p, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (waitpid(p.pid, &status, WNOHANG) == p.pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  kill(p.pid, SIGKILL);
-  waitpid(p.pid, &status, 0);
-  return -1;
-}
-
-std::string slurp(const std::string& f) {
-  std::ifstream in(f);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using mosaic::testing::slurp;
+using mosaic::testing::spawn;
+using mosaic::testing::wait_for;
+using Proc = mosaic::testing::ChildProcess;
 
 struct Pair {
   const char* pub;

@@ -5,6 +5,8 @@
 // bridge/ sees a DDS type.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -32,6 +34,9 @@ struct TransportConfig {
 using FromVendor = void (*)(const void* vendor_sample, void* neutral);
 /// Called on a vendor thread for every sample taken.
 using SampleHandler = std::function<void(FromVendor convert, const void* vendor_sample)>;
+/// Called on a vendor thread with one sample exactly as it travelled on the
+/// wire: the 4-byte CDR encapsulation header, then the serialised payload.
+using SerializedHandler = std::function<void(const std::uint8_t* cdr, std::size_t size)>;
 /// Called when a reader or writer finds an incompatible peer: topic and policy names.
 using QosIncompatibleHandler = std::function<void(const std::string& topic, const std::string& policy)>;
 
@@ -66,6 +71,14 @@ class Backend {
   virtual std::unique_ptr<ReaderHandle> create_reader(const std::string& dds_topic, const std::string& type,
                                                       const Qos& qos, SampleHandler on_sample,
                                                       QosIncompatibleHandler on_incompatible, bool ignore_local) = 0;
+  /// A reader that hands over samples undecoded (Cyclone `dds_takecdr`, a Fast
+  /// DDS SerializedPayload), as rclcpp's generic subscription and rosbag do.
+  /// `type` names the neutral type whose wire name and type information the
+  /// reader announces. Fast DDS registers one type support per name in a
+  /// participant: use a participant without typed endpoints of that type.
+  virtual std::unique_ptr<ReaderHandle> create_serialized_reader(const std::string& dds_topic, const std::string& type,
+                                                                 const Qos& qos, SerializedHandler on_sample,
+                                                                 QosIncompatibleHandler on_incompatible) = 0;
   /// Waits up to `seconds` until every reliable sample written so far is
   /// acknowledged by its matched readers; call before a process exits, or the
   /// last samples may die with the participant.
