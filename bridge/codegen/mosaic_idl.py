@@ -193,7 +193,9 @@ def fastdds_converters(types):
            '#include "fastdds_types.hpp"', ""]
     for name, _ in types:
         out.append('#include "%sPubSubTypes.h"' % name)
-    out += ["", "namespace mosaic::bridge::fastdds {", "namespace {", ""]
+        out.append('#include "%sTypeObject.h"' % name)
+    out += ["", "#include <fastrtps/types/TypeObjectFactory.h>",
+            "", "namespace mosaic::bridge::fastdds {", "namespace {", ""]
     for name, fields in types:
         f = "::mosaic_msgs::msg::%s" % name
         out.append("void %s_to_dds(const void* in_, void* out_) {" % name)
@@ -201,6 +203,18 @@ def fastdds_converters(types):
         out.append("  auto& out = *static_cast<%s*>(out_);" % f)
         for kind, m in fields:
             out.append("  out.%s(in.%s);" % (m, m))
+        out.append("}")
+        out.append("")
+        # fastddsgen registers the TypeObject under the IDL name
+        # (mosaic_msgs::msg::T) while -typeros2 registers the type under the
+        # wire name (mosaic_msgs::msg::dds_::T_); type information for a
+        # writer or reader is looked up by the wire name, so add it there too.
+        out.append("void %s_register_type_object() {" % name)
+        out.append("  ::register%sTypes();" % name)
+        out.append("  auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();")
+        out.append("  for (bool complete : {true, false})")
+        out.append('    factory->add_type_object("mosaic_msgs::msg::dds_::%s_", ::mosaic_msgs::msg::Get%sIdentifier(complete),' % (name, name))
+        out.append("                             ::mosaic_msgs::msg::Get%sObject(complete));" % name)
         out.append("}")
         out.append("")
         out.append("void %s_from_dds(const void* in_, void* out_) {" % name)
@@ -218,7 +232,7 @@ def fastdds_converters(types):
         out.append("       [] { return eprosima::fastdds::dds::TypeSupport(new ::mosaic_msgs::msg::%sPubSubType()); }," % name)
         out.append("       [] { return static_cast<void*>(new %s()); }," % f)
         out.append("       [](void* p) { delete static_cast<%s*>(p); }," % f)
-        out.append("       &%s_to_dds, &%s_from_dds}," % (name, name))
+        out.append("       &%s_to_dds, &%s_from_dds, &%s_register_type_object}," % (name, name, name))
     out += ["  };", "  return table;", "}", "", "}  // namespace mosaic::bridge::fastdds", ""]
     return "\n".join(out)
 

@@ -77,6 +77,12 @@ void apply(const Qos& q, EntityQos& e) {
   e.lifespan().duration = seconds(q.lifespan_seconds);
 }
 
+/// MOSAIC_FASTDDS_TYPE_INFORMATION=1: announce XTypes type information (see require()).
+bool type_information_enabled() {
+  const char* v = std::getenv("MOSAIC_FASTDDS_TYPE_INFORMATION");
+  return v && std::string(v) == "1";
+}
+
 /// True when the instance handle (a GUID) belongs to participant `prefix`.
 bool same_participant(const eprosima::fastrtps::rtps::InstanceHandle_t& h, const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
   return eprosima::fastrtps::rtps::iHandle2GUID(h).guidPrefix == prefix;
@@ -322,6 +328,16 @@ class FastBackend final : public Backend {
       throw std::runtime_error(std::string("fastdds: ") + ts->ros_type + " is taken by a serialised reader in this participant");
     if (!registered_.count(ts->name)) {
       dds::TypeSupport support = ts->make_type();
+      // XTypes type information in discovery is opt-in: Cyclone DDS (0.10 and
+      // the 11.x of the cyclonedds Python tool) rejects the PID_TYPE_INFORMATION
+      // that Fast DDS 2.9 sends as invalid and then ignores the whole endpoint,
+      // so a mixed-vendor run would never match. rmw_fastrtps_cpp leaves it off
+      // for the same reason. MOSAIC_FASTDDS_TYPE_INFORMATION=1 turns it on for
+      // Fast-DDS-only deployments (type lookup is served either way).
+      const bool type_information = type_information_enabled();
+      if (type_information) ts->register_type_object();
+      support->auto_fill_type_information(type_information);
+      support->auto_fill_type_object(false);
       if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK)
         throw std::runtime_error(std::string("fastdds: cannot register type ") + ts->ros_type);
       registered_[ts->name] = support;
@@ -423,6 +439,9 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
     }
   }
   q.name("mosaic");
+  // Answer XTypes type lookup requests, so a dynamic tool can learn the type
+  // of a live topic from its TypeIdentifier (see README, "Watching a run").
+  q.wire_protocol().builtin.typelookup_config.use_server = true;
   fdds::DomainParticipant* p = factory->create_participant(config->domain_id, q);
   if (!p) {
     *error = "cannot create a participant on domain " + std::to_string(config->domain_id);

@@ -17,6 +17,9 @@ struct TypeSupport {
   void (*destroy)(void*);
   void (*to_dds)(const void* neutral, void* vendor);
   void (*from_dds)(const void* vendor, void* neutral);
+  /// Registers the XTypes TypeObject under the wire name, so endpoints
+  /// announce type information (TypeObjectFactory is process-wide; idempotent).
+  void (*register_type_object)();
 };
 
 const std::vector<TypeSupport>& type_supports();
