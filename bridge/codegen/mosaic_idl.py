@@ -18,6 +18,7 @@ sequence<string>. Anything else is an error naming the file and line.
 Runs with the standard library only (Debian's /usr/bin/python3).
 """
 import argparse
+import keyword
 import os
 import re
 import sys
@@ -35,6 +36,25 @@ SCALARS = {
 
 class IdlError(Exception):
     pass
+
+
+# Names every language binding of ROS 2 can carry: rosidl's field name rule
+# (lower case, digits and single underscores, starting with a letter, not
+# ending in one) and no keyword of Python or C++ (rosidl_generator_py makes a
+# property per field, so `lambda` would break `from mosaic_msgs.msg import ...`).
+RESERVED = set(keyword.kwlist) | {
+    "and", "auto", "bool", "break", "case", "catch", "char", "class", "const", "continue", "default", "delete",
+    "do", "double", "else", "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto", "if",
+    "inline", "int", "long", "namespace", "new", "not", "operator", "or", "private", "protected", "public",
+    "register", "return", "short", "signed", "sizeof", "static", "struct", "switch", "template", "this", "throw",
+    "true", "try", "typedef", "typename", "union", "unsigned", "using", "virtual", "void", "volatile", "while"}
+
+
+def check_field_name(path, no, member):
+    if not re.match(r"^[a-z][a-z0-9]*(_[a-z0-9]+)*$", member):
+        raise IdlError(f"{path}:{no}: field name '{member}' breaks rosidl's rule (lower case, single underscores, starts with a letter)")
+    if member in RESERVED:
+        raise IdlError(f"{path}:{no}: field name '{member}' is a Python or C++ keyword")
 
 
 def parse(path):
@@ -65,6 +85,7 @@ def parse(path):
         if not m:
             raise IdlError(f"{path}:{no}: cannot read member: {line.strip()}")
         kind, elem, member = m.group(1), m.group(2), m.group(3)
+        check_field_name(path, no, member)
         if elem:
             if elem not in ("double", "float64", "string"):
                 raise IdlError(f"{path}:{no}: sequence<{elem}> is not supported")

@@ -55,7 +55,7 @@ msg::Responsibility make_resp(int i) {
   r.sim_time = 0.05 * i;
   r.layer = "rl";
   r.module_ids = {"A", "B", "", "D with spaces"};
-  r.lambda = {0.1, 0.2, 0.3, 0.4};
+  r.responsibility = {0.1, 0.2, 0.3, 0.4};
   r.prior = {0.25, 0.25, 0.25, 0.25};
   r.log_likelihood = {-1.0, -2.0, -3.0, -1e9};
   r.error = {};

@@ -61,7 +61,7 @@ class ArbiterNode final : public Component {
       arbiter_ = std::make_unique<Arbiter>(run_.config.agent.arbiter);
     }
     if (s.trial_start) arbiter_->reset();
-    const Eigen::VectorXd lambda_r = as_vector(r.lambda), lambda_f = as_vector(f.lambda);
+    const Eigen::VectorXd lambda_r = as_vector(r.responsibility), lambda_f = as_vector(f.responsibility);
     if (!s.trial_start) {
       lambda_c_ = arbiter_->observe(as_vector(c.td_error), lambda_r, lambda_f);  // Eqs 17, 19, 23, 24
     } else {
@@ -71,7 +71,7 @@ class ArbiterNode final : public Component {
     stamp(out, s);
     out.layer = "rl";
     out.module_ids = ids_;
-    out.lambda = to_std(lambda_c_);
+    out.responsibility = to_std(lambda_c_);
     out.prior = to_std(arbiter_->signal().last_prior());
     if (!s.trial_start) out.log_likelihood = to_std(arbiter_->signal().log_likelihood());
     out.error = c.td_error;

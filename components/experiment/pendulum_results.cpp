@@ -302,6 +302,56 @@ std::string json_matrix(const Eigen::MatrixXd& m) {
 
 const char* const kRoman[] = {"I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX", "X"};
 
+std::string json_rows(const Eigen::MatrixXd& m) {  // one JSON array per row
+  std::string s = "[";
+  for (Eigen::Index r = 0; r < m.rows(); ++r) s += (r ? ", " : "") + json_vector(m.row(r).transpose());
+  return s + "]";
+}
+
+/// Figure 3's curves over theta in [-pi, pi] at theta_dot = 0, T = 0, no noise:
+/// the true reward functions R_l, R_r (Eq 30) and angular accelerations of
+/// F_nowind, F_wind (Eq 32), each module's prediction (Eqs 33, 34) and its
+/// spatial responsibility P(j | theta) from Eq 6 alone, normalised over modules.
+std::string figure3_curves(const PendulumExperimentConfig& c, const PretrainedModules& m) {
+  constexpr int kPoints = 181;
+  const sim::Pendulum plant(c.plant);
+  Eigen::VectorXd theta(kPoints);
+  Eigen::MatrixXd truth(4, kPoints);
+  const LocalModelBank& rb = m.reward.bank();
+  const LocalModelBank& fb = m.forward.bank();
+  Eigen::MatrixXd r_hat(rb.modules(), kPoints), r_prior(rb.modules(), kPoints);
+  Eigen::MatrixXd f_hat(fb.modules(), kPoints), f_prior(fb.modules(), kPoints);
+  Eigen::MatrixXd ry(rb.output_dim(), rb.modules()), fy(fb.output_dim(), fb.modules());
+  const Eigen::VectorXd u = Eigen::VectorXd::Zero(1);
+  const auto spatial = [](const LocalModelBank& b, const Eigen::Vector2d& x, Eigen::Ref<Eigen::VectorXd> out) {
+    Eigen::VectorXd lp(b.modules());
+    for (int j = 0; j < b.modules(); ++j) lp[j] = b.spatial(j).log_density(x);
+    const double top = lp.maxCoeff();
+    out = (lp.array() - top).exp().matrix();
+    out /= out.sum();
+  };
+  for (int i = 0; i < kPoints; ++i) {
+    const double th = -std::numbers::pi + 2.0 * std::numbers::pi * i / (kPoints - 1);
+    theta[i] = th;
+    const Eigen::Vector2d x(th, 0.0);
+    truth(0, i) = sim::pendulum_reward(c.task, SubEnvironment::purple, x, 0.0);  // R_l
+    truth(1, i) = sim::pendulum_reward(c.task, SubEnvironment::cyan, x, 0.0);    // R_r
+    truth(2, i) = plant.angular_acceleration(x, 0.0, 0.0, 0.0);                  // F_nowind
+    truth(3, i) = plant.angular_acceleration(x, 0.0, c.plant.wind, 0.0);         // F_wind
+    rb.predict(x, u, ry);
+    fb.predict(x, u, fy);
+    r_hat.col(i) = ry.row(0).transpose();
+    f_hat.col(i) = fy.row(1).transpose();  // theta_ddot
+    spatial(rb, x, r_prior.col(i));
+    spatial(fb, x, f_prior.col(i));
+  }
+  return "{\"theta\": " + json_vector(theta) + ", \"R_l\": " + json_vector(truth.row(0).transpose()) +
+         ", \"R_r\": " + json_vector(truth.row(1).transpose()) + ", \"F_nowind\": " + json_vector(truth.row(2).transpose()) +
+         ", \"F_wind\": " + json_vector(truth.row(3).transpose()) + ",\n    \"reward_modules\": " + json_rows(r_hat) +
+         ",\n    \"reward_spatial\": " + json_rows(r_prior) + ",\n    \"forward_theta_ddot\": " + json_rows(f_hat) +
+         ",\n    \"forward_spatial\": " + json_rows(f_prior) + "}";
+}
+
 }  // namespace
 
 void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimentConfig& c, const Schedule& schedule,
@@ -371,7 +421,8 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
           << ", \"mean_responsibility\": {\"F_nowind\": " << json_number(m.forward_responsibility(0, f))
           << ", \"F_wind\": " << json_number(m.forward_responsibility(1, f)) << "}}";
       }
-      o << "]}" << (i + 1 < seeds.size() ? "," : "") << "\n";
+      o << "],\n   \"curves\": " << figure3_curves(c, m);
+      o << "}" << (i + 1 < seeds.size() ? "," : "") << "\n";
     }
     o << "]}\n";
   }

@@ -57,14 +57,14 @@ class ForwardNode final : public Component {
       p.xdot_hat = to_std(xdot_hat_);
       const Eigen::MatrixXd& P = bank_->module_predictions();
       p.module_predictions.assign(P.data(), P.data() + P.size());
-      r.lambda = to_std(lambda);
+      r.responsibility = to_std(lambda);
       r.prior = to_std(bank_->signal().last_prior());
       r.log_likelihood = to_std(bank_->signal().log_likelihood());
       for (int i = 0; i < P.cols(); ++i) r.error.push_back((P.col(i) - xdot).norm());
     }
     const Eigen::VectorXd& prior = bank_->prior(x);  // Eqs 14, 16 at x(k)
     r.next_prior = to_std(prior);
-    if (s.trial_start) r.lambda = r.prior = r.next_prior;
+    if (s.trial_start) r.responsibility = r.prior = r.next_prior;
     if (!s.trial_end) {
       bank_->input_jacobian(prior, J_);  // d xdot_hat / d u at x(k)
       p.input_jacobian.assign(J_.data(), J_.data() + J_.size());  // n x 1: row-major equals column-major

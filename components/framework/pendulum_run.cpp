@@ -41,4 +41,14 @@ bridge::Qos lockstep_qos() {
   return q;
 }
 
+bridge::Qos trial_summary_qos() {
+  // The run's log: lock-step QoS, but transient-local, so a subscriber that
+  // joins mid-run (mosaic_analysis record, ros2 topic echo with
+  // --qos-durability transient_local) still gets every trial so far. The
+  // recorder's volatile reader is compatible with it.
+  bridge::Qos q = lockstep_qos();
+  q.durability = bridge::Qos::Durability::transient_local;
+  return q;
+}
+
 }  // namespace mosaic

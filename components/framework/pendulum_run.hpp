@@ -50,6 +50,8 @@ inline constexpr const char* trial_summary = "trial_summary";
 
 /// The lock-step topics: reliable, keep-all (the control profile, keep-all, no deadline).
 bridge::Qos lockstep_qos();
+/// trial_summary: lock-step QoS, transient-local (late joiners get every trial so far).
+bridge::Qos trial_summary_qos();
 
 inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) {
   return {v.data(), static_cast<Eigen::Index>(v.size())};

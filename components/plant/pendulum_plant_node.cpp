@@ -40,7 +40,7 @@ class PendulumPlant final : public Component {
     plant_.emplace(run_.config.plant);
     steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
-    summary_pub_ = node.create_publisher<msg::TrialSummary>(topics::trial_summary, lockstep_qos());
+    summary_pub_ = node.create_publisher<msg::TrialSummary>(topics::trial_summary, trial_summary_qos());
     action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(),
                                                         [this](const msg::Action& a) { actions_[a.step] = a; advance(); });
     resp_sub_ = node.create_subscription<msg::Responsibility>(
@@ -113,11 +113,11 @@ class PendulumPlant final : public Component {
   }
   void accumulate(const msg::Responsibility& r, bool action_step, bool transition) {
     if (lambda_sum_.empty()) {
-      lambda_sum_.assign(r.lambda.size(), 0.0);
-      td2_sum_.assign(r.lambda.size(), 0.0);
+      lambda_sum_.assign(r.responsibility.size(), 0.0);
+      td2_sum_.assign(r.responsibility.size(), 0.0);
     }
     if (action_step) {
-      for (size_t k = 0; k < r.lambda.size(); ++k) lambda_sum_[k] += r.lambda[k];
+      for (size_t k = 0; k < r.responsibility.size(); ++k) lambda_sum_[k] += r.responsibility[k];
       ++actions_count_;
     }
     if (transition) {

@@ -48,12 +48,12 @@ class RewardNode final : public Component {
       e.r_hat = bank_->reward_estimate();                                                  // Eq 21
       const Eigen::VectorXd rj = bank_->module_rewards();
       e.module_rewards = to_std(rj);
-      r.lambda = to_std(lambda);
+      r.responsibility = to_std(lambda);
       r.prior = to_std(bank_->signal().last_prior());
       r.log_likelihood = to_std(bank_->signal().log_likelihood());
       r.error = to_std((s.r_prev - rj.array()).matrix());
     } else {
-      r.lambda = r.prior = to_std(bank_->prior(as_vector(s.x)));  // Eqs 4, 6 at x(k)
+      r.responsibility = r.prior = to_std(bank_->prior(as_vector(s.x)));  // Eqs 4, 6 at x(k)
     }
     estimate_pub_->publish(e);
     resp_pub_->publish(r);

@@ -45,7 +45,7 @@ class RlNode final : public Component {
       if (learning_pending_) {
         auto it = resps_.find(pending_.step);
         if (it == resps_.end()) return;
-        const Eigen::VectorXd lambda = as_vector(it->second.lambda);
+        const Eigen::VectorXd lambda = as_vector(it->second.responsibility);
         if (!pending_.trial_start) bank_->learn(lambda);  // Eqs 25-27
         if (pending_.trial_end && pending_.over_rotated) {
           const OverRotationTerminal t = over_rotation_terminal(run_.config.task, run_.config.plant.dt);

@@ -84,8 +84,10 @@ class IntraProcess {
 template <class T>
 class Publisher {
  public:
-  Publisher(std::unique_ptr<WriterHandle> w, std::string topic, bool intra_process)
-      : writer_(std::move(w)), topic_(std::move(topic)), intra_(intra_process) {
+  /// durable: a transient-local topic; every sample goes into the DDS
+  /// writer's history for late joiners, even with no remote reader yet.
+  Publisher(std::unique_ptr<WriterHandle> w, std::string topic, bool intra_process, bool durable = false)
+      : writer_(std::move(w)), topic_(std::move(topic)), intra_(intra_process), durable_(durable) {
     if (intra_) intra_id_ = IntraProcess::instance().add_publisher(topic_, typeid(T));
   }
   ~Publisher() {
@@ -97,7 +99,7 @@ class Publisher {
     if (intra_) {
       auto& ipm = IntraProcess::instance();
       if (ipm.count(topic_, typeid(T)) > 0) ipm.publish(topic_, typeid(T), std::make_shared<const T>(msg));
-      if (writer_->matched_readers() == 0) return;  // no reader outside this participant
+      if (!durable_ && writer_->matched_readers() == 0) return;  // no reader outside this participant
     }
     if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
   }
@@ -121,6 +123,7 @@ class Publisher {
   std::unique_ptr<WriterHandle> writer_;
   std::string topic_;
   bool intra_;
+  bool durable_;
   int intra_id_ = 0;
 };
 
@@ -165,7 +168,8 @@ class Node {
   template <class T>
   std::shared_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& qos) {
     const std::string wire = ros_topic(ns_, topic);
-    return std::make_shared<Publisher<T>>(backend_->create_writer(wire, T::kName, qos, qos_handler(), intra_), wire, intra_);
+    return std::make_shared<Publisher<T>>(backend_->create_writer(wire, T::kName, qos, qos_handler(), intra_), wire, intra_,
+                                          qos.durability == Qos::Durability::transient_local);
   }
 
   /// `callback` runs on the executor's thread, never on a vendor thread.
