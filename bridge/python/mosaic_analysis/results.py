@@ -1,0 +1,82 @@
+"""Reading and writing results folders (the files mosaic_pendulum and the recorder write)."""
+import csv
+import json
+import os
+import tempfile
+from pathlib import Path
+
+MODULE_LETTERS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+SUB_ENVIRONMENTS = ["purple", "cyan", "blue", "green"]
+
+
+def fmt(v) -> str:
+    """A number as the C++ writers print it (std::ostream, precision 17)."""
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, int):
+        return str(v)
+    return "%.17g" % v
+
+
+def trials_header(modules: int) -> list:
+    return (["seed", "block", "trial", "sub_environment", "cumulative_reward", "over_rotated", "steps"]
+            + [f"lambda_c_{MODULE_LETTERS[k]}" for k in range(modules)]
+            + [f"td2_{MODULE_LETTERS[k]}" for k in range(modules)])
+
+
+def trial_row(m) -> list:
+    """A TrialSummary message as a trials.csv row."""
+    return ([fmt(int(m.seed)), fmt(int(m.block)), fmt(int(m.trial)), m.sub_environment, fmt(float(m.cumulative_reward)),
+             fmt(bool(m.over_rotated)), fmt(int(m.steps))]
+            + [fmt(float(v)) for v in m.mean_lambda_c] + [fmt(float(v)) for v in m.mean_td2])
+
+
+def write_atomic(path: Path, text: str):
+    """Writes beside the final name, then renames: never a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + path.name + ".", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_csv(path: Path) -> list:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class Run:
+    """One results folder: trials.csv, blocks.csv, modules.json, summary.json."""
+
+    def __init__(self, folder):
+        self.folder = Path(folder)
+        missing = [n for n in ("trials.csv", "blocks.csv", "summary.json") if not (self.folder / n).exists()]
+        if missing:
+            raise FileNotFoundError(f"{self.folder}: not a results folder (missing {', '.join(missing)})")
+        self.summary = json.loads((self.folder / "summary.json").read_text())
+        self.trials = read_csv(self.folder / "trials.csv")
+        self.blocks = read_csv(self.folder / "blocks.csv")
+        mpath = self.folder / "modules.json"
+        self.modules = json.loads(mpath.read_text()) if mpath.exists() else None
+        self.module_letters = [c[len("lambda_c_"):] for c in (self.blocks[0].keys() if self.blocks else []) if c.startswith("lambda_c_")]
+
+    @property
+    def label(self) -> str:
+        return f"{self.summary.get('algorithm', '?')} tau={self.summary.get('tau', '?')}"
+
+
+def find_runs(folder) -> list:
+    """The run in `folder`, or the runs in its sub-folders (a --study output)."""
+    folder = Path(folder)
+    if (folder / "summary.json").exists():
+        return [Run(folder)]
+    runs = [Run(p) for p in sorted(folder.iterdir()) if (p / "summary.json").exists()]
+    if not runs:
+        raise FileNotFoundError(f"{folder}: no results folder here (no summary.json in it or its sub-folders)")
+    return runs
