@@ -1,0 +1,80 @@
+"""The live paths against live runs on loopback.
+
+The no-ROS monitor and record (cyclonedds package) follow a component run on
+either vendor; record's trials.csv equals the recorder's byte for byte, and
+every trial line the monitor prints matches the recorder's row. Without rclpy,
+--via rclpy says how to get it and exits non-zero, and auto picks cyclonedds.
+"""
+import csv
+import re
+import subprocess
+import time
+
+import pytest
+
+from conftest import analysis, launch, python_env
+
+TRIAL = re.compile(r"^trial seed=(\d+) block=(\d+) trial=(\d+) env=(\w+) cumulative_reward=(\S+) over_rotated=(\d) steps=(\d+)")
+
+
+def wait_for_line(path, text, timeout=20.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if path.exists() and text in path.read_text():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize("vendor,domain", [("cyclonedds", 41), ("fastdds", 42)])
+def test_monitor_and_record_follow_a_run(children, tmp_path, vendor, domain):
+    common = ["--via", "cyclonedds", "--domain", domain, "--wait", 60]
+    mon = children.start(analysis("monitor", *common, "--interval", 0.2), tmp_path / "monitor.log")
+    rec = children.start(analysis("record", *common, "--out", tmp_path / "recorded"), tmp_path / "record.log")
+    assert wait_for_line(tmp_path / "monitor.log", "monitor: cyclonedds"), (tmp_path / "monitor.log").read_text()
+    assert wait_for_line(tmp_path / "record.log", "record: cyclonedds"), (tmp_path / "record.log").read_text()
+    run = children.start(launch("--dds", vendor, "--domain", domain, "--quick", "--seeds", 2, "--out", tmp_path / "run"),
+                         tmp_path / "run.log")
+    assert run.wait(120) == 0, (tmp_path / "run.log").read_text()
+    assert rec.wait(30) == 0, (tmp_path / "record.log").read_text()
+    assert mon.wait(30) == 0, (tmp_path / "monitor.log").read_text()
+
+    recorder = (tmp_path / "run" / "trials.csv").read_text()
+    assert (tmp_path / "recorded" / "trials.csv").read_text() == recorder
+
+    rows = {(r["seed"], r["block"], r["trial"]): r for r in csv.DictReader(recorder.splitlines())}
+    log = (tmp_path / "monitor.log").read_text()
+    seen = 0
+    for line in log.splitlines():
+        m = TRIAL.match(line)
+        if not m:
+            continue
+        row = rows[m.group(1, 2, 3)]
+        assert m.group(4) == row["sub_environment"]
+        assert float(m.group(5)) == float(row["cumulative_reward"])
+        assert m.group(6) == row["over_rotated"] and m.group(7) == row["steps"]
+        seen += 1
+    assert seen == len(rows), log  # trial_summary is reliable and transient-local: every trial
+    assert "the run's writers are gone" in log
+
+
+def rclpy_missing():
+    try:
+        import rclpy  # noqa: F401
+        return False
+    except ImportError:
+        return True
+
+
+@pytest.mark.skipif(not rclpy_missing(), reason="rclpy is installed here")
+def test_rclpy_path_without_rclpy_says_how_to_get_it():
+    r = subprocess.run(analysis("monitor", "--via", "rclpy", "--wait", 1), env=python_env(), capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "rclpy is not importable" in r.stderr and "colcon build" in r.stderr and "--via cyclonedds" in r.stderr
+
+
+@pytest.mark.skipif(not rclpy_missing(), reason="rclpy is installed here")
+def test_auto_picks_cyclonedds_without_rclpy():
+    r = subprocess.run(analysis("monitor", "--domain", 43, "--wait", 1), env=python_env(), capture_output=True, text=True)
+    assert r.stdout.startswith("monitor: cyclonedds"), r.stdout + r.stderr
+    assert r.returncode == 1 and "no run found" in r.stdout
