@@ -375,6 +375,11 @@ void loopback_qos(const TransportConfig& c, dds::DomainParticipantQos& q) {
   if (c.shared_memory)
     q.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   auto& b = q.wire_protocol().builtin;
+  // Announce every second and expire after 5 s (defaults 3 s and 20 s): on
+  // loopback a participant that died without saying goodbye (or whose
+  // goodbye was lost) is noticed within seconds, by peers and by tools.
+  b.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(5, 0);
+  b.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
   b.metatrafficMulticastLocatorList.clear();
   b.metatrafficUnicastLocatorList.clear();
   b.initialPeersList.clear();

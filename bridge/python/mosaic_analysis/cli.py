@@ -13,6 +13,8 @@ def _live_options(p):
                         "defaults; CYCLONEDDS_URI, when set, wins")
     p.add_argument("--wait", type=float, default=30.0, help="give up after this many seconds without a run (0: never)")
     p.add_argument("--trials", type=int, default=0, help="stop after this many trial summaries (0: at the run's end)")
+    p.add_argument("--idle", type=float, default=10.0,
+                   help="the run has ended when nothing arrived for this many seconds (0: only when its writers are gone)")
 
 
 def main(argv=None) -> int:

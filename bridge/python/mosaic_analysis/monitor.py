@@ -5,7 +5,9 @@ never holds the run back) and trial_summary (reliable, transient-local: every
 trial). Prints a status block every --interval seconds and one `trial` line
 per finished trial, with numbers exactly as published (repr), so a script can
 compare them with the recorder's trials.csv. Ends when the run's writers are
-gone, after --trials trial summaries, after --duration seconds, or on Ctrl-C.
+gone (or nothing arrived for --idle seconds: a writer's goodbye can be lost,
+and then its lease has to expire), after --trials trial summaries, after
+--duration seconds, or on Ctrl-C.
 """
 import time
 
@@ -17,6 +19,7 @@ class Monitor:
         self.source = source
         self.out = out
         self.latest = {}
+        self.messages = 0
         self.trials = 0
         self.new_trials = []
         self.plot = LivePlot() if plot else None
@@ -28,6 +31,7 @@ class Monitor:
     def _callback(self, topic):
         def on_message(m):
             self.latest[topic] = m
+            self.messages += 1
             if topic == topics.TRIAL_SUMMARY:
                 self.trials += 1
                 self.new_trials.append(m)
@@ -109,6 +113,7 @@ def run(args, out) -> int:
     start = time.monotonic()
     last_status = start
     seen_writers = False
+    last_count, last_message = 0, start
     try:
         while True:
             source.spin_once(0.02)
@@ -119,10 +124,14 @@ def run(args, out) -> int:
                 mon.print_status()
             writers = mon.writers()
             seen_writers |= writers > 0
-            if seen_writers and writers == 0:
+            if mon.messages != last_count:
+                last_count, last_message = mon.messages, now
+            idle = seen_writers and args.idle and now - last_message > args.idle
+            if (seen_writers and writers == 0) or idle:
                 source.spin_once(0.05)
                 mon.print_trials()
-                print("monitor: the run's writers are gone; %d trials received" % mon.trials, file=out, flush=True)
+                why = "the run's writers are gone" if writers == 0 else "nothing for %.0f s" % args.idle
+                print("monitor: %s; %d trials received" % (why, mon.trials), file=out, flush=True)
                 break
             if args.trials and mon.trials >= args.trials:
                 break

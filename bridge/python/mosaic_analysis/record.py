@@ -2,7 +2,7 @@
 
 The topic is transient-local, so `record` may join after the run has started
 and still gets every trial. The file is written when the run's writers are
-gone (or on Ctrl-C, or after --trials), beside its final name and renamed into
+gone (or no trial arrived for --idle seconds, or on Ctrl-C, or after --trials), beside its final name and renamed into
 place; rows are sorted by seed, block and trial and formatted as the C++
 recorder formats them, so a complete recording equals its trials.csv byte for byte.
 """
@@ -20,7 +20,10 @@ def run(args, out) -> int:
     rows = {}
     modules = [0]
 
+    last = [time.monotonic()]
+
     def on_trial(m):
+        last[0] = time.monotonic()
         rows[(int(m.seed), int(m.block), int(m.trial))] = results.trial_row(m)
         modules[0] = len(m.mean_lambda_c)
 
@@ -32,8 +35,11 @@ def run(args, out) -> int:
         while True:
             source.spin_once(0.02)
             writers = source.matched_writers(sub)
+            if writers > 0 and not seen:
+                last[0] = time.monotonic()
             seen |= writers > 0
-            if seen and writers == 0:
+            idle = seen and args.idle and time.monotonic() - last[0] > args.idle
+            if (seen and writers == 0) or idle:
                 source.spin_once(0.05)
                 break
             if args.trials and len(rows) >= args.trials:

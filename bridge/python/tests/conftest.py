@@ -61,6 +61,3 @@ def children():
 def analysis(*args):
     return [sys.executable, "-m", "mosaic_analysis", *[str(a) for a in args]]
 
-
-def launch(*args):
-    return [BIN / "mosaic_launch", SOURCE / "launch_scripts" / "pendulum_single_process.yaml", *args]

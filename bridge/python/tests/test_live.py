@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from conftest import analysis, launch, python_env
+from conftest import BIN, SOURCE, analysis, python_env
 
 TRIAL = re.compile(r"^trial seed=(\d+) block=(\d+) trial=(\d+) env=(\w+) cumulative_reward=(\S+) over_rotated=(\d) steps=(\d+)")
 
@@ -26,6 +26,21 @@ def wait_for_line(path, text, timeout=20.0):
     return False
 
 
+def longer_quick_run(tmp_path):
+    """The shipped single-process launch file over a --quick schedule of 60
+    trials per block (about 500 trials, a few seconds): long enough for the
+    subscribers' discovery, which on a loaded machine can take a second."""
+    params = (SOURCE / "launch_scripts" / "pendulum.yaml").read_text()
+    head, tail = params.split("quick_schedule:", 1)
+    tail = tail.replace("trials_per_block: 10", "trials_per_block: 60", 1)
+    (tmp_path / "params.yaml").write_text(head + "quick_schedule:" + tail)
+    launch_file = (SOURCE / "launch_scripts" / "pendulum_single_process.yaml").read_text()
+    launch_file = launch_file.replace("parameters: pendulum.yaml", "parameters: %s" % (tmp_path / "params.yaml"))
+    assert str(tmp_path / "params.yaml") in launch_file
+    (tmp_path / "launch.yaml").write_text(launch_file)
+    return tmp_path / "launch.yaml"
+
+
 @pytest.mark.parametrize("vendor,domain", [("cyclonedds", 41), ("fastdds", 42)])
 def test_monitor_and_record_follow_a_run(children, tmp_path, vendor, domain):
     common = ["--via", "cyclonedds", "--domain", domain, "--wait", 60]
@@ -33,8 +48,8 @@ def test_monitor_and_record_follow_a_run(children, tmp_path, vendor, domain):
     rec = children.start(analysis("record", *common, "--out", tmp_path / "recorded"), tmp_path / "record.log")
     assert wait_for_line(tmp_path / "monitor.log", "monitor: cyclonedds"), (tmp_path / "monitor.log").read_text()
     assert wait_for_line(tmp_path / "record.log", "record: cyclonedds"), (tmp_path / "record.log").read_text()
-    run = children.start(launch("--dds", vendor, "--domain", domain, "--quick", "--seeds", 2, "--out", tmp_path / "run"),
-                         tmp_path / "run.log")
+    run = children.start([BIN / "mosaic_launch", longer_quick_run(tmp_path), "--dds", vendor, "--domain", domain, "--quick",
+                          "--seeds", 2, "--out", tmp_path / "run"], tmp_path / "run.log")
     assert run.wait(120) == 0, (tmp_path / "run.log").read_text()
     assert rec.wait(30) == 0, (tmp_path / "record.log").read_text()
     assert mon.wait(30) == 0, (tmp_path / "monitor.log").read_text()
