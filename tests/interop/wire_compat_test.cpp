@@ -223,6 +223,10 @@ TEST_P(WireCompat, EveryTypeDecodesWithRosidlIntrospection) {
     ASSERT_EQ(members.size_of_, sizeof(R));
     for (int variant : {0, 1}) {
       const auto& bytes = received[N::kName][variant];
+      // Plain little-endian CDR (XCDR1), what ROS 2's rmw implementations write and expect.
+      ASSERT_GE(bytes.size(), 4u);
+      EXPECT_EQ(bytes[0], 0x00) << N::kName;
+      EXPECT_EQ(bytes[1], 0x01) << N::kName << ": encapsulation " << int(bytes[1]) << ", expected CDR_LE";
       R decoded;
       ASSERT_NO_THROW(mosaic::interop::decode_cdr(bytes.data(), bytes.size(), members, &decoded))
           << N::kName << " variant " << variant;

@@ -5,7 +5,7 @@ it writes, into --out (default: the folder itself):
   figure3.png          reward and forward fits with their responsibilities (modules.json)
   figure4a.png         mean lambda_c per block and RL module (MOSAIC-MR, tau = 1), a heat map
   figure4b.png         learning curves, mean +- std over seeds (MOSAIC-MR, tau = 1)
-  figure5.png          squared TD error per block and RL module, one panel per sub-environment
+  figure5.png          squared TD error per block and RL module (one seed), a panel per sub-environment
   figure6a.png / 6b    learning curves of flat RL / MMRL
   figure7a.png / 7b    heat map and learning curves at tau = 0.5
   report.md            the images, the comparison table against the paper, the
@@ -106,17 +106,16 @@ def responsibility_map(plt, run, path, title, seed):
     return True
 
 
-def td_error(plt, run, path, title):
-    """Figure 5: mean squared TD error per block of every RL module, one panel per sub-environment."""
+def td_error(plt, run, path, title, seed):
+    """Figure 5: mean squared TD error per block of every RL module, one panel per
+    sub-environment, for one seed (module letters mean different things in
+    different seeds, as in Figure 4a)."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    rows = [r for r in run.blocks if int(r["seed"]) == seed]
     for ax, env in zip(axes.flat, SUB_ENVIRONMENTS):
+        mine = [r for r in rows if r["sub_environment"] == env]
         for k in run.module_letters:
-            per_block = {}
-            for row in run.blocks:
-                if row["sub_environment"] == env:
-                    per_block.setdefault(int(row["block"]), []).append(float(row["td2_" + k]))
-            b = sorted(per_block)
-            ax.plot(b, [_mean_std(per_block[x])[0] for x in b], marker=".", lw=1, label="module " + k)
+            ax.plot([int(r["block"]) for r in mine], [float(r["td2_" + k]) for r in mine], marker=".", lw=1, label="module " + k)
         ax.set(title=env, xlabel="block", ylabel="mean squared TD error")
         ax.set_yscale("log")
         ax.grid(alpha=0.3)
@@ -239,8 +238,8 @@ def run(args, out) -> int:
             add("figure4a.png", "Figure 4a: mean lambda_c per block and RL module")
         learning_curves(plt, main, dest / "figure4b.png", "Figure 4b: learning curves (%s)" % _title(main))
         add("figure4b.png", "Figure 4b: cumulative reward per block, mean +- std over seeds (%s)" % _title(main))
-        td_error(plt, main, dest / "figure5.png", "Figure 5: squared TD error per RL module (%s)" % _title(main))
-        add("figure5.png", "Figure 5: mean squared TD error per block (%s)" % _title(main))
+        td_error(plt, main, dest / "figure5.png", "Figure 5: squared TD error per RL module, seed %d (%s)" % (args.seed, _title(main)), args.seed)
+        add("figure5.png", "Figure 5: mean squared TD error per block and RL module, seed %d (%s)" % (args.seed, _title(main)))
     for alg, name in (("flat", "figure6a.png"), ("mmrl", "figure6b.png")):
         r = _pick(runs, alg, 1.0)
         if r:
