@@ -32,7 +32,8 @@ target_link_libraries(mosaic_pendulum PRIVATE mosaic_experiment Threads::Threads
 add_library(mosaic_framework SHARED
   framework/component_registry.cpp
   framework/pendulum_run.cpp
-  framework/launch_file.cpp)
+  framework/launch_file.cpp
+  framework/qos_config.cpp)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_experiment yaml-cpp)
 

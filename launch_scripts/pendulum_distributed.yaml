@@ -2,13 +2,14 @@
 # rl | arbiter + recorder. Run it with `mosaic launch`; each process may also be
 # started by hand on another host with
 #   mosaic_container --launch pendulum_distributed.yaml --process NAME
-# (set run.transport: lan, or peers, for a real network).
+# (for a real network set run.transport: lan, or {profile: unicast, interfaces: [...], peers: [...]}).
 run:
   namespace: pendulum
   domain_id: 0
   dds: cyclonedds
   transport: loopback
   parameters: pendulum.yaml
+  qos: qos.yaml                  # QoS profiles by name; qos_overrides: per topic, ROS 2 shape
 processes:
   - name: plant
     components:

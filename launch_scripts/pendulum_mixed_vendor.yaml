@@ -5,6 +5,7 @@ run:
   dds: cyclonedds
   transport: loopback
   parameters: pendulum.yaml
+  qos: qos.yaml                  # QoS profiles by name; qos_overrides: per topic, ROS 2 shape
 processes:
   - name: plant
     dds: fastdds

@@ -27,6 +27,7 @@ std::string policy_name(dds_qos_policy_id_t id) {
     case DDS_DEADLINE_QOS_POLICY_ID: return "DEADLINE";
     case DDS_HISTORY_QOS_POLICY_ID: return "HISTORY";
     case DDS_LIVELINESS_QOS_POLICY_ID: return "LIVELINESS";
+    case DDS_LIFESPAN_QOS_POLICY_ID: return "LIFESPAN";
     case DDS_OWNERSHIP_QOS_POLICY_ID: return "OWNERSHIP";
     case DDS_LATENCYBUDGET_QOS_POLICY_ID: return "LATENCY_BUDGET";
     case DDS_DESTINATIONORDER_QOS_POLICY_ID: return "DESTINATION_ORDER";
@@ -54,6 +55,8 @@ dds_qos_t* make_qos(const Qos& q) {
     dds_qset_durability_service(qos, 0, history, q.depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   dds_qset_deadline(qos, seconds(q.deadline_seconds));
   dds_qset_lifespan(qos, seconds(q.lifespan_seconds));
+  dds_qset_liveliness(qos, q.liveliness == Qos::Liveliness::manual_by_topic ? DDS_LIVELINESS_MANUAL_BY_TOPIC : DDS_LIVELINESS_AUTOMATIC,
+                      seconds(q.liveliness_lease_seconds));
   return qos;
 }
 
@@ -265,7 +268,15 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
                                                                  std::string* error) {
   using namespace mosaic::bridge::cyclone;
   const bool vendor_file = config->honour_vendor_environment && std::getenv("CYCLONEDDS_URI");
-  if (!vendor_file && config->profile == "loopback") {
+  if (config->shared_memory) {
+    // Cyclone's shared memory (iceoryx; Debian's build has it) carries only
+    // fixed-size types and needs the iox-roudi daemon; every mosaic message
+    // has sequences or strings, so it would never carry one.
+    *error = "shared_memory: Cyclone DDS's shared memory (iceoryx) carries only fixed-size types and every mosaic "
+             "message has sequences or strings; shared_memory works with fastdds only";
+    return nullptr;
+  }
+  if (!vendor_file && (config->profile == "loopback" || config->profile == "unicast")) {
     const std::string xml = loopback_config(*config);
     const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(config->domain_id), xml.c_str());
     if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {  // "already exists" in this process is fine
@@ -273,7 +284,7 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
       return nullptr;
     }
   } else if (!vendor_file && config->profile != "lan") {
-    *error = "unknown transport profile '" + config->profile + "' (expected loopback or lan)";
+    *error = "unknown transport profile '" + config->profile + "' (expected loopback, unicast or lan)";
     return nullptr;
   }
   const dds_entity_t pp = dds_create_participant(static_cast<dds_domainid_t>(config->domain_id), nullptr, nullptr);

@@ -75,6 +75,11 @@ void apply(const Qos& q, EntityQos& e) {
   }
   e.deadline().period = seconds(q.deadline_seconds);
   e.lifespan().duration = seconds(q.lifespan_seconds);
+  e.liveliness().kind = q.liveliness == Qos::Liveliness::manual_by_topic ? dds::MANUAL_BY_TOPIC_LIVELINESS_QOS
+                                                                          : dds::AUTOMATIC_LIVELINESS_QOS;
+  e.liveliness().lease_duration = seconds(q.liveliness_lease_seconds);
+  if (q.liveliness_lease_seconds > 0.0)  // assert well within the lease (Fast DDS's default period is infinite-ish)
+    e.liveliness().announcement_period = seconds(q.liveliness_lease_seconds / 3.0);
 }
 
 /// MOSAIC_FASTDDS_TYPE_INFORMATION=1: announce XTypes type information (see require()).
@@ -430,7 +435,7 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
   fdds::DomainParticipantQos q = factory->get_default_participant_qos();
   const bool vendor_file = config->honour_vendor_environment && std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
   if (!vendor_file) {
-    if (config->profile == "loopback") {
+    if ((config->profile == "loopback" || config->profile == "unicast")) {
       loopback_qos(*config, q);
       const int idx = mosaic::bridge::fastdds::claim_participant_index(config->domain_id);
       if (idx < 0) {
@@ -439,7 +444,7 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
       }
       q.wire_protocol().participant_id = idx;
     } else if (config->profile != "lan") {
-      *error = "unknown transport profile '" + config->profile + "' (expected loopback or lan)";
+      *error = "unknown transport profile '" + config->profile + "' (expected loopback, unicast or lan)";
       return nullptr;
     }
   }

@@ -62,12 +62,13 @@ void load_component_libraries() {
 struct Spec {
   std::string plugin, name;
   YAML::Node parameters;
+  bridge::QosOverrides qos_overrides;
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string launch, process, dds, ns, params_file, out, executor = "single";
+  std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single";
   int domain = -1, seeds = 0, first_seed = -1;
   double ready_timeout = 60.0;
   bool quick = false;
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
     else if (a == "--domain") domain = std::stoi(next());
     else if (a == "--component") component_args.push_back(next());
     else if (a == "--params") params_file = next();
+    else if (a == "--qos") qos_file = next();
     else if (a == "--quick") quick = true;
     else if (a == "--seeds") seeds = std::stoi(next());
     else if (a == "--first-seed") first_seed = std::stoi(next());
@@ -92,7 +94,7 @@ int main(int argc, char** argv) {
     else if (a == "--ready-timeout") ready_timeout = std::stod(next());
     else if (a == "--executor") executor = next();
     else if (a == "-h" || a == "--help") {
-      std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... --params FILE)\n"
+      std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... [--params FILE] [--qos FILE])\n"
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR]\n"
                    "       [--ready-timeout S] [--executor single]\n";
@@ -102,7 +104,8 @@ int main(int argc, char** argv) {
   if (executor != "single") fail(2, "--executor: only 'single' is available in this version, got '" + executor + "'");
 
   std::vector<Spec> specs;
-  std::string transport = "loopback", source;
+  bridge::TransportConfig transport;
+  std::string source;
   bool intra_process = true;
   try {
     if (!launch.empty()) {
@@ -115,16 +118,29 @@ int main(int argc, char** argv) {
       transport = lf.transport;
       intra_process = lf.intra_process;
       source = launch;
-      for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters});
+      install_qos_profiles(lf.qos);
+      for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
     } else {
       YAML::Node params;
-      if (!params_file.empty()) params = YAML::LoadFile(params_file);
+      if (!params_file.empty()) params = load_yaml_file(params_file);
       source = params_file.empty() ? "(command line)" : params_file;
+      bridge::QosOverrides all;
+      if (!qos_file.empty()) {
+        const QosFile qf = load_qos_file(qos_file);
+        install_qos_profiles(qf);
+        all = qf.overrides;
+      }
+      // ROS 2 parameter file shape: <name>: {ros__parameters: {...}}, and
+      // /** for every node (only its qos_overrides are used here).
+      if (params && params["/**"] && params["/**"]["ros__parameters"]) {
+        YAML::Node every = YAML::Clone(params["/**"]["ros__parameters"]);
+        all = take_qos_overrides(every, all, params_file);
+      }
       for (const auto& c : component_args) {
         const auto eq = c.find('=');
-        Spec s{c.substr(0, eq), eq == std::string::npos ? c : c.substr(eq + 1), YAML::Node(YAML::NodeType::Map)};
-        // ROS 2 parameter file shape: <name>: {ros__parameters: {...}}
-        if (params && params[s.name] && params[s.name]["ros__parameters"]) s.parameters = params[s.name]["ros__parameters"];
+        Spec s{c.substr(0, eq), eq == std::string::npos ? c : c.substr(eq + 1), YAML::Node(YAML::NodeType::Map), all};
+        if (params && params[s.name] && params[s.name]["ros__parameters"]) s.parameters = YAML::Clone(params[s.name]["ros__parameters"]);
+        s.qos_overrides = take_qos_overrides(s.parameters, all, params_file);
         specs.push_back(s);
       }
     }
@@ -149,9 +165,8 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::shared_ptr<bridge::Backend> backend;
   try {
-    bridge::TransportConfig tc;
+    bridge::TransportConfig tc = transport;
     tc.domain_id = domain;
-    tc.profile = transport;
     backend = bridge::load_backend(bridge::select_vendor(dds), tc);
   } catch (const std::exception& e) {
     fail(2, e.what());
@@ -161,6 +176,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<bridge::Node>> nodes;
   for (const auto& s : specs) {
     nodes.push_back(std::make_unique<bridge::Node>(backend, ns, s.name, executor_ptr, intra_process));
+    nodes.back()->set_qos_overrides(s.qos_overrides);
     nodes.back()->on_qos_incompatible([name = s.name](const std::string& topic, const std::string& policy) {
       std::fprintf(stderr, "%s: incompatible QoS on %s: %s\n", name.c_str(), topic.c_str(), policy.c_str());
     });

@@ -1,6 +1,7 @@
 #include "launch_file.hpp"
 
 #include <filesystem>
+#include <cstdio>
 #include <set>
 #include <stdexcept>
 
@@ -24,18 +25,24 @@ LaunchFile load_launch_file(const std::string& path) {
     run.string("namespace", lf.ns);
     run.integer("domain_id", lf.domain_id, [](int v) { return v >= 0 && v <= 232 ? "" : "must lie in 0..232"; });
     run.string("dds", lf.dds);
-    run.string("transport", lf.transport);
+    read_transport(run, lf.transport);
     run.string("parameters", experiment);
     run.boolean("intra_process", lf.intra_process);
-    if (lf.transport != "loopback" && lf.transport != "lan")
-      run.fail("transport", "expected loopback or lan, got '" + lf.transport + "'");
     if (!lf.dds.empty() && lf.dds != "fastdds" && lf.dds != "cyclonedds")
       run.fail("dds", "expected fastdds or cyclonedds, got '" + lf.dds + "'");
-    run.finish();
     const std::filesystem::path base = std::filesystem::path(path).parent_path();
     auto resolve = [&](const std::string& p) {
       return p.empty() || std::filesystem::path(p).is_absolute() ? p : (base / p).lexically_normal().string();
     };
+    std::string qos_file;
+    run.string("qos", qos_file);
+    if (!qos_file.empty()) {
+      if (!std::filesystem::exists(resolve(qos_file))) run.fail("qos", "no such file '" + resolve(qos_file) + "'");
+      lf.qos = load_qos_file(resolve(qos_file));
+    }
+    bridge::QosOverrides run_overrides = lf.qos.overrides;
+    if (run.has("qos_overrides")) run_overrides.merge(parse_qos_overrides(run.raw("qos_overrides"), path));
+    run.finish();
     std::set<std::string> process_names, component_names;
     for (YamlMap& pm : top.maps("processes")) {
       LaunchProcess p;
@@ -58,6 +65,7 @@ LaunchFile load_launch_file(const std::string& path) {
         if (c.parameters["config"]) c.parameters["config"] = resolve(c.parameters["config"].as<std::string>());
         else if (!experiment.empty()) c.parameters["config"] = resolve(experiment);
         if (!c.parameters["run_id"]) c.parameters["run_id"] = lf.ns;
+        c.qos_overrides = take_qos_overrides(c.parameters, run_overrides, path);
         cm.finish();
         p.components.push_back(std::move(c));
       }
@@ -69,6 +77,54 @@ LaunchFile load_launch_file(const std::string& path) {
     throw std::runtime_error(e.what());
   }
   return lf;
+}
+
+bridge::QosOverrides take_qos_overrides(YAML::Node& parameters, const bridge::QosOverrides& run, const std::string& file) {
+  bridge::QosOverrides out = run;
+  if (parameters && parameters.IsMap() && parameters["qos_overrides"]) {
+    out.merge(parse_qos_overrides(parameters["qos_overrides"], file));
+    parameters.remove("qos_overrides");
+  }
+  return out;
+}
+
+void read_transport(YamlMap& run, bridge::TransportConfig& tc) {
+  if (!run.has("transport")) return;
+  const YAML::Node n = run.raw("transport");
+  const auto check_profile = [&](const std::string& p) {
+    if (p != "loopback" && p != "unicast" && p != "lan")
+      run.fail("transport", "expected loopback, unicast or lan, got '" + p + "'");
+  };
+  if (n.IsScalar()) {
+    tc.profile = n.as<std::string>();
+    check_profile(tc.profile);
+    return;
+  }
+  if (!n.IsMap()) run.fail("transport", "expected a profile name or a map (profile, interfaces, peers, shared_memory)");
+  YamlMap t(n, run.file(), "transport");
+  t.string("profile", tc.profile);
+  check_profile(tc.profile);
+  const auto addresses = [&](const std::string& key, std::vector<std::string>& out) {
+    if (!t.has(key)) return;
+    const YAML::Node list = t.raw(key);
+    if (!list.IsSequence() || list.size() == 0) t.fail(key, "expected a non-empty list of IPv4 addresses");
+    out.clear();
+    for (const auto& a : list) {
+      const std::string s = a.as<std::string>();
+      unsigned b[4];
+      char extra;
+      if (std::sscanf(s.c_str(), "%u.%u.%u.%u%c", &b[0], &b[1], &b[2], &b[3], &extra) != 4 || b[0] > 255 || b[1] > 255 ||
+          b[2] > 255 || b[3] > 255)
+        t.fail(key, "'" + s + "' is not an IPv4 address");
+      out.push_back(s);
+    }
+  };
+  addresses("interfaces", tc.interfaces);
+  addresses("peers", tc.peers);
+  t.boolean("shared_memory", tc.shared_memory);
+  if (tc.profile == "lan" && (t.has("interfaces") || t.has("peers")))
+    t.fail("profile", "lan uses the vendors' multicast defaults; give interfaces and peers with profile unicast");
+  t.finish();
 }
 
 }  // namespace mosaic

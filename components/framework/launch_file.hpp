@@ -8,6 +8,14 @@
 //     transport: loopback        # loopback | lan
 //     intra_process: true        # deliver in-process without serialising (default)
 //     parameters: pendulum.yaml  # experiment file, relative to this file
+//     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
+//     qos_overrides:             # ROS 2 shape, for every component (qos_config.hpp)
+//       /pendulum/state: {publisher: {depth: 200}}
+//     transport:                 # or just the profile name: loopback | unicast | lan
+//       profile: unicast         # loopback (default): 127.0.0.1 only; unicast: the
+//       interfaces: [10.0.0.5]   #   interfaces and peers below, no multicast;
+//       peers: [10.0.0.6]        #   lan: the vendors' multicast defaults
+//       shared_memory: false     # Fast DDS shared-memory transport beside UDP
 //   processes:
 //     - name: learners
 //       dds: fastdds             # optional, per process
@@ -15,7 +23,7 @@
 //         - {plugin: mosaic::RewardModules, name: reward}
 //         - plugin: mosaic::Arbiter
 //           name: arbiter
-//           ros__parameters: {config: other.yaml}
+//           ros__parameters: {config: other.yaml}   # qos_overrides: here too
 #pragma once
 
 #include <string>
@@ -23,11 +31,16 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "mosaic/bridge/backend.hpp"
+#include "mosaic/yaml_reader.hpp"
+#include "qos_config.hpp"
+
 namespace mosaic {
 
 struct LaunchComponent {
   std::string plugin, name;
-  YAML::Node parameters;  // ros__parameters, with config and run_id filled in
+  YAML::Node parameters;  // ros__parameters, with config and run_id filled in, qos_overrides taken out
+  bridge::QosOverrides qos_overrides;  // the run's, then the component's own
 };
 
 struct LaunchProcess {
@@ -36,7 +49,9 @@ struct LaunchProcess {
 };
 
 struct LaunchFile {
-  std::string path, ns = "mosaic", dds, transport = "loopback";
+  std::string path, ns = "mosaic", dds;
+  bridge::TransportConfig transport;  // domain_id is domain_id below
+  QosFile qos;                        // run.qos, profiles to install in every container
   int domain_id = 0;
   bool intra_process = true;
   std::vector<LaunchProcess> processes;
@@ -45,5 +60,12 @@ struct LaunchFile {
 
 /// Throws std::runtime_error "file:line: problem" on any bad or unknown key.
 LaunchFile load_launch_file(const std::string& path);
+
+/// A component's ros__parameters with qos_overrides taken out and parsed
+/// (merged over `run`); the rest stays for the component.
+bridge::QosOverrides take_qos_overrides(YAML::Node& parameters, const bridge::QosOverrides& run, const std::string& file);
+
+/// Reads `transport:` (a profile name or a map, see above) into tc. Throws YamlError.
+void read_transport(YamlMap& run, bridge::TransportConfig& tc);
 
 }  // namespace mosaic

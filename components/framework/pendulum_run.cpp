@@ -29,26 +29,8 @@ PretrainedModules pretrained_modules(const PendulumRun& run, int seed) {
   return pretrain_pendulum_modules(run.config, run.pretraining, rng);
 }
 
-bridge::Qos lockstep_qos() {
-  // Keep-all: a writer must never drop a sample a reader has not
-  // acknowledged yet. With keep-last, a reader that lost a sample on the wire
-  // and acknowledges late (a starved process, or Fast DDS's slow default
-  // heartbeat) could find it overwritten in the writer's history, and the
-  // lock-step run would stall for good. The plant enforces its own deadline.
-  bridge::Qos q = *bridge::qos_profile("control");
-  q.history = bridge::Qos::History::keep_all;
-  q.deadline_seconds = 0.0;
-  return q;
-}
+bridge::Qos lockstep_qos() { return *bridge::qos_profile("lockstep"); }
 
-bridge::Qos trial_summary_qos() {
-  // The run's log: lock-step QoS, but transient-local, so a subscriber that
-  // joins mid-run (mosaic_analysis record, ros2 topic echo with
-  // --qos-durability transient_local) still gets every trial so far. The
-  // recorder's volatile reader is compatible with it.
-  bridge::Qos q = lockstep_qos();
-  q.durability = bridge::Qos::Durability::transient_local;
-  return q;
-}
+bridge::Qos trial_summary_qos() { return *bridge::qos_profile("lockstep_log"); }
 
 }  // namespace mosaic

@@ -48,9 +48,9 @@ inline constexpr const char* rl_responsibility = "rl/responsibility";
 inline constexpr const char* trial_summary = "trial_summary";
 }  // namespace topics
 
-/// The lock-step topics: reliable, keep-all (the control profile, keep-all, no deadline).
+/// The lock-step topics: profile "lockstep" (reliable, volatile, keep-all, no deadline; a QoS file may redefine it).
 bridge::Qos lockstep_qos();
-/// trial_summary: lock-step QoS, transient-local (late joiners get every trial so far).
+/// trial_summary: profile "lockstep_log" (lockstep, transient-local: late joiners get every trial so far).
 bridge::Qos trial_summary_qos();
 
 inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) {

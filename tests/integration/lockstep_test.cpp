@@ -66,10 +66,27 @@ const std::string& reference() {
   return ref;
 }
 
+/// A copy of a shipped launch file in `dir`, with `from` replaced by `to` and
+/// its relative file names made absolute.
+fs::path launch_variant(const fs::path& dir, const std::string& file, const std::string& from, const std::string& to) {
+  std::string text = slurp(kSource + "/launch_scripts/" + file);
+  for (const auto& [a, b] : {std::pair<std::string, std::string>{from, to},
+                             {"parameters: pendulum.yaml", "parameters: " + kSource + "/launch_scripts/pendulum.yaml"},
+                             {"qos: qos.yaml", "qos: " + kSource + "/launch_scripts/qos.yaml"}}) {
+    const auto at = text.find(a);
+    EXPECT_NE(at, std::string::npos) << a;
+    if (at != std::string::npos) text.replace(at, a.size(), b);
+  }
+  const fs::path p = dir / ("variant-" + file);
+  std::ofstream(p) << text;
+  return p;
+}
+
 void expect_identical_launch(const std::string& file, const std::string& extra, int domain) {
   const fs::path out = temp("launch-" + std::to_string(domain));
   const std::string log = (out / "launch.log").string();
-  const int rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/" + file +
+  const std::string path = fs::path(file).is_absolute() ? file : kSource + "/launch_scripts/" + file;
+  const int rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + path +
                     " --quick --seeds 2 --domain " + std::to_string(domain) + " --out " + out.string() + " " + extra + " > " +
                     log + " 2>&1");
   ASSERT_EQ(rc, 0) << slurp(log);
@@ -115,4 +132,32 @@ TEST(LockStep, KillingTheArbiterEndsTheRunNamingIt) {
   EXPECT_NE(text.find("missed its 0.2 s deadline"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain 45"), 0);
+}
+
+TEST(LockStep, QosOverridesFromTheLaunchFileReachTheWire) {
+  // The shipped distributed launch file with one ROS 2-shaped override: the
+  // plant's state publisher best effort. Every learner's reliable reader must
+  // then report the incompatibility naming topic and policy, and the plant
+  // must refuse to start, naming the readers it lacks.
+  const fs::path out = temp("qos");
+  const fs::path file = launch_variant(out, "pendulum_distributed.yaml", "  transport: loopback",
+                                       "  transport: loopback\n  qos_overrides:\n    /pendulum/state:\n      publisher: {reliability: best_effort}");
+  const std::string log = (out / "launch.log").string();
+  const int rc = sh("timeout 60 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() +
+                    " --quick --seeds 1 --domain 46 --ready-timeout 4 --out " + out.string() + " > " + log + " 2>&1");
+  const std::string got = slurp(log);
+  EXPECT_NE(rc, 0) << got;
+  EXPECT_NE(got.find("incompatible QoS on rt/pendulum/state: RELIABILITY"), std::string::npos) << got;
+  EXPECT_NE(got.find("not every reader matched within 4 s: plant: rt/pendulum/state"), std::string::npos) << got;
+  EXPECT_FALSE(fs::exists(out / "trials.csv"));
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain 46"), 0);
+}
+
+TEST(LockStep, DistributedOnFastDdsWithSharedMemoryMatchesTheLibraryRunner) {
+  // transport from the launch YAML: the loopback profile plus Fast DDS's
+  // shared-memory transport.
+  const fs::path dir = temp("shm");
+  const fs::path file = launch_variant(dir, "pendulum_distributed.yaml", "  transport: loopback",
+                                       "  transport: {profile: loopback, shared_memory: true}");
+  expect_identical_launch(file.string(), "--dds fastdds", 47);
 }

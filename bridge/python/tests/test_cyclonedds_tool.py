@@ -47,7 +47,7 @@ def start_run(children, tmp_path, vendor, domain):
     return run
 
 
-@pytest.mark.parametrize("vendor,domain", [("cyclonedds", 44), ("fastdds", 45)])
+@pytest.mark.parametrize("vendor,domain", [("cyclonedds", 64), ("fastdds", 65)])
 def test_ls_lists_the_ros_mangled_topics(children, tmp_path, vendor, domain):
     start_run(children, tmp_path, vendor, domain)
     r = tool("ls", "--id", domain, "-r", 3)
@@ -60,8 +60,8 @@ def test_ls_lists_the_ros_mangled_topics(children, tmp_path, vendor, domain):
 
 
 def test_typeof_prints_the_responsibility_type_on_cyclone(children, tmp_path):
-    start_run(children, tmp_path, "cyclonedds", 46)
-    r = tool("typeof", "rt/pendulum/rl/responsibility", "--id", 46, "-r", 3)
+    start_run(children, tmp_path, "cyclonedds", 66)
+    r = tool("typeof", "rt/pendulum/rl/responsibility", "--id", 66, "-r", 3)
     assert r.returncode == 0, r.stdout + r.stderr
     idl = " ".join(r.stdout.split())
     assert "module mosaic_msgs { module msg { module dds_ {" in idl, r.stdout

@@ -41,7 +41,7 @@ def longer_quick_run(tmp_path):
     return tmp_path / "launch.yaml"
 
 
-@pytest.mark.parametrize("vendor,domain", [("cyclonedds", 41), ("fastdds", 42)])
+@pytest.mark.parametrize("vendor,domain", [("cyclonedds", 61), ("fastdds", 62)])
 def test_monitor_and_record_follow_a_run(children, tmp_path, vendor, domain):
     common = ["--via", "cyclonedds", "--domain", domain, "--wait", 60]
     mon = children.start(analysis("monitor", *common, "--interval", 0.2), tmp_path / "monitor.log")
@@ -90,6 +90,6 @@ def test_rclpy_path_without_rclpy_says_how_to_get_it():
 
 @pytest.mark.skipif(not rclpy_missing(), reason="rclpy is installed here")
 def test_auto_picks_cyclonedds_without_rclpy():
-    r = subprocess.run(analysis("monitor", "--domain", 43, "--wait", 1), env=python_env(), capture_output=True, text=True)
+    r = subprocess.run(analysis("monitor", "--domain", 63, "--wait", 1), env=python_env(), capture_output=True, text=True)
     assert r.stdout.startswith("monitor: cyclonedds"), r.stdout + r.stderr
     assert r.returncode == 1 and "no run found" in r.stdout

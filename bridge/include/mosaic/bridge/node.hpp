@@ -162,21 +162,32 @@ class Node {
   Executor& executor() { return *executor_; }
   std::shared_ptr<Executor> executor_ptr() { return executor_; }
 
+  /// Per-topic QoS changes (ROS 2 qos_overrides, keyed by "/ns/topic"),
+  /// applied to every publisher and subscription this node creates from now.
+  void set_qos_overrides(QosOverrides o) { overrides_ = std::move(o); }
+  /// The QoS a publisher / subscription of `topic` gets for the asked `qos`.
+  Qos publisher_qos(const std::string& topic, const Qos& qos) const { return overrides_.for_publisher(ros_name(topic), qos); }
+  Qos subscription_qos(const std::string& topic, const Qos& qos) const { return overrides_.for_subscription(ros_name(topic), qos); }
+  /// "/ns/topic", the name ROS 2 tools show (and qos_overrides use).
+  std::string ros_name(const std::string& topic) const { return ros_topic(ns_, topic).substr(2); }
+
   /// Called with (topic, policy) when a peer's QoS is incompatible.
   void on_qos_incompatible(QosIncompatibleHandler h) { *qos_handler_ptr_ = std::move(h); }
 
   template <class T>
-  std::shared_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& qos) {
+  std::shared_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& asked) {
     const std::string wire = ros_topic(ns_, topic);
+    const Qos qos = publisher_qos(topic, asked);
     return std::make_shared<Publisher<T>>(backend_->create_writer(wire, T::kName, qos, qos_handler(), intra_), wire, intra_,
                                           qos.durability == Qos::Durability::transient_local);
   }
 
   /// `callback` runs on the executor's thread, never on a vendor thread.
   template <class T>
-  std::shared_ptr<Subscription<T>> create_subscription(const std::string& topic, const Qos& qos,
+  std::shared_ptr<Subscription<T>> create_subscription(const std::string& topic, const Qos& asked,
                                                        std::function<void(const T&)> callback) {
     const std::string wire = ros_topic(ns_, topic);
+    const Qos qos = subscription_qos(topic, asked);
     auto sub = std::make_shared<Subscription<T>>(wire);
     std::weak_ptr<Executor> ex = executor_;
     auto handler = [ex, callback](FromVendor convert, const void* sample) {
@@ -201,6 +212,7 @@ class Node {
   std::string ns_, name_;
   std::shared_ptr<Executor> executor_;
   bool intra_ = true;
+  QosOverrides overrides_;
   std::shared_ptr<QosIncompatibleHandler> qos_handler_ptr_ = std::make_shared<QosIncompatibleHandler>();
 };
 

@@ -1,6 +1,7 @@
 // QoS as a plain value, mapped the same way by every backend.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,21 +12,57 @@ struct Qos {
   enum class Reliability { reliable, best_effort };
   enum class Durability { volatile_, transient_local };
   enum class History { keep_last, keep_all };
+  enum class Liveliness { automatic, manual_by_topic };
   Reliability reliability = Reliability::reliable;
   Durability durability = Durability::volatile_;
   History history = History::keep_last;
   int depth = 10;                  // keep_last depth
   double deadline_seconds = 0.0;   // 0: infinite
   double lifespan_seconds = 0.0;   // 0: infinite
+  Liveliness liveliness = Liveliness::automatic;
+  double liveliness_lease_seconds = 0.0;  // 0: infinite
 
   bool operator==(const Qos&) const = default;
 };
 
-/// A ROS 2 preset or one of ours, by name: default, sensor_data,
-/// system_default, parameters, services_default (rmw's settings), control,
-/// telemetry, latched. Empty when the name is unknown.
+/// A named profile: the ROS 2 presets with rmw's settings (default,
+/// sensor_data, system_default, parameters, services_default), ours
+/// (control, telemetry, latched, and lockstep / lockstep_log for the
+/// pendulum run's topics), and any a QoS YAML file added or redefined
+/// (set_qos_profile). Empty when the name is unknown.
 std::optional<Qos> qos_profile(const std::string& name);
 std::vector<std::string> qos_profile_names();
+/// Adds or redefines a profile for this process (from a QoS YAML file). Not
+/// thread-safe against concurrent qos_profile(): call before components start.
+void set_qos_profile(const std::string& name, const Qos& qos);
+/// The built-in value of a profile, ignoring set_qos_profile (tests, docs).
+std::optional<Qos> builtin_qos_profile(const std::string& name);
+
+/// Per-topic changes in ROS 2's `qos_overrides` shape: each policy that is
+/// set replaces the one the code asked for.
+struct QosOverride {
+  std::optional<Qos::Reliability> reliability;
+  std::optional<Qos::Durability> durability;
+  std::optional<Qos::History> history;
+  std::optional<int> depth;
+  std::optional<double> deadline_seconds, lifespan_seconds;
+  std::optional<Qos::Liveliness> liveliness;
+  std::optional<double> liveliness_lease_seconds;
+  Qos apply(Qos q) const;
+};
+
+/// qos_overrides: fully qualified ROS topic name ("/pendulum/state") ->
+/// the override for its publishers and for its subscriptions.
+struct QosOverrides {
+  struct Entry {
+    std::optional<QosOverride> publisher, subscription;
+  };
+  std::map<std::string, Entry> topics;
+  Qos for_publisher(const std::string& ros_name, const Qos& q) const;
+  Qos for_subscription(const std::string& ros_name, const Qos& q) const;
+  /// Adds other's entries; a policy set in both takes other's value.
+  void merge(const QosOverrides& other);
+};
 
 /// The policies on which a writer with `offered` cannot serve a reader that
 /// `requested` (DDS request/offer rules); empty when compatible.
