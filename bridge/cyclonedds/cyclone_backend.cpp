@@ -2,6 +2,7 @@
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
+#include <atomic>
 #include <cstddef>
 #include <cstdlib>
 #include <map>
@@ -86,7 +87,12 @@ struct Callbacks {
   const TypeSupport* type = nullptr;
   SerializedHandler serialized;
   std::vector<std::uint8_t> buffer;  // reused by on_serialized_available
+  std::atomic<int> matched{0};       // a writer's matched readers, kept by on_publication_matched
 };
+
+void on_publication_matched(dds_entity_t, const dds_publication_matched_status_t st, void* arg) {
+  static_cast<Callbacks*>(arg)->matched.store(static_cast<int>(st.current_count), std::memory_order_release);
+}
 
 void on_offered_incompatible(dds_entity_t, const dds_offered_incompatible_qos_status_t st, void* arg) {
   auto* cb = static_cast<Callbacks*>(arg);
@@ -139,11 +145,9 @@ class CycloneWriter final : public WriterHandle {
     type_->to_dds(neutral, buffer_.data(), strings_);
     return dds_write(writer_, buffer_.data()) == DDS_RETCODE_OK;
   }
-  int matched_readers() const override {
-    dds_publication_matched_status_t st{};
-    dds_get_publication_matched_status(writer_, &st);
-    return static_cast<int>(st.current_count);
-  }
+  /// From the listener: publish() asks on every sample, and a status call
+  /// takes the entity's lock each time.
+  int matched_readers() const override { return cb_->matched.load(std::memory_order_acquire); }
 
  private:
   dds_entity_t writer_;
@@ -183,9 +187,10 @@ class CycloneBackend final : public Backend {
   std::unique_ptr<WriterHandle> create_writer(const std::string& topic, const std::string& type, const Qos& q,
                                               QosIncompatibleHandler on_incompatible, bool ignore_local) override {
     const TypeSupport* ts = require(type);
-    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), {}, ts, {}, {}});
+    auto cb = std::unique_ptr<Callbacks>(new Callbacks{topic, std::move(on_incompatible), {}, ts, {}, {}, {0}});
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_offered_incompatible_qos(l, on_offered_incompatible);
+    dds_lset_publication_matched(l, on_publication_matched);
     dds_qos_t* qos = make_qos(q);
     if (ignore_local) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
     const dds_entity_t w = dds_create_writer(publisher(), topic_for(topic, ts), qos, l);
@@ -204,7 +209,7 @@ class CycloneBackend final : public Backend {
                                               SampleHandler on_sample, QosIncompatibleHandler on_incompatible,
                                               bool ignore_local) override {
     const TypeSupport* ts = require(type);
-    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts, {}, {}});
+    auto cb = std::unique_ptr<Callbacks>(new Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts, {}, {}, {0}});
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
     dds_lset_data_available(l, on_data_available);
@@ -221,7 +226,7 @@ class CycloneBackend final : public Backend {
                                                          SerializedHandler on_sample,
                                                          QosIncompatibleHandler on_incompatible) override {
     const TypeSupport* ts = require(type);
-    auto cb = std::make_unique<Callbacks>(Callbacks{topic, std::move(on_incompatible), {}, ts, std::move(on_sample), {}});
+    auto cb = std::unique_ptr<Callbacks>(new Callbacks{topic, std::move(on_incompatible), {}, ts, std::move(on_sample), {}, {0}});
     dds_listener_t* l = dds_create_listener(cb.get());
     dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
     dds_lset_data_available(l, on_serialized_available);

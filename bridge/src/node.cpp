@@ -85,23 +85,88 @@ std::string ros_topic(const std::string& ns, const std::string& name) {
   return n.empty() ? "rt/" + name : "rt/" + n + "/" + name;
 }
 
-void Executor::post(std::function<void()> work) {
+Executor::Executor(int threads) : threads_(threads < 1 ? 1 : threads), default_(std::make_shared<Strand>(this)) {
+  if (threads_ > 1)
+    for (int i = 0; i < threads_; ++i) workers_.emplace_back([this] { worker(); });
+}
+
+Executor::~Executor() {
+  stop();
+  for (auto& t : workers_) t.join();
+}
+
+void Executor::Strand::push(Work w) {
+  bool schedule = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    queue_.push_back(std::move(work));
+    queue_.push_back(std::move(w));
+    if (!scheduled_) schedule = scheduled_ = true;
+  }
+  if (schedule) ex_->schedule(shared_from_this());
+}
+
+bool Executor::Strand::run(int max, int& ran) {
+  for (int n = 0; n < max; ++n) {
+    Work w;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (queue_.empty()) {
+        scheduled_ = false;
+        return false;
+      }
+      w = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    w();
+    ++ran;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (queue_.empty()) {
+    scheduled_ = false;
+    return false;
+  }
+  return true;
+}
+
+void Executor::schedule(std::shared_ptr<Strand> s) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ready_.push_back(std::move(s));
   }
   cv_.notify_one();
 }
 
+void Executor::worker() {
+  for (;;) {
+    std::shared_ptr<Strand> s;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait(lock, [&] { return !ready_.empty() || stopped_; });
+      if (stopped_) return;
+      s = std::move(ready_.front());
+      ready_.pop_front();
+    }
+    int ran = 0;
+    if (s->run(64, ran)) schedule(std::move(s));  // let other strands in between
+  }
+}
+
 int Executor::spin_some(std::chrono::duration<double> timeout) {
-  std::deque<std::function<void()>> batch;
+  std::deque<std::shared_ptr<Strand>> batch;
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_for(lock, timeout, [&] { return !queue_.empty() || stopped_; });
-    batch.swap(queue_);
+    if (threads_ > 1) {  // the workers run everything; just wait
+      cv_.wait_for(lock, timeout, [&] { return stopped_; });
+      return 0;
+    }
+    cv_.wait_for(lock, timeout, [&] { return !ready_.empty() || stopped_; });
+    batch.swap(ready_);
   }
-  for (auto& w : batch) w();
-  return static_cast<int>(batch.size());
+  int ran = 0;
+  for (auto& s : batch)
+    while (s->run(1 << 20, ran)) {
+    }
+  return ran;
 }
 
 void Executor::spin_for(std::chrono::duration<double> timeout) {
@@ -120,52 +185,41 @@ void Executor::stop() {
 Node::Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor,
            bool intra_process)
     : backend_(std::move(backend)), ns_(std::move(ns)), name_(std::move(name)),
-      executor_(executor ? std::move(executor) : std::make_shared<Executor>()), intra_(intra_process) {}
+      executor_(executor ? std::move(executor) : std::make_shared<Executor>()), strand_(executor_->make_strand()),
+      intra_(intra_process) {}
 
 IntraProcess& IntraProcess::instance() {
   static IntraProcess ipm;
   return ipm;
 }
 
-int IntraProcess::add(const std::string& topic, std::type_index type, Deliver deliver) {
+std::shared_ptr<IntraProcess::Slot> IntraProcess::slot(const std::string& topic, std::type_index type) {
   std::lock_guard<std::mutex> lock(mutex_);
-  entries_.push_back({next_id_, topic, type, std::move(deliver)});
+  auto& s = slots_[{topic, type}];
+  if (!s) s = std::make_shared<Slot>();
+  return s;
+}
+
+int IntraProcess::Slot::add(Deliver d) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  deliver_.emplace_back(next_id_, std::move(d));
+  subscriptions_.store(static_cast<int>(deliver_.size()), std::memory_order_release);
   return next_id_++;
 }
 
-int IntraProcess::add_publisher(const std::string& topic, std::type_index type) {
+void IntraProcess::Slot::remove(int id) {
   std::lock_guard<std::mutex> lock(mutex_);
-  entries_.push_back({next_id_, topic, type, Deliver{}});
-  return next_id_++;
-}
-
-int IntraProcess::count_publishers(const std::string& topic, std::type_index type) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  int n = 0;
-  for (const auto& e : entries_) n += e.topic == topic && e.type == type && !e.deliver;
-  return n;
-}
-
-void IntraProcess::remove(int id) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (auto it = entries_.begin(); it != entries_.end(); ++it)
-    if (it->id == id) {
-      entries_.erase(it);
-      return;
+  for (auto it = deliver_.begin(); it != deliver_.end(); ++it)
+    if (it->first == id) {
+      deliver_.erase(it);
+      break;
     }
+  subscriptions_.store(static_cast<int>(deliver_.size()), std::memory_order_release);
 }
 
-int IntraProcess::count(const std::string& topic, std::type_index type) const {
+void IntraProcess::Slot::publish(const std::shared_ptr<const void>& msg) const {
   std::lock_guard<std::mutex> lock(mutex_);
-  int n = 0;
-  for (const auto& e : entries_) n += e.topic == topic && e.type == type && e.deliver;
-  return n;
-}
-
-void IntraProcess::publish(const std::string& topic, std::type_index type, const std::shared_ptr<const void>& msg) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const auto& e : entries_)
-    if (e.topic == topic && e.type == type && e.deliver) e.deliver(msg);
+  for (const auto& [id, deliver] : deliver_) deliver(msg);
 }
 
 QosIncompatibleHandler Node::qos_handler() {

@@ -80,9 +80,9 @@ class ArbiterNode final : public Component {
       msg::Action a;
       stamp(a, s);
       a.u = {actions.row(0).dot(lambda_c_)};  // Eq 29
-      action_pub_->publish(a);
+      action_pub_->publish(std::move(a));
     }
-    resp_pub_->publish(out);
+    resp_pub_->publish(std::move(out));
     done_ = s.run_end;
   }
 

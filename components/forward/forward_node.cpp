@@ -69,8 +69,8 @@ class ForwardNode final : public Component {
       bank_->input_jacobian(prior, J_);  // d xdot_hat / d u at x(k)
       p.input_jacobian.assign(J_.data(), J_.data() + J_.size());  // n x 1: row-major equals column-major
     }
-    pred_pub_->publish(p);
-    resp_pub_->publish(r);
+    pred_pub_->publish(std::move(p));
+    resp_pub_->publish(std::move(r));
     done_ = s.run_end;
   }
 

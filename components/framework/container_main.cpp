@@ -11,7 +11,9 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <mutex>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -69,7 +71,7 @@ struct Spec {
 
 int main(int argc, char** argv) {
   std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single";
-  int domain = -1, seeds = 0, first_seed = -1;
+  int domain = -1, seeds = 0, first_seed = -1, threads = 0;
   double ready_timeout = 60.0;
   bool quick = false;
   std::vector<std::string> component_args;
@@ -93,15 +95,20 @@ int main(int argc, char** argv) {
     else if (a == "--out") out = next();
     else if (a == "--ready-timeout") ready_timeout = std::stod(next());
     else if (a == "--executor") executor = next();
+    else if (a == "--threads") threads = std::stoi(next());
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... [--params FILE] [--qos FILE])\n"
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR]\n"
-                   "       [--ready-timeout S] [--executor single]\n";
+                   "       [--ready-timeout S] [--executor single|multi] [--threads N]\n"
+                   "  --executor multi: N worker threads (default: the cores) run the components'\n"
+                   "  callbacks, each component's one at a time (single: all on the main thread)\n";
       return 0;
     } else fail(2, "unknown option '" + a + "'");
   }
-  if (executor != "single") fail(2, "--executor: only 'single' is available in this version, got '" + executor + "'");
+  if (executor != "single" && executor != "multi") fail(2, "--executor: expected single or multi, got '" + executor + "'");
+  if (threads < 1) threads = executor == "multi" ? std::max(2u, std::thread::hardware_concurrency()) : 1;
+  if (executor == "single" && threads != 1) fail(2, "--threads needs --executor multi");
 
   std::vector<Spec> specs;
   bridge::TransportConfig transport;
@@ -171,7 +178,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     fail(2, e.what());
   }
-  auto executor_ptr = std::make_shared<bridge::Executor>();
+  auto executor_ptr = std::make_shared<bridge::Executor>(threads);
   std::vector<std::unique_ptr<Component>> components;
   std::vector<std::unique_ptr<bridge::Node>> nodes;
   for (const auto& s : specs) {
@@ -202,21 +209,50 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d\n", components.size(),
                backend->vendor().c_str(), ns.c_str(), domain);
-  for (auto& c : components) c->start();
+  // A component is touched only on its node's strand: start, callbacks and
+  // ticks never overlap, with one thread or many. Its state reaches this
+  // thread through the flags below.
+  struct Flags {
+    std::atomic<bool> done{false}, failed{false}, tick_pending{false};
+    std::mutex mutex;
+    std::string status;
+  };
+  std::vector<std::unique_ptr<Flags>> flags;
+  for (size_t i = 0; i < components.size(); ++i) {
+    flags.push_back(std::make_unique<Flags>());
+    Component* c = components[i].get();
+    nodes[i]->post([c] { c->start(); });
+  }
+  const auto tick = [&](size_t i, std::chrono::steady_clock::time_point now) {
+    Component* c = components[i].get();
+    Flags* f = flags[i].get();
+    if (f->tick_pending.exchange(true)) return;  // the last one has not run yet
+    nodes[i]->post([c, f, now] {
+      c->tick(now);
+      if (c->exit_code() != 0 && !f->failed) {
+        std::lock_guard<std::mutex> lock(f->mutex);
+        f->status = c->status();
+        f->failed = true;
+      }
+      f->done = c->done();
+      f->tick_pending = false;
+    });
+  };
   int code = 0;
   for (;;) {
     executor_ptr->spin_some(std::chrono::milliseconds(10));
     const auto now = std::chrono::steady_clock::now();
     bool all_done = true;
     for (size_t i = 0; i < components.size(); ++i) {
-      components[i]->tick(now);
-      if (components[i]->exit_code() != 0) {
-        std::fprintf(stderr, "mosaic_container: component '%s' failed: %s\n", specs[i].name.c_str(),
-                     components[i]->status().c_str());
+      tick(i, now);
+      if (flags[i]->failed) {
+        std::lock_guard<std::mutex> lock(flags[i]->mutex);
+        std::fprintf(stderr, "mosaic_container: component '%s' failed: %s\n", specs[i].name.c_str(), flags[i]->status.c_str());
         code = 1;
       }
-      all_done = all_done && components[i]->done();
+      all_done = all_done && flags[i]->done;
     }
+    if (executor_ptr->threads() == 1) executor_ptr->spin_some(std::chrono::milliseconds(0));  // run the ticks just posted
     if (code || all_done) break;
     if (g_signal) {
       code = 128 + g_signal;

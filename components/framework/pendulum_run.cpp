@@ -1,6 +1,9 @@
 #include "pendulum_run.hpp"
 
+#include <map>
+#include <mutex>
 #include <stdexcept>
+#include <tuple>
 
 namespace mosaic {
 
@@ -25,8 +28,20 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
 }
 
 PretrainedModules pretrained_modules(const PendulumRun& run, int seed) {
-  std::mt19937_64 rng = seed_stream(seed, 1);
-  return pretrain_pendulum_modules(run.config, run.pretraining, rng);
+  // Components of one process (reward, forward and recorder each need a
+  // seed's modules) share one pretraining: it is deterministic in (experiment
+  // file, pretraining amounts, seed), and costs about 1.4 s per seed.
+  static std::mutex mutex;
+  static std::map<std::tuple<std::string, int, double, int, int, int>, PretrainedModules> cache;
+  const auto& p = run.pretraining;
+  const auto key = std::make_tuple(run.config.source, p.trials, p.trial_seconds, p.em_iterations, p.restarts, seed);
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    std::mt19937_64 rng = seed_stream(seed, 1);
+    it = cache.emplace(key, pretrain_pendulum_modules(run.config, run.pretraining, rng)).first;
+  }
+  return it->second;
 }
 
 bridge::Qos lockstep_qos() { return *bridge::qos_profile("lockstep"); }

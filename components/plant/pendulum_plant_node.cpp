@@ -90,7 +90,7 @@ class PendulumPlant final : public Component {
     msg::State s = base_state();
     s.trial_start = true;
     s.x = {x_[0], x_[1]};
-    publish(s, true);
+    publish(std::move(s), true);
   }
   msg::State base_state() const {
     msg::State s;
@@ -104,12 +104,12 @@ class PendulumPlant final : public Component {
     s.sub_environment = sim::name(env_);
     return s;
   }
-  void publish(const msg::State& s, bool wants_action) {
+  void publish(msg::State&& s, bool wants_action) {
     step_ = s.step;
     ++next_step_;
     waiting_action_ = wants_action;
     wait_started_ = std::chrono::steady_clock::now();
-    state_pub_->publish(s);
+    state_pub_->publish(std::move(s));
   }
   void accumulate(const msg::Responsibility& r, bool action_step, bool transition) {
     if (lambda_sum_.empty()) {
@@ -162,7 +162,7 @@ class PendulumPlant final : public Component {
         s.over_rotated = over_rotated_;
         s.run_end = end && is_last_trial();
         x_ = next;
-        publish(s, !end);
+        publish(std::move(s), !end);
         if (!end) return;
         continue;  // wait for the RL responsibility of the final transition
       }

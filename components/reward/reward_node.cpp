@@ -55,8 +55,8 @@ class RewardNode final : public Component {
     } else {
       r.responsibility = r.prior = to_std(bank_->prior(as_vector(s.x)));  // Eqs 4, 6 at x(k)
     }
-    estimate_pub_->publish(e);
-    resp_pub_->publish(r);
+    estimate_pub_->publish(std::move(e));
+    resp_pub_->publish(std::move(r));
     done_ = s.run_end;
   }
 

@@ -85,7 +85,7 @@ class RlNode final : public Component {
       const Eigen::MatrixXd& u = bank_->greedy_actions(as_vector(s.x), J);  // Eq 28
       c.actions.assign(u.data(), u.data() + u.size());
     }
-    pub_->publish(c);
+    pub_->publish(std::move(c));
     pending_ = s;
     learning_pending_ = true;
   }

@@ -36,6 +36,7 @@ def longer_quick_run(tmp_path):
     (tmp_path / "params.yaml").write_text(head + "quick_schedule:" + tail)
     launch_file = (SOURCE / "launch_scripts" / "pendulum_single_process.yaml").read_text()
     launch_file = launch_file.replace("parameters: pendulum.yaml", "parameters: %s" % (tmp_path / "params.yaml"))
+    launch_file = launch_file.replace("qos: qos.yaml", "qos: %s" % (SOURCE / "launch_scripts" / "qos.yaml"))
     assert str(tmp_path / "params.yaml") in launch_file
     (tmp_path / "launch.yaml").write_text(launch_file)
     return tmp_path / "launch.yaml"

@@ -3,7 +3,9 @@
 // subscription callbacks. T is a neutral message struct (mosaic/msg/*.hpp).
 #pragma once
 
+#include <atomic>
 #include <chrono>
+#include <map>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -36,49 +38,120 @@ std::shared_ptr<Backend> load_backend(const std::string& vendor, const Transport
 /// ROS 2 topic name mangling: "rt/<namespace>/<name>" (namespace may be empty).
 std::string ros_topic(const std::string& ns, const std::string& name);
 
-/// Runs callbacks posted from vendor threads on the thread that spins.
-class Executor {
+/// A subscription's callback as the executor sees it: called with the message.
+class Delivery {
  public:
-  void post(std::function<void()> work);
-  /// Runs posted work until `timeout` passes with nothing to do, or `until` is true.
-  void spin_for(std::chrono::duration<double> timeout);
-  /// Runs everything posted so far; waits up to `timeout` for the first item.
+  virtual ~Delivery() = default;
+  virtual void deliver(const void* msg) const = 0;
+};
+
+/// Runs subscription callbacks (posted from vendor threads) on executor
+/// threads. Every node has its own strand: its callbacks run one at a time,
+/// in arrival order (rclcpp's one mutually exclusive callback group per node).
+///   threads == 1: everything runs on the thread calling spin_some (rclcpp's
+///                 SingleThreadedExecutor; the default).
+///   threads > 1:  that many worker threads run different strands at once
+///                 (MultiThreadedExecutor); spin_some only waits.
+class Executor {
+  struct Work {
+    std::shared_ptr<const Delivery> to;  // with msg; else fn
+    std::shared_ptr<const void> msg;
+    std::function<void()> fn;
+    void operator()() const {
+      if (to) to->deliver(msg.get());
+      else fn();
+    }
+  };
+
+ public:
+  class Strand : public std::enable_shared_from_this<Strand> {
+   public:
+    explicit Strand(Executor* ex) : ex_(ex) {}
+    void post(std::function<void()> work) { push(Work{nullptr, nullptr, std::move(work)}); }
+    /// A message for a subscription: no allocation beyond the queue's.
+    void post(std::shared_ptr<const Delivery> to, std::shared_ptr<const void> msg) {
+      push(Work{std::move(to), std::move(msg), {}});
+    }
+
+   private:
+    friend class Executor;
+    void push(Work w);
+    /// Runs up to `max` items; true when items remain (the strand stays scheduled).
+    bool run(int max, int& ran);
+    Executor* ex_;
+    std::mutex mutex_;
+    std::deque<Work> queue_;
+    bool scheduled_ = false;
+  };
+
+  explicit Executor(int threads = 1);
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+  int threads() const { return threads_; }
+  std::shared_ptr<Strand> make_strand() { return std::make_shared<Strand>(this); }
+  /// Onto the executor's own strand (work that belongs to no node).
+  void post(std::function<void()> work) { default_->post(std::move(work)); }
+  /// Runs what is ready (waiting up to `timeout` for the first item) and
+  /// returns how many callbacks ran; with worker threads it only waits.
   int spin_some(std::chrono::duration<double> timeout);
+  /// Runs posted work until `timeout` passes with nothing to do.
+  void spin_for(std::chrono::duration<double> timeout);
+  /// Ends spin_some waits and the worker threads (after the callback each is in).
   void stop();
 
  private:
+  void schedule(std::shared_ptr<Strand> s);
+  void worker();
+  int threads_;
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::deque<std::function<void()>> queue_;
+  std::deque<std::shared_ptr<Strand>> ready_;
   bool stopped_ = false;
+  std::vector<std::thread> workers_;
+  std::shared_ptr<Strand> default_;
+};
+
+template <class T>
+class TypedDelivery final : public Delivery {
+ public:
+  explicit TypedDelivery(std::function<void(const T&)> f) : f_(std::move(f)) {}
+  void deliver(const void* msg) const override { f_(*static_cast<const T*>(msg)); }
+
+ private:
+  std::function<void(const T&)> f_;
 };
 
 /// In-process delivery, as rclcpp's intra-process manager does: a sample
 /// published in this process reaches this process's subscriptions of the
 /// same topic as a shared, immutable object, without serialisation; DDS
-/// carries it only when a reader in another participant is matched.
+/// carries it only when a reader in another participant is matched. Each
+/// (topic, type) is one Slot, looked up once when a publisher or subscription
+/// is made; publishing then touches only its slot.
 class IntraProcess {
  public:
   using Deliver = std::function<void(const std::shared_ptr<const void>&)>;
+  class Slot {
+   public:
+    int add(Deliver d);
+    void remove(int id);
+    void publish(const std::shared_ptr<const void>& msg) const;
+    int subscriptions() const { return subscriptions_.load(std::memory_order_acquire); }
+    int publishers() const { return publishers_.load(std::memory_order_acquire); }
+    void add_publisher(int delta) { publishers_.fetch_add(delta, std::memory_order_acq_rel); }
+
+   private:
+    mutable std::mutex mutex_;
+    std::vector<std::pair<int, Deliver>> deliver_;
+    int next_id_ = 1;
+    std::atomic<int> subscriptions_{0}, publishers_{0};
+  };
   static IntraProcess& instance();
-  int add(const std::string& topic, std::type_index type, Deliver deliver);
-  /// A publisher of this process (no delivery function): counted by count_publishers.
-  int add_publisher(const std::string& topic, std::type_index type);
-  void remove(int id);
-  int count(const std::string& topic, std::type_index type) const;
-  int count_publishers(const std::string& topic, std::type_index type) const;
-  void publish(const std::string& topic, std::type_index type, const std::shared_ptr<const void>& msg) const;
+  std::shared_ptr<Slot> slot(const std::string& topic, std::type_index type);
 
  private:
-  struct Entry {
-    int id;
-    std::string topic;
-    std::type_index type;
-    Deliver deliver;  // empty for a publisher
-  };
-  mutable std::mutex mutex_;
-  std::vector<Entry> entries_;
-  int next_id_ = 1;
+  std::mutex mutex_;
+  std::map<std::pair<std::string, std::type_index>, std::shared_ptr<Slot>> slots_;
 };
 
 template <class T>
@@ -87,27 +160,34 @@ class Publisher {
   /// durable: a transient-local topic; every sample goes into the DDS
   /// writer's history for late joiners, even with no remote reader yet.
   Publisher(std::unique_ptr<WriterHandle> w, std::string topic, bool intra_process, bool durable = false)
-      : writer_(std::move(w)), topic_(std::move(topic)), intra_(intra_process), durable_(durable) {
-    if (intra_) intra_id_ = IntraProcess::instance().add_publisher(topic_, typeid(T));
+      : writer_(std::move(w)), topic_(std::move(topic)), durable_(durable) {
+    if (intra_process) {
+      slot_ = IntraProcess::instance().slot(topic_, typeid(T));
+      slot_->add_publisher(1);
+    }
   }
   ~Publisher() {
-    if (intra_id_) IntraProcess::instance().remove(intra_id_);
+    if (slot_) slot_->add_publisher(-1);
   }
   Publisher(const Publisher&) = delete;
   Publisher& operator=(const Publisher&) = delete;
   void publish(const T& msg) {
-    if (intra_) {
-      auto& ipm = IntraProcess::instance();
-      if (ipm.count(topic_, typeid(T)) > 0) ipm.publish(topic_, typeid(T), std::make_shared<const T>(msg));
+    if (slot_) {
+      if (slot_->subscriptions() > 0) slot_->publish(std::make_shared<const T>(msg));
       if (!durable_ && writer_->matched_readers() == 0) return;  // no reader outside this participant
     }
     if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
   }
+  /// The same, moving msg into the in-process copy instead of copying it.
+  void publish(T&& msg) {
+    if (!slot_ || slot_->subscriptions() == 0) return publish(static_cast<const T&>(msg));
+    if (durable_ || writer_->matched_readers() > 0)
+      if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
+    slot_->publish(std::make_shared<const T>(std::move(msg)));
+  }
   /// Readers in other participants, plus this process's subscriptions when
   /// delivering in-process.
-  int matched_readers() const {
-    return writer_->matched_readers() + (intra_ ? IntraProcess::instance().count(topic_, typeid(T)) : 0);
-  }
+  int matched_readers() const { return writer_->matched_readers() + (slot_ ? slot_->subscriptions() : 0); }
   /// Waits until at least n readers are matched, so no sample is lost to discovery.
   bool wait_for_readers(int n, std::chrono::duration<double> timeout) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
@@ -122,9 +202,8 @@ class Publisher {
  private:
   std::unique_ptr<WriterHandle> writer_;
   std::string topic_;
-  bool intra_;
   bool durable_;
-  int intra_id_ = 0;
+  std::shared_ptr<IntraProcess::Slot> slot_;  // null: every sample through DDS
 };
 
 template <class T>
@@ -132,20 +211,22 @@ class Subscription {
  public:
   explicit Subscription(std::string topic) : topic_(std::move(topic)) {}
   ~Subscription() {
-    if (intra_id_) IntraProcess::instance().remove(intra_id_);
+    if (slot_) slot_->remove(intra_id_);
   }
   void attach(std::unique_ptr<ReaderHandle> r) { reader_ = std::move(r); }
-  void attach_intra_process(int id) { intra_id_ = id; }
+  void attach_intra_process(std::shared_ptr<IntraProcess::Slot> slot, int id) {
+    slot_ = std::move(slot);
+    intra_id_ = id;
+  }
   /// Writers in other participants, plus this process's publishers when
   /// delivering in-process.
-  int matched_writers() const {
-    return reader_->matched_writers() + (intra_id_ ? IntraProcess::instance().count_publishers(topic_, typeid(T)) : 0);
-  }
+  int matched_writers() const { return reader_->matched_writers() + (slot_ ? slot_->publishers() : 0); }
   const std::string& topic() const { return topic_; }
 
  private:
   std::unique_ptr<ReaderHandle> reader_;
   std::string topic_;
+  std::shared_ptr<IntraProcess::Slot> slot_;
   int intra_id_ = 0;
 };
 
@@ -161,6 +242,8 @@ class Node {
   Backend& backend() { return *backend_; }
   Executor& executor() { return *executor_; }
   std::shared_ptr<Executor> executor_ptr() { return executor_; }
+  /// Runs `work` on this node's strand: never at the same time as its callbacks.
+  void post(std::function<void()> work) { strand_->post(std::move(work)); }
 
   /// Per-topic QoS changes (ROS 2 qos_overrides, keyed by "/ns/topic"),
   /// applied to every publisher and subscription this node creates from now.
@@ -189,18 +272,20 @@ class Node {
     const std::string wire = ros_topic(ns_, topic);
     const Qos qos = subscription_qos(topic, asked);
     auto sub = std::make_shared<Subscription<T>>(wire);
-    std::weak_ptr<Executor> ex = executor_;
-    auto handler = [ex, callback](FromVendor convert, const void* sample) {
+    std::weak_ptr<Executor::Strand> strand = strand_;
+    std::shared_ptr<const Delivery> to = std::make_shared<TypedDelivery<T>>(std::move(callback));
+    auto handler = [strand, to](FromVendor convert, const void* sample) {
       auto msg = std::make_shared<T>();
       convert(sample, msg.get());
-      if (auto e = ex.lock()) e->post([callback, msg] { callback(*msg); });
+      if (auto st = strand.lock()) st->post(to, std::move(msg));
     };
     sub->attach(backend_->create_reader(wire, T::kName, qos, handler, qos_handler(), intra_));
     if (intra_) {
-      sub->attach_intra_process(IntraProcess::instance().add(wire, typeid(T), [ex, callback](const std::shared_ptr<const void>& m) {
-        auto msg = std::static_pointer_cast<const T>(m);
-        if (auto e = ex.lock()) e->post([callback, msg] { callback(*msg); });
-      }));
+      auto slot = IntraProcess::instance().slot(wire, typeid(T));
+      const int id = slot->add([strand, to](const std::shared_ptr<const void>& m) {
+        if (auto st = strand.lock()) st->post(to, m);
+      });
+      sub->attach_intra_process(std::move(slot), id);
     }
     return sub;
   }
@@ -211,6 +296,7 @@ class Node {
   std::shared_ptr<Backend> backend_;
   std::string ns_, name_;
   std::shared_ptr<Executor> executor_;
+  std::shared_ptr<Executor::Strand> strand_;
   bool intra_ = true;
   QosOverrides overrides_;
   std::shared_ptr<QosIncompatibleHandler> qos_handler_ptr_ = std::make_shared<QosIncompatibleHandler>();
