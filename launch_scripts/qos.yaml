@@ -18,7 +18,7 @@ qos_profiles:
   latched:          {reliability: reliable, durability: transient_local, history: keep_last, depth: 1}
   # The pendulum run: every lock-step topic, and trial_summary.
   lockstep:         {base: control, history: keep_all, deadline: 0}
-  lockstep_log:     {base: lockstep, durability: transient_local}
+  lockstep_log:     {base: lockstep, durability: transient_local, history: keep_last, depth: 1000}
 
 # Per-topic changes in ROS 2's qos_overrides shape, e.g.
 # qos_overrides:

@@ -85,14 +85,21 @@ std::string ros_topic(const std::string& ns, const std::string& name) {
   return n.empty() ? "rt/" + name : "rt/" + n + "/" + name;
 }
 
-Executor::Executor(int threads) : threads_(threads < 1 ? 1 : threads), default_(std::make_shared<Strand>(this)) {
+Executor::Executor(int threads) : threads_(threads < 1 ? 1 : threads) {
+  for (int i = 0; i < threads_; ++i) lanes_.push_back(std::make_unique<Lane>());
+  default_ = make_strand(0);
   if (threads_ > 1)
-    for (int i = 0; i < threads_; ++i) workers_.emplace_back([this] { worker(); });
+    for (int i = 0; i < threads_; ++i) workers_.emplace_back([this, i] { worker(i); });
 }
 
 Executor::~Executor() {
   stop();
   for (auto& t : workers_) t.join();
+}
+
+std::shared_ptr<Executor::Strand> Executor::make_strand(int lane) {
+  if (lane < 0) lane = next_lane_.fetch_add(1);
+  return std::make_shared<Strand>(this, lane % threads_);
 }
 
 void Executor::Strand::push(Work w) {
@@ -129,38 +136,41 @@ bool Executor::Strand::run(int max, int& ran) {
 }
 
 void Executor::schedule(std::shared_ptr<Strand> s) {
+  Lane& l = *lanes_[s->lane_];
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ready_.push_back(std::move(s));
+    std::lock_guard<std::mutex> lock(l.mutex);
+    l.ready.push_back(std::move(s));
   }
-  cv_.notify_one();
+  l.cv.notify_one();
 }
 
-void Executor::worker() {
+void Executor::worker(int lane) {
+  Lane& l = *lanes_[lane];
   for (;;) {
     std::shared_ptr<Strand> s;
     {
-      std::unique_lock<std::mutex> lock(mutex_);
-      cv_.wait(lock, [&] { return !ready_.empty() || stopped_; });
+      std::unique_lock<std::mutex> lock(l.mutex);
+      l.cv.wait(lock, [&] { return !l.ready.empty() || stopped_; });
       if (stopped_) return;
-      s = std::move(ready_.front());
-      ready_.pop_front();
+      s = std::move(l.ready.front());
+      l.ready.pop_front();
     }
     int ran = 0;
-    if (s->run(64, ran)) schedule(std::move(s));  // let other strands in between
+    if (s->run(64, ran)) schedule(std::move(s));  // let the lane's other strands in between
   }
 }
 
 int Executor::spin_some(std::chrono::duration<double> timeout) {
+  Lane& l = *lanes_[0];
   std::deque<std::shared_ptr<Strand>> batch;
   {
-    std::unique_lock<std::mutex> lock(mutex_);
+    std::unique_lock<std::mutex> lock(l.mutex);
     if (threads_ > 1) {  // the workers run everything; just wait
-      cv_.wait_for(lock, timeout, [&] { return stopped_; });
+      l.cv.wait_for(lock, timeout, [&] { return stopped_.load(); });
       return 0;
     }
-    cv_.wait_for(lock, timeout, [&] { return !ready_.empty() || stopped_; });
-    batch.swap(ready_);
+    l.cv.wait_for(lock, timeout, [&] { return !l.ready.empty() || stopped_; });
+    batch.swap(l.ready);
   }
   int ran = 0;
   for (auto& s : batch)
@@ -175,17 +185,17 @@ void Executor::spin_for(std::chrono::duration<double> timeout) {
 }
 
 void Executor::stop() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stopped_ = true;
+  stopped_ = true;
+  for (auto& l : lanes_) {
+    std::lock_guard<std::mutex> lock(l->mutex);  // no waiter misses the flag
+    l->cv.notify_all();
   }
-  cv_.notify_all();
 }
 
 Node::Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor,
-           bool intra_process)
+           bool intra_process, int lane)
     : backend_(std::move(backend)), ns_(std::move(ns)), name_(std::move(name)),
-      executor_(executor ? std::move(executor) : std::make_shared<Executor>()), strand_(executor_->make_strand()),
+      executor_(executor ? std::move(executor) : std::make_shared<Executor>()), strand_(executor_->make_strand(lane)),
       intra_(intra_process) {}
 
 IntraProcess& IntraProcess::instance() {

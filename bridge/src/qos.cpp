@@ -31,9 +31,13 @@ const std::map<std::string, Qos>& builtin_profiles() {
       // keep-last, a reader that lost a sample on the wire and acknowledges
       // late could find it overwritten and the run would stall) and no
       // deadline (the plant enforces its own). lockstep_log: trial_summary,
-      // the same but transient-local, so late subscribers get the whole run.
+      // reliable and transient-local, so a late subscriber gets the last 1000
+      // trials; keep-last, because a transient-local keep-all writer keeps
+      // every sample for the life of the run (35 MB per seed of a full run on
+      // Cyclone, measured). One trial takes 20-200 control steps, so a reader
+      // would have to lag 1000 trials behind to lose one.
       {"lockstep", {R::reliable, D::volatile_, H::keep_all, 100, 0.0, 0.0, L::automatic, 0.0}},
-      {"lockstep_log", {R::reliable, D::transient_local, H::keep_all, 100, 0.0, 0.0, L::automatic, 0.0}},
+      {"lockstep_log", {R::reliable, D::transient_local, H::keep_last, 1000, 0.0, 0.0, L::automatic, 0.0}},
   };
   return p;
 }

@@ -26,6 +26,12 @@ struct ComponentContext {
   int seeds = 0;          // --seeds (0: from the experiment file)
   int first_seed = -1;    // --first-seed (-1: from the experiment file)
   std::string out_dir;    // --out
+  /// --pipelines J: the container runs J copies of the run's components, each
+  /// on its own share of the seeds, in namespaces <ns>/p0 .. <ns>/p<J-1>;
+  /// this copy is `pipeline`. A component that aggregates the run (the
+  /// recorder) is made once, with pipeline -1, and reads every copy's topics.
+  int pipeline = 0;
+  int pipelines = 1;
 };
 
 class Component {
@@ -55,6 +61,9 @@ class Component {
   /// Non-zero makes the container exit with an error naming the component.
   virtual int exit_code() const { return 0; }
   virtual std::string status() const { return ""; }
+  /// True for a component that is made once per run even with --pipelines
+  /// (it subscribes to every pipeline's topics, see ComponentContext).
+  virtual bool aggregates_pipelines() const { return false; }
 
  protected:
   /// Declares that `publisher` needs `readers` matched readers before the run starts.

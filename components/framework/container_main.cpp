@@ -71,7 +71,7 @@ struct Spec {
 
 int main(int argc, char** argv) {
   std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single";
-  int domain = -1, seeds = 0, first_seed = -1, threads = 0;
+  int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 1;
   double ready_timeout = 60.0;
   bool quick = false;
   std::vector<std::string> component_args;
@@ -96,19 +96,23 @@ int main(int argc, char** argv) {
     else if (a == "--ready-timeout") ready_timeout = std::stod(next());
     else if (a == "--executor") executor = next();
     else if (a == "--threads") threads = std::stoi(next());
+    else if (a == "--pipelines") pipelines = std::stoi(next());
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... [--params FILE] [--qos FILE])\n"
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR]\n"
                    "       [--ready-timeout S] [--executor single|multi] [--threads N]\n"
                    "  --executor multi: N worker threads (default: the cores) run the components'\n"
-                   "  callbacks, each component's one at a time (single: all on the main thread)\n";
+                   "  callbacks, each component's one at a time (single: all on the main thread)\n"
+                   "  --pipelines J: J copies of the run (the recorder once), each on its share of\n"
+                   "  the seeds, in <ns>/p0 .. <ns>/p<J-1>; with --executor multi they run in parallel\n";
       return 0;
     } else fail(2, "unknown option '" + a + "'");
   }
   if (executor != "single" && executor != "multi") fail(2, "--executor: expected single or multi, got '" + executor + "'");
   if (threads < 1) threads = executor == "multi" ? std::max(2u, std::thread::hardware_concurrency()) : 1;
   if (executor == "single" && threads != 1) fail(2, "--threads needs --executor multi");
+  if (pipelines < 1) fail(2, "--pipelines: expected 1 or more, got " + std::to_string(pipelines));
 
   std::vector<Spec> specs;
   bridge::TransportConfig transport;
@@ -181,18 +185,29 @@ int main(int argc, char** argv) {
   auto executor_ptr = std::make_shared<bridge::Executor>(threads);
   std::vector<std::unique_ptr<Component>> components;
   std::vector<std::unique_ptr<bridge::Node>> nodes;
+  std::vector<std::string> instance_names;
   for (const auto& s : specs) {
-    nodes.push_back(std::make_unique<bridge::Node>(backend, ns, s.name, executor_ptr, intra_process));
-    nodes.back()->set_qos_overrides(s.qos_overrides);
-    nodes.back()->on_qos_incompatible([name = s.name](const std::string& topic, const std::string& policy) {
-      std::fprintf(stderr, "%s: incompatible QoS on %s: %s\n", name.c_str(), topic.c_str(), policy.c_str());
-    });
-    components.push_back(component_registry().at(s.plugin)());
-    ComponentContext ctx{s.name, s.parameters, source, quick, seeds, first_seed, out};
-    try {
-      components.back()->configure(*nodes.back(), ctx);
-    } catch (const std::exception& e) {
-      fail(2, "component '" + s.name + "': " + e.what());
+    // One instance, or with --pipelines J one per pipeline (name_p<j> in
+    // <ns>/p<j>, on executor lane j) unless the component aggregates the run.
+    std::unique_ptr<Component> first = component_registry().at(s.plugin)();
+    const bool replicate = pipelines > 1 && !first->aggregates_pipelines();
+    for (int j = 0; j < (replicate ? pipelines : 1); ++j) {
+      const std::string name = replicate ? s.name + "_p" + std::to_string(j) : s.name;
+      const std::string node_ns = replicate ? ns + "/p" + std::to_string(j) : ns;
+      nodes.push_back(std::make_unique<bridge::Node>(backend, node_ns, name, executor_ptr, intra_process, replicate ? j : 0));
+      nodes.back()->set_qos_overrides(s.qos_overrides);
+      nodes.back()->on_qos_incompatible([name](const std::string& topic, const std::string& policy) {
+        std::fprintf(stderr, "%s: incompatible QoS on %s: %s\n", name.c_str(), topic.c_str(), policy.c_str());
+      });
+      components.push_back(j == 0 ? std::move(first) : component_registry().at(s.plugin)());
+      instance_names.push_back(name);
+      ComponentContext ctx{name, s.parameters, source, quick, seeds, first_seed, out, replicate ? j : -1, pipelines};
+      if (pipelines == 1) ctx.pipeline = 0;
+      try {
+        components.back()->configure(*nodes.back(), ctx);
+      } catch (const std::exception& e) {
+        fail(2, "component '" + name + "': " + e.what());
+      }
     }
   }
   // Lock-step start: every expected reader matched, or a named error.
@@ -200,7 +215,7 @@ int main(int argc, char** argv) {
   for (;;) {
     std::string missing;
     for (size_t i = 0; i < components.size(); ++i)
-      for (const auto& m : components[i]->missing_readers()) missing += (missing.empty() ? "" : ", ") + specs[i].name + ": " + m;
+      for (const auto& m : components[i]->missing_readers()) missing += (missing.empty() ? "" : ", ") + instance_names[i] + ": " + m;
     if (missing.empty()) break;
     if (g_signal) return 128 + g_signal;
     if (std::chrono::steady_clock::now() > ready_by)
@@ -239,15 +254,20 @@ int main(int argc, char** argv) {
     });
   };
   int code = 0;
+  auto last_tick = std::chrono::steady_clock::now();
   for (;;) {
     executor_ptr->spin_some(std::chrono::milliseconds(10));
     const auto now = std::chrono::steady_clock::now();
+    // Ticks (deadlines, the end of the run) at most every millisecond: a
+    // spin returns after every batch of callbacks, thousands of times a second.
+    if (now - last_tick < std::chrono::milliseconds(1) && !g_signal) continue;
+    last_tick = now;
     bool all_done = true;
     for (size_t i = 0; i < components.size(); ++i) {
       tick(i, now);
       if (flags[i]->failed) {
         std::lock_guard<std::mutex> lock(flags[i]->mutex);
-        std::fprintf(stderr, "mosaic_container: component '%s' failed: %s\n", specs[i].name.c_str(), flags[i]->status.c_str());
+        std::fprintf(stderr, "mosaic_container: component '%s' failed: %s\n", instance_names[i].c_str(), flags[i]->status.c_str());
         code = 1;
       }
       all_done = all_done && flags[i]->done;

@@ -1,5 +1,6 @@
 #include "pendulum_run.hpp"
 
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -18,6 +19,14 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
   run.schedule = ctx.quick ? run.config.quick_schedule : run.config.schedule;
   run.pretraining = ctx.quick ? run.config.quick_pretraining : run.config.pretraining;
   run.run_id = p["run_id"] ? p["run_id"].as<std::string>() : "run";
+  if (ctx.pipelines > 1 && ctx.pipeline >= 0) {
+    if (ctx.pipelines > run.config.seeds)
+      throw std::runtime_error("--pipelines " + std::to_string(ctx.pipelines) + " is more than the " +
+                               std::to_string(run.config.seeds) + " seeds: every pipeline needs a seed");
+    const auto [first, count] = pipeline_seeds(run.config.first_seed, run.config.seeds, ctx.pipeline, ctx.pipelines);
+    run.config.first_seed = first;
+    run.config.seeds = count;
+  }
   for (const auto& kv : p) {
     const std::string k = kv.first.as<std::string>();
     if (k != "config" && k != "run_id")
@@ -25,6 +34,17 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
                                "' (known: config, run_id)");
   }
   return run;
+}
+
+std::pair<int, int> pipeline_seeds(int first_seed, int seeds, int j, int pipelines) {
+  const int base = seeds / pipelines, extra = seeds % pipelines;
+  const int count = base + (j < extra ? 1 : 0);
+  const int first = first_seed + j * base + std::min(j, extra);
+  return {first, count};
+}
+
+std::string pipeline_topic(const std::string& name, int j, int pipelines) {
+  return pipelines > 1 ? "p" + std::to_string(j) + "/" + name : name;
 }
 
 PretrainedModules pretrained_modules(const PendulumRun& run, int seed) {

@@ -20,8 +20,17 @@ struct PendulumRun {
   std::string run_id;
 };
 
-/// Parameters: config (path, required), run_id (default "run").
+/// Parameters: config (path, required), run_id (default "run"). With
+/// --pipelines J, a pipeline's copy gets its contiguous share of the seeds
+/// (seeds are dealt in order, the first N mod J pipelines one more); an
+/// aggregating component (pipeline -1) gets them all.
 PendulumRun load_pendulum_run(const ComponentContext& context);
+
+/// Pipeline j's share [first, first + count) of `seeds` seeds from `first_seed` over J pipelines.
+std::pair<int, int> pipeline_seeds(int first_seed, int seeds, int j, int pipelines);
+
+/// The topic `name` of pipeline j as seen from the run's namespace ("p<j>/name"), or `name` without pipelines.
+std::string pipeline_topic(const std::string& name, int j, int pipelines);
 
 /// Seed `seed`'s reward and forward banks after Section 3.1's pretraining
 /// (seed stream 1): the same modules the library runner builds.
@@ -50,7 +59,7 @@ inline constexpr const char* trial_summary = "trial_summary";
 
 /// The lock-step topics: profile "lockstep" (reliable, volatile, keep-all, no deadline; a QoS file may redefine it).
 bridge::Qos lockstep_qos();
-/// trial_summary: profile "lockstep_log" (lockstep, transient-local: late joiners get every trial so far).
+/// trial_summary: profile "lockstep_log" (reliable, transient-local, keep-last 1000: late joiners get the last 1000 trials).
 bridge::Qos trial_summary_qos();
 
 inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) {

@@ -2,7 +2,8 @@
 // blocks.csv, modules.json, summary.json) from the topics alone.
 //
 // Ports:
-//   subscribes trial_summary  mosaic_msgs/TrialSummary (lock-step QoS)
+//   subscribes trial_summary  mosaic_msgs/TrialSummary (lock-step QoS); with
+//              --pipelines J, p0/trial_summary .. p<J-1>/trial_summary
 // Parameters: config, run_id; the output folder is the container's --out.
 // modules.json is rebuilt from the seeds (pretraining is deterministic per
 // seed); everything else comes from the TrialSummary messages.
@@ -21,12 +22,16 @@ class RecorderNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     run_ = load_pendulum_run(ctx);
+    pipelines_ = ctx.pipelines;
     out_ = ctx.out_dir.empty() ? "results/pendulum" : ctx.out_dir;
     expected_ = static_cast<long long>(run_.config.seeds) * run_.schedule.blocks() * run_.schedule.trials_per_block;
-    sub_ = node.create_subscription<msg::TrialSummary>(topics::trial_summary, lockstep_qos(),
-                                                       [this](const msg::TrialSummary& t) { on_trial(t); });
-    require_writers(sub_);
+    for (int j = 0; j < ctx.pipelines; ++j) {
+      subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, ctx.pipelines),
+                                                                  lockstep_qos(), [this](const msg::TrialSummary& t) { on_trial(t); }));
+      require_writers(subs_.back());
+    }
   }
+  bool aggregates_pipelines() const override { return true; }
   void start() override { t0_ = std::chrono::steady_clock::now(); }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
@@ -48,7 +53,7 @@ class RecorderNode final : public Component {
     rec.mean_td2 = t.mean_td2;
     seed.control_steps += rec.steps;
     seed.trials.push_back(std::move(rec));
-    misses_ = t.deadline_misses;
+    misses_by_seed_[rec.seed] = t.deadline_misses;  // each pipeline's plant counts its own
     if (++received_ == expected_) finish();
   }
   void finish() {
@@ -61,6 +66,10 @@ class RecorderNode final : public Component {
       PendulumExperimentConfig c = run_.config;
       RunSummary summary = summarize(c, run_.schedule, results);
       summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+      // A plant's count is cumulative over its seeds: a pipeline's total is its last seed's.
+      std::map<int, unsigned> by_pipeline;
+      for (const auto& [seed, m] : misses_by_seed_) by_pipeline[pipeline_of(seed)] = m;
+      for (const auto& [j, m] : by_pipeline) misses_ += m;
       summary.deadline_misses = static_cast<long long>(misses_);
       write_pendulum_outputs(out_, c, run_.schedule, results, summary);
       std::fprintf(stderr, "recorder: wrote %s (%lld trials, %u deadline misses)\n", out_.c_str(), received_, misses_);
@@ -75,10 +84,19 @@ class RecorderNode final : public Component {
   std::string out_, error_;
   long long expected_ = 0, received_ = 0;
   unsigned misses_ = 0;
+  std::map<int, unsigned> misses_by_seed_;
+  int pipelines_ = 1;
+  int pipeline_of(int seed) const {
+    for (int j = 0; j < pipelines_; ++j) {
+      const auto [first, count] = pipeline_seeds(run_.config.first_seed, run_.config.seeds, j, pipelines_);
+      if (seed >= first && seed < first + count) return j;
+    }
+    return 0;
+  }
   bool done_ = false;
   std::map<int, SeedResult> seeds_;
   std::chrono::steady_clock::time_point t0_;
-  std::shared_ptr<bridge::Subscription<msg::TrialSummary>> sub_;
+  std::vector<std::shared_ptr<bridge::Subscription<msg::TrialSummary>>> subs_;  // one per pipeline
 };
 
 }  // namespace mosaic

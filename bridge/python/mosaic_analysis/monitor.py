@@ -2,7 +2,7 @@
 
 Follows state, the three responsibility topics (best effort: the monitor
 never holds the run back) and trial_summary (reliable, transient-local: every
-trial). Prints a status block every --interval seconds and one `trial` line
+trial, or the last 1000 when it joins a run late). Prints a status block every --interval seconds and one `trial` line
 per finished trial, with numbers exactly as published (repr), so a script can
 compare them with the recorder's trials.csv. Ends when the run's writers are
 gone (or nothing arrived for --idle seconds: a writer's goodbye can be lost,

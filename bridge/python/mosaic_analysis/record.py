@@ -1,7 +1,8 @@
 """`record`: a live subscriber writing the recorder's trials.csv from trial_summary.
 
-The topic is transient-local, so `record` may join after the run has started
-and still gets every trial. The file is written when the run's writers are
+The topic is transient-local with a depth of 1000 (the lockstep_log QoS
+profile), so `record` may join after the run has started and still gets the
+last 1000 trials; started before the run, it gets every trial. The file is written when the run's writers are
 gone (or no trial arrived for --idle seconds, or on Ctrl-C, or after --trials), beside its final name and renamed into
 place; rows are sorted by seed, block and trial and formatted as the C++
 recorder formats them, so a complete recording equals its trials.csv byte for byte.

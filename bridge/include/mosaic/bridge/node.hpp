@@ -51,7 +51,11 @@ class Delivery {
 ///   threads == 1: everything runs on the thread calling spin_some (rclcpp's
 ///                 SingleThreadedExecutor; the default).
 ///   threads > 1:  that many worker threads run different strands at once
-///                 (MultiThreadedExecutor); spin_some only waits.
+///                 (MultiThreadedExecutor); spin_some only waits. A strand
+///                 lives on one lane (worker thread): strands that hand
+///                 messages to each other (one pipeline) share a lane and
+///                 never wait for a thread to wake up; independent pipelines
+///                 on different lanes run in parallel.
 class Executor {
   struct Work {
     std::shared_ptr<const Delivery> to;  // with msg; else fn
@@ -66,7 +70,7 @@ class Executor {
  public:
   class Strand : public std::enable_shared_from_this<Strand> {
    public:
-    explicit Strand(Executor* ex) : ex_(ex) {}
+    Strand(Executor* ex, int lane) : ex_(ex), lane_(lane) {}
     void post(std::function<void()> work) { push(Work{nullptr, nullptr, std::move(work)}); }
     /// A message for a subscription: no allocation beyond the queue's.
     void post(std::shared_ptr<const Delivery> to, std::shared_ptr<const void> msg) {
@@ -79,6 +83,7 @@ class Executor {
     /// Runs up to `max` items; true when items remain (the strand stays scheduled).
     bool run(int max, int& ran);
     Executor* ex_;
+    int lane_;
     std::mutex mutex_;
     std::deque<Work> queue_;
     bool scheduled_ = false;
@@ -89,7 +94,8 @@ class Executor {
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
   int threads() const { return threads_; }
-  std::shared_ptr<Strand> make_strand() { return std::make_shared<Strand>(this); }
+  /// A strand on lane `lane` modulo threads(); -1: the next lane in turn.
+  std::shared_ptr<Strand> make_strand(int lane = -1);
   /// Onto the executor's own strand (work that belongs to no node).
   void post(std::function<void()> work) { default_->post(std::move(work)); }
   /// Runs what is ready (waiting up to `timeout` for the first item) and
@@ -101,13 +107,17 @@ class Executor {
   void stop();
 
  private:
+  struct Lane {
+    std::mutex mutex;
+    std::condition_variable cv;
+    std::deque<std::shared_ptr<Strand>> ready;
+  };
   void schedule(std::shared_ptr<Strand> s);
-  void worker();
+  void worker(int lane);
   int threads_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::shared_ptr<Strand>> ready_;
-  bool stopped_ = false;
+  std::vector<std::unique_ptr<Lane>> lanes_;
+  std::atomic<bool> stopped_{false};
+  std::atomic<int> next_lane_{0};
   std::vector<std::thread> workers_;
   std::shared_ptr<Strand> default_;
 };
@@ -234,8 +244,9 @@ class Node {
  public:
   /// intra_process: deliver to this process's subscriptions without DDS
   /// (the default); false sends every sample through the vendor.
+  /// lane: the executor lane of this node's strand (-1: the next in turn).
   Node(std::shared_ptr<Backend> backend, std::string ns, std::string name, std::shared_ptr<Executor> executor = nullptr,
-       bool intra_process = true);
+       bool intra_process = true, int lane = -1);
 
   const std::string& name() const { return name_; }
   const std::string& ns() const { return ns_; }
