@@ -1,6 +1,8 @@
 #include "pendulum_run.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -47,21 +49,50 @@ std::string pipeline_topic(const std::string& name, int j, int pipelines) {
   return pipelines > 1 ? "p" + std::to_string(j) + "/" + name : name;
 }
 
+namespace {
+using PretrainKey = std::tuple<std::string, int, double, int, int, int>;
+std::mutex pretrain_mutex;
+std::map<PretrainKey, PretrainedModules>& pretrain_cache() {
+  static std::map<PretrainKey, PretrainedModules> cache;
+  return cache;
+}
+PretrainKey pretrain_key(const PendulumRun& run, int seed) {
+  const auto& p = run.pretraining;
+  return std::make_tuple(run.config.source, p.trials, p.trial_seconds, p.em_iterations, p.restarts, seed);
+}
+}  // namespace
+
 PretrainedModules pretrained_modules(const PendulumRun& run, int seed) {
   // Components of one process (reward, forward and recorder each need a
   // seed's modules) share one pretraining: it is deterministic in (experiment
   // file, pretraining amounts, seed), and costs about 1.4 s per seed.
-  static std::mutex mutex;
-  static std::map<std::tuple<std::string, int, double, int, int, int>, PretrainedModules> cache;
-  const auto& p = run.pretraining;
-  const auto key = std::make_tuple(run.config.source, p.trials, p.trial_seconds, p.em_iterations, p.restarts, seed);
-  std::lock_guard<std::mutex> lock(mutex);
-  auto it = cache.find(key);
-  if (it == cache.end()) {
-    std::mt19937_64 rng = seed_stream(seed, 1);
-    it = cache.emplace(key, pretrain_pendulum_modules(run.config, run.pretraining, rng)).first;
+  const PretrainKey key = pretrain_key(run, seed);
+  {
+    std::lock_guard<std::mutex> lock(pretrain_mutex);
+    const auto it = pretrain_cache().find(key);
+    if (it != pretrain_cache().end()) return it->second;
   }
-  return it->second;
+  std::mt19937_64 rng = seed_stream(seed, 1);
+  PretrainedModules m = pretrain_pendulum_modules(run.config, run.pretraining, rng);  // outside the lock: seeds in parallel
+  std::lock_guard<std::mutex> lock(pretrain_mutex);
+  return pretrain_cache().emplace(key, std::move(m)).first->second;
+}
+
+void pretrain_all(const PendulumRun& run) {
+  std::vector<int> todo;
+  {
+    std::lock_guard<std::mutex> lock(pretrain_mutex);
+    for (int s = run.config.first_seed; s < run.config.first_seed + run.config.seeds; ++s)
+      if (!pretrain_cache().count(pretrain_key(run, s))) todo.push_back(s);
+  }
+  std::atomic<size_t> next{0};
+  const unsigned n = std::min<unsigned>(static_cast<unsigned>(todo.size()), std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> workers;
+  for (unsigned t = 0; t < n; ++t)
+    workers.emplace_back([&] {
+      for (size_t i; (i = next.fetch_add(1)) < todo.size();) pretrained_modules(run, todo[i]);
+    });
+  for (auto& w : workers) w.join();
 }
 
 bridge::Qos lockstep_qos() { return *bridge::qos_profile("lockstep"); }

@@ -36,6 +36,12 @@ std::string pipeline_topic(const std::string& name, int j, int pipelines);
 /// (seed stream 1): the same modules the library runner builds.
 PretrainedModules pretrained_modules(const PendulumRun& run, int seed);
 
+/// Pretrains every seed of the run (one thread per core) into the process's
+/// cache. Components call it in configure(), before the lock-step run starts,
+/// so no Action deadline ever covers a pretraining (1.4 s per seed; ten
+/// distributed runs on 2 cores used to miss the first Action's 5 s deadline).
+void pretrain_all(const PendulumRun& run);
+
 /// The fields every message of step k carries, copied from State(k).
 template <class M>
 void stamp(M& m, const msg::State& s) {
