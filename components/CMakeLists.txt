@@ -47,6 +47,7 @@ mosaic_component(forward forward/forward_node.cpp)
 mosaic_component(rl rl/rl_node.cpp)
 mosaic_component(arbiter arbiter/arbiter_node.cpp)
 mosaic_component(recorder recorder/recorder_node.cpp)
+mosaic_component(agent agent/agent_node.cpp)
 
 add_executable(mosaic_container framework/container_main.cpp)
 target_link_libraries(mosaic_container PRIVATE mosaic_framework ${CMAKE_DL_LIBS})

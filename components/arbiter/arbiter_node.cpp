@@ -19,6 +19,7 @@ class ArbiterNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     run_ = load_pendulum_run(ctx);
+    require_mosaic_mr(run_, ctx);
     action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
     auto q = lockstep_qos();

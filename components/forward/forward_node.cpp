@@ -19,6 +19,7 @@ class ForwardNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     run_ = load_pendulum_run(ctx);
+    require_mosaic_mr(run_, ctx);
     pretrain_all(run_);  // before the run starts: no deadline covers it
     pred_pub_ = node.create_publisher<msg::ForwardPrediction>(topics::forward_prediction, lockstep_qos());
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos());

@@ -32,6 +32,9 @@ struct ComponentContext {
   /// recorder) is made once, with pipeline -1, and reads every copy's topics.
   int pipeline = 0;
   int pipelines = 1;
+  std::string config;     // --config: the experiment file for every component ("" : each one's parameter)
+  std::string algorithm;  // --algorithm mosaic-mr|flat|mmrl ("" : the experiment file's)
+  double tau = 0.0;       // --tau [s] (0: the experiment file's)
 };
 
 class Component {

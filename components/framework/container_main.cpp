@@ -61,6 +61,26 @@ void load_component_libraries() {
   }
 }
 
+int int_arg(const std::string& option, const std::string& text) {
+  try {
+    size_t used = 0;
+    const int v = std::stoi(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  fail(2, option + ": expected an integer, got '" + text + "'");
+}
+
+double double_arg(const std::string& option, const std::string& text) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size()) return v;
+  } catch (const std::exception&) {
+  }
+  fail(2, option + ": expected a number, got '" + text + "'");
+}
+
 struct Spec {
   std::string plugin, name;
   YAML::Node parameters;
@@ -70,7 +90,8 @@ struct Spec {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single";
+  std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single", config, algorithm;
+  double tau = 0.0;
   int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 1;
   double ready_timeout = 60.0;
   bool quick = false;
@@ -85,22 +106,25 @@ int main(int argc, char** argv) {
     else if (a == "--process") process = next();
     else if (a == "--dds") dds = next();
     else if (a == "--ns") ns = next();
-    else if (a == "--domain") domain = std::stoi(next());
+    else if (a == "--domain") domain = int_arg(a, next());
     else if (a == "--component") component_args.push_back(next());
     else if (a == "--params") params_file = next();
     else if (a == "--qos") qos_file = next();
     else if (a == "--quick") quick = true;
-    else if (a == "--seeds") seeds = std::stoi(next());
-    else if (a == "--first-seed") first_seed = std::stoi(next());
+    else if (a == "--seeds") seeds = int_arg(a, next());
+    else if (a == "--first-seed") first_seed = int_arg(a, next());
     else if (a == "--out") out = next();
-    else if (a == "--ready-timeout") ready_timeout = std::stod(next());
+    else if (a == "--ready-timeout") ready_timeout = double_arg(a, next());
     else if (a == "--executor") executor = next();
-    else if (a == "--threads") threads = std::stoi(next());
-    else if (a == "--pipelines") pipelines = std::stoi(next());
+    else if (a == "--threads") threads = int_arg(a, next());
+    else if (a == "--pipelines") pipelines = int_arg(a, next());
+    else if (a == "--config") config = next();
+    else if (a == "--algorithm") algorithm = next();
+    else if (a == "--tau") tau = double_arg(a, next());
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... [--params FILE] [--qos FILE])\n"
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
-                   "       [--out DIR]\n"
+                   "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
                    "       [--ready-timeout S] [--executor single|multi] [--threads N]\n"
                    "  --executor multi: N worker threads (default: the cores) run the components'\n"
                    "  callbacks, each component's one at a time (single: all on the main thread)\n"
@@ -130,6 +154,8 @@ int main(int argc, char** argv) {
       intra_process = lf.intra_process;
       source = launch;
       install_qos_profiles(lf.qos);
+      if (algorithm.empty()) algorithm = lf.algorithm;
+      if (tau <= 0.0) tau = lf.tau;
       for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
     } else {
       YAML::Node params;
@@ -201,7 +227,7 @@ int main(int argc, char** argv) {
       });
       components.push_back(j == 0 ? std::move(first) : component_registry().at(s.plugin)());
       instance_names.push_back(name);
-      ComponentContext ctx{name, s.parameters, source, quick, seeds, first_seed, out, replicate ? j : -1, pipelines};
+      ComponentContext ctx{name, s.parameters, source, quick, seeds, first_seed, out, replicate ? j : -1, pipelines, config, algorithm, tau};
       if (pipelines == 1) ctx.pipeline = 0;
       try {
         components.back()->configure(*nodes.back(), ctx);

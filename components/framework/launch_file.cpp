@@ -28,6 +28,10 @@ LaunchFile load_launch_file(const std::string& path) {
     read_transport(run, lf.transport);
     run.string("parameters", experiment);
     run.boolean("intra_process", lf.intra_process);
+    run.string("algorithm", lf.algorithm);
+    if (!lf.algorithm.empty() && lf.algorithm != "mosaic-mr" && lf.algorithm != "flat" && lf.algorithm != "mmrl")
+      run.fail("algorithm", "expected mosaic-mr, flat or mmrl, got '" + lf.algorithm + "'");
+    run.number("tau", lf.tau, positive);
     if (!lf.dds.empty() && lf.dds != "fastdds" && lf.dds != "cyclonedds")
       run.fail("dds", "expected fastdds or cyclonedds, got '" + lf.dds + "'");
     const std::filesystem::path base = std::filesystem::path(path).parent_path();

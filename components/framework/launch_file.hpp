@@ -8,6 +8,8 @@
 //     transport: loopback        # loopback | lan
 //     intra_process: true        # deliver in-process without serialising (default)
 //     parameters: pendulum.yaml  # experiment file, relative to this file
+//     algorithm: flat            # for every component (else the experiment file's); --algorithm wins
+//     tau: 0.5                   # likewise; --tau wins
 //     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
 //     qos_overrides:             # ROS 2 shape, for every component (qos_config.hpp)
 //       /pendulum/state: {publisher: {depth: 200}}
@@ -52,6 +54,8 @@ struct LaunchFile {
   std::string path, ns = "mosaic", dds;
   bridge::TransportConfig transport;  // domain_id is domain_id below
   QosFile qos;                        // run.qos, profiles to install in every container
+  std::string algorithm;              // run.algorithm ("" : the experiment file's)
+  double tau = 0.0;                   // run.tau (0: the experiment file's)
   int domain_id = 0;
   bool intra_process = true;
   std::vector<LaunchProcess> processes;

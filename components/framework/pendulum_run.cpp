@@ -1,5 +1,7 @@
 #include "pendulum_run.hpp"
 
+#include "agent/pendulum_agents.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <thread>
@@ -12,10 +14,22 @@ namespace mosaic {
 
 PendulumRun load_pendulum_run(const ComponentContext& ctx) {
   const YAML::Node p = ctx.parameters;
-  if (!p || !p["config"] || !p["config"].IsScalar())
+  if (ctx.config.empty() && (!p || !p["config"] || !p["config"].IsScalar()))
     throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': parameter 'config' (the experiment YAML) is required");
   PendulumRun run;
-  run.config = load_pendulum_config(p["config"].as<std::string>());
+  run.config = load_pendulum_config(ctx.config.empty() ? p["config"].as<std::string>() : ctx.config);
+  // algorithm and tau: the container's --algorithm / --tau, else the
+  // component's parameters, else the experiment file.
+  std::string algorithm = ctx.algorithm;
+  if (algorithm.empty() && p && p["algorithm"]) algorithm = p["algorithm"].as<std::string>();
+  if (!algorithm.empty() && !parse_algorithm(algorithm, run.config.agent.algorithm))
+    throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': algorithm: expected mosaic-mr, flat or mmrl, got '" +
+                             algorithm + "'");
+  double tau = ctx.tau;
+  if (tau <= 0.0 && p && p["tau"]) tau = p["tau"].as<double>();
+  if (p && p["tau"] && !(p["tau"].as<double>() > 0.0))
+    throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': tau: must be > 0 [s]");
+  if (tau > 0.0) run.config.agent.rl.tau = tau;
   if (ctx.seeds > 0) run.config.seeds = ctx.seeds;
   if (ctx.first_seed >= 0) run.config.first_seed = ctx.first_seed;
   run.schedule = ctx.quick ? run.config.quick_schedule : run.config.schedule;
@@ -31,11 +45,17 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
   }
   for (const auto& kv : p) {
     const std::string k = kv.first.as<std::string>();
-    if (k != "config" && k != "run_id")
+    if (k != "config" && k != "run_id" && k != "algorithm" && k != "tau")
       throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': unknown parameter '" + k +
-                               "' (known: config, run_id)");
+                               "' (known: config, run_id, algorithm, tau)");
   }
   return run;
+}
+
+void require_mosaic_mr(const PendulumRun& run, const ComponentContext& ctx) {
+  if (run.config.agent.algorithm != Algorithm::mosaic_mr)
+    throw std::runtime_error(std::string("this component is part of MOSAIC-MR; algorithm ") + name(run.config.agent.algorithm) +
+                             " runs as the mosaic::PendulumAgent component (launch_scripts/pendulum_agent.yaml)");
 }
 
 std::pair<int, int> pipeline_seeds(int first_seed, int seeds, int j, int pipelines) {

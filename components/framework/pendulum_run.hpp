@@ -20,11 +20,17 @@ struct PendulumRun {
   std::string run_id;
 };
 
-/// Parameters: config (path, required), run_id (default "run"). With
+/// Parameters: config (path, required unless the container's --config),
+/// run_id (default "run"), algorithm and tau (else the container's
+/// --algorithm / --tau, else the experiment file's). With
 /// --pipelines J, a pipeline's copy gets its contiguous share of the seeds
 /// (seeds are dealt in order, the first N mod J pipelines one more); an
 /// aggregating component (pipeline -1) gets them all.
 PendulumRun load_pendulum_run(const ComponentContext& context);
+
+/// For the components that are MOSAIC-MR's parts (reward, forward, rl,
+/// arbiter): throws, naming the way out, when the run asks for another algorithm.
+void require_mosaic_mr(const PendulumRun& run, const ComponentContext& context);
 
 /// Pipeline j's share [first, first + count) of `seeds` seeds from `first_seed` over J pipelines.
 std::pair<int, int> pipeline_seeds(int first_seed, int seeds, int j, int pipelines);

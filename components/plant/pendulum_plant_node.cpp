@@ -5,7 +5,8 @@
 //              trial_summary  mosaic_msgs/TrialSummary  at every trial's end
 //   subscribes action             mosaic_msgs/Action          u(k)
 //              rl/responsibility  mosaic_msgs/Responsibility  lambda_c(k), delta(k) (for the trial's means)
-// Parameters: config (experiment YAML), run_id, action_deadline (seconds, default 5).
+// Parameters: config (experiment YAML), run_id, action_deadline (seconds, default 5),
+// state_readers (learners reading state before the start: 4, or 1 for mosaic::PendulumAgent).
 //
 // It publishes State(k) and waits for Action(k) and the RL responsibility of
 // step k; when Action(k) misses the deadline it applies zero torque, counts
@@ -34,8 +35,15 @@ class PendulumPlant final : public Component {
       if (!(deadline_ > 0)) throw std::runtime_error(ctx.source + ": plant: action_deadline must be > 0");
       params.remove("action_deadline");
     }
+    // state_readers: how many learners read the state before the run may
+    // start (4: reward, forward, rl and arbiter; 1: a whole agent).
+    if (params && params["state_readers"]) {
+      state_readers_ = params["state_readers"].as<int>();
+      if (state_readers_ < 1) throw std::runtime_error(ctx.source + ": plant: state_readers must be >= 1");
+      params.remove("state_readers");
+    }
     ComponentContext c = ctx;
-    c.parameters = params;
+    c.parameters.reset(params);  // not `=`: yaml-cpp's assignment would overwrite the shared node itself
     run_ = load_pendulum_run(c);
     plant_.emplace(run_.config.plant);
     steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
@@ -45,7 +53,7 @@ class PendulumPlant final : public Component {
                                                         [this](const msg::Action& a) { actions_[a.step] = a; advance(); });
     resp_sub_ = node.create_subscription<msg::Responsibility>(
         topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) { rl_[r.step] = r; advance(); });
-    require_readers(state_pub_, 4);
+    require_readers(state_pub_, state_readers_);
     require_readers(summary_pub_, 1);
     require_writers(action_sub_);
     require_writers(resp_sub_);
@@ -226,6 +234,7 @@ class PendulumPlant final : public Component {
   bool waiting_action_ = false, forced_zero_ = false, over_rotated_ = false, done_ = false;
   std::chrono::steady_clock::time_point wait_started_;
   double deadline_ = 5.0, cumulative_ = 0.0;
+  int state_readers_ = 4;
   std::vector<double> lambda_sum_, td2_sum_;
   int actions_count_ = 0, transitions_ = 0, misses_ = 0;
   std::string error_;

@@ -18,6 +18,7 @@ class RewardNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     run_ = load_pendulum_run(ctx);
+    require_mosaic_mr(run_, ctx);
     pretrain_all(run_);  // before the run starts: no deadline covers it
     estimate_pub_ = node.create_publisher<msg::RewardEstimate>(topics::reward_estimate, lockstep_qos());
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos());

@@ -22,6 +22,7 @@ class RlNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     run_ = load_pendulum_run(ctx);
+    require_mosaic_mr(run_, ctx);
     pub_ = node.create_publisher<msg::RlCandidates>(topics::rl_candidates, lockstep_qos());
     auto q = lockstep_qos();
     s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) { states_[m.step] = m; pump(); });

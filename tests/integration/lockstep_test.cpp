@@ -3,8 +3,11 @@
 // container, the distributed launch on Cyclone DDS, on Fast DDS, and the
 // mixed-vendor launch (plant on Fast DDS, learners on Cyclone DDS). Killing
 // the arbiter mid-run ends the run naming it, after the plant reports
-// deadline misses; nothing is left running. All on loopback, each test on
-// its own domain id.
+// deadline misses; nothing is left running. QoS overrides from a launch file
+// reach the wire; Fast DDS shared memory, pipelines on a multi-threaded
+// executor and `mosaic run pendulum --study` (flat RL and MMRL as the agent
+// component) all give the library runner's files. All on loopback, each test
+// on its own domain id.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -160,4 +163,44 @@ TEST(LockStep, DistributedOnFastDdsWithSharedMemoryMatchesTheLibraryRunner) {
   const fs::path file = launch_variant(dir, "pendulum_distributed.yaml", "  transport: loopback",
                                        "  transport: {profile: loopback, shared_memory: true}");
   expect_identical_launch(file.string(), "--dds fastdds", 47);
+}
+
+namespace {
+
+/// The library runner's four files for `args`, and the same through `cmd`.
+void expect_same_files(const fs::path& a, const fs::path& b) {
+  for (const char* f : {"trials.csv", "blocks.csv", "modules.json"}) {
+    ASSERT_TRUE(fs::exists(a / f)) << a / f;
+    ASSERT_TRUE(fs::exists(b / f)) << b / f;
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f << ": " << a << " against " << b;
+  }
+}
+
+}  // namespace
+
+TEST(LockStep, PipelinesOnAMultiThreadedExecutorMatchTheLibraryRunner) {
+  // Three seeds over two pipelines (2 + 1) on two executor lanes.
+  const fs::path out = temp("pipelines"), ref = temp("pipelines-ref");
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 3 --out " +
+               ref.string() + " > /dev/null"), 0);
+  const std::string log = (out / "run.log").string();
+  ASSERT_EQ(sh("timeout 120 " + std::string(MOSAIC_CONTAINER_BIN) + " --launch " + kSource +
+               "/launch_scripts/pendulum_single_process.yaml --process all --quick --seeds 3 --pipelines 2 --executor multi "
+               "--threads 2 --domain 48 --out " + out.string() + " > " + log + " 2>&1"), 0) << slurp(log);
+  expect_same_files(ref, out);
+}
+
+TEST(LockStep, MosaicRunPendulumStudyThroughTheContainerMatchesTheLibraryRunner) {
+  // The main command: MOSAIC-MR as its four components, flat RL and MMRL as
+  // the agent component, tau 1 and 0.5; every file of all four runs.
+  const fs::path out = temp("study"), ref = temp("study-ref");
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --study --quick --seeds 2 --out " +
+               ref.string() + " > /dev/null"), 0);
+  const std::string log = (out / "run.log").string();
+  ASSERT_EQ(sh("timeout 300 env MOSAIC_BUILD_DIR=" + std::string(MOSAIC_BUILD_DIR) + " " + kSource +
+               "/launch_scripts/mosaic run pendulum --study --quick --seeds 2 --out " + out.string() + " > " + log + " 2>&1"), 0)
+      << slurp(log);
+  for (const char* run : {"mosaic-mr-tau1", "flat-tau1", "mmrl-tau1", "mosaic-mr-tau0.5"}) expect_same_files(ref / run, out / run);
+  EXPECT_NE(slurp(log).find("flat tau=1 as components in one mosaic_container"), std::string::npos) << slurp(log);
+  EXPECT_EQ(count_processes("[m]osaic_container.*mosaic_run_"), 0);
 }

@@ -155,3 +155,14 @@ TEST(QosProfiles, LivelinessRequestOffer) {
 }
 
 }  // namespace
+
+#include "framework/pendulum_run.hpp"
+
+TEST(Pipelines, SeedsAreDealtContiguouslyAndCompletely) {
+  // 10 seeds from 3 over 4 pipelines: 3 + 3 + 2 + 2.
+  const std::vector<std::pair<int, int>> expected = {{3, 3}, {6, 3}, {9, 2}, {11, 2}};
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(mosaic::pipeline_seeds(3, 10, j, 4), expected[j]) << j;
+  EXPECT_EQ(mosaic::pipeline_seeds(0, 2, 1, 2), std::make_pair(1, 1));
+  EXPECT_EQ(mosaic::pipeline_topic("trial_summary", 1, 2), "p1/trial_summary");
+  EXPECT_EQ(mosaic::pipeline_topic("trial_summary", 0, 1), "trial_summary");
+}
