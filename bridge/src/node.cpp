@@ -92,9 +92,12 @@ Executor::Executor(int threads) : threads_(threads < 1 ? 1 : threads) {
     for (int i = 0; i < threads_; ++i) workers_.emplace_back([this, i] { worker(i); });
 }
 
-Executor::~Executor() {
+Executor::~Executor() { shutdown(); }
+
+void Executor::shutdown() {
   stop();
-  for (auto& t : workers_) t.join();
+  for (auto& t : workers_)
+    if (t.joinable()) t.join();
 }
 
 std::shared_ptr<Executor::Strand> Executor::make_strand(int lane) {

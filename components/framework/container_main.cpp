@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <atomic>
 #include <mutex>
 #include <csignal>
@@ -30,7 +31,14 @@ namespace fs = std::filesystem;
 namespace {
 
 std::atomic<int> g_signal{0};
-void on_signal(int s) { g_signal = s; }
+/// Until the components are configured (pretraining can take seconds) a
+/// signal ends the process at once: nothing has been written yet. Afterwards
+/// the main loop stops the run and the vendors' participants cleanly.
+std::atomic<bool> g_configured{false};
+void on_signal(int s) {
+  g_signal = s;
+  if (!g_configured) ::_exit(128 + s);
+}
 
 [[noreturn]] void fail(int code, const std::string& msg) {
   std::cerr << "mosaic_container: " << msg << '\n';
@@ -61,25 +69,19 @@ void load_component_libraries() {
   }
 }
 
-int int_arg(const std::string& option, const std::string& text) {
+/// A whole-string number for `option`, or exit 2 naming the option and the text.
+template <class T>
+T number_arg(const std::string& option, const std::string& text) {
   try {
     size_t used = 0;
-    const int v = std::stoi(text, &used);
+    const T v = std::is_integral_v<T> ? static_cast<T>(std::stoi(text, &used)) : static_cast<T>(std::stod(text, &used));
     if (used == text.size()) return v;
   } catch (const std::exception&) {
   }
-  fail(2, option + ": expected an integer, got '" + text + "'");
+  fail(2, option + ": expected " + (std::is_integral_v<T> ? "an integer" : "a number") + ", got '" + text + "'");
 }
-
-double double_arg(const std::string& option, const std::string& text) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
-  fail(2, option + ": expected a number, got '" + text + "'");
-}
+int int_arg(const std::string& option, const std::string& text) { return number_arg<int>(option, text); }
+double double_arg(const std::string& option, const std::string& text) { return number_arg<double>(option, text); }
 
 struct Spec {
   std::string plugin, name;
@@ -236,6 +238,8 @@ int main(int argc, char** argv) {
       }
     }
   }
+  g_configured = true;
+  if (g_signal) return 128 + g_signal;
   // Lock-step start: every expected reader matched, or a named error.
   const auto ready_by = std::chrono::steady_clock::now() + std::chrono::duration<double>(ready_timeout);
   for (;;) {
@@ -305,7 +309,7 @@ int main(int argc, char** argv) {
       break;
     }
   }
-  executor_ptr->stop();
+  executor_ptr->shutdown();  // no callback runs from here on
   backend->flush(code == 0 ? 10.0 : 0.5);  // let the last reliable samples reach their readers
   components.clear();
   nodes.clear();

@@ -4,6 +4,7 @@
 //
 //   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
 //                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
+//                 [--algorithm A] [--tau T] [--config FILE] [--pipelines J] [--executor E] [--threads N]
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -89,6 +90,8 @@ int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") {
     std::cout << "usage: mosaic launch FILE.yaml [--dds fastdds|cyclonedds] [--seeds N] [--quick] [--out DIR]\n"
                  "                            [--first-seed N] [--domain D] [--ns NS] [--ready-timeout S]\n"
+                 "                            [--algorithm A] [--tau T] [--config FILE] [--pipelines J]\n"
+                 "                            [--executor single|multi] [--threads N]\n"
                  "Several runs can share a machine: give each its own --domain (or --ns).\n";
     return argc < 2 ? 2 : 0;
   }
@@ -96,8 +99,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> pass;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
+    // Passed to every container as they are (mosaic_container checks them).
     const bool takes_value = a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
-                             a == "--first-seed";
+                             a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
+                             a == "--executor" || a == "--threads";
     if (!takes_value && a != "--quick") {
       std::cerr << "mosaic launch: unknown option '" << a << "'\n";
       return 2;

@@ -105,6 +105,9 @@ class Executor {
   void spin_for(std::chrono::duration<double> timeout);
   /// Ends spin_some waits and the worker threads (after the callback each is in).
   void stop();
+  /// stop(), then waits for the worker threads: after it no callback runs, so
+  /// the components may be destroyed.
+  void shutdown();
 
  private:
   struct Lane {
