@@ -209,36 +209,34 @@ class CycloneBackend final : public Backend {
                                               SampleHandler on_sample, QosIncompatibleHandler on_incompatible,
                                               bool ignore_local) override {
     const TypeSupport* ts = require(type);
-    auto cb = std::unique_ptr<Callbacks>(new Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts, {}, {}, {0}});
-    dds_listener_t* l = dds_create_listener(cb.get());
-    dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
-    dds_lset_data_available(l, on_data_available);
-    dds_qos_t* qos = make_qos(q);
-    if (ignore_local) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
-    const dds_entity_t r = dds_create_reader(participant_, topic_for(topic, ts), qos, l);
-    dds_delete_qos(qos);
-    dds_delete_listener(l);
-    if (r < 0) throw std::runtime_error("cyclonedds: cannot create a reader on " + topic + ": " + dds_strretcode(r));
-    return std::make_unique<CycloneReader>(r, std::move(cb));
+    return make_reader(std::unique_ptr<Callbacks>(new Callbacks{topic, std::move(on_incompatible), std::move(on_sample), ts, {}, {}, {0}}),
+                       q, on_data_available, ignore_local);
   }
 
   std::unique_ptr<ReaderHandle> create_serialized_reader(const std::string& topic, const std::string& type, const Qos& q,
                                                          SerializedHandler on_sample,
                                                          QosIncompatibleHandler on_incompatible) override {
     const TypeSupport* ts = require(type);
-    auto cb = std::unique_ptr<Callbacks>(new Callbacks{topic, std::move(on_incompatible), {}, ts, std::move(on_sample), {}, {0}});
-    dds_listener_t* l = dds_create_listener(cb.get());
-    dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
-    dds_lset_data_available(l, on_serialized_available);
-    dds_qos_t* qos = make_qos(q);
-    const dds_entity_t r = dds_create_reader(participant_, topic_for(topic, ts), qos, l);
-    dds_delete_qos(qos);
-    dds_delete_listener(l);
-    if (r < 0) throw std::runtime_error("cyclonedds: cannot create a reader on " + topic + ": " + dds_strretcode(r));
-    return std::make_unique<CycloneReader>(r, std::move(cb));
+    return make_reader(std::unique_ptr<Callbacks>(new Callbacks{topic, std::move(on_incompatible), {}, ts, std::move(on_sample), {}, {0}}),
+                       q, on_serialized_available, false);
   }
 
  private:
+  /// A reader whose listener hands data to `on_data` with `cb` (which it keeps).
+  std::unique_ptr<ReaderHandle> make_reader(std::unique_ptr<Callbacks> cb, const Qos& q, dds_on_data_available_fn on_data,
+                                            bool ignore_local) {
+    dds_listener_t* l = dds_create_listener(cb.get());
+    dds_lset_requested_incompatible_qos(l, on_requested_incompatible);
+    dds_lset_data_available(l, on_data);
+    dds_qos_t* qos = make_qos(q);
+    if (ignore_local) dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
+    const dds_entity_t r = dds_create_reader(participant_, topic_for(cb->topic, cb->type), qos, l);
+    dds_delete_qos(qos);
+    dds_delete_listener(l);
+    if (r < 0) throw std::runtime_error("cyclonedds: cannot create a reader on " + cb->topic + ": " + dds_strretcode(r));
+    return std::make_unique<CycloneReader>(r, std::move(cb));
+  }
+
   const TypeSupport* require(const std::string& type) const {
     const TypeSupport* ts = find_type(type);
     if (!ts) throw std::runtime_error("cyclonedds: unknown message type '" + type + "'");
@@ -281,7 +279,7 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
              "message has sequences or strings; shared_memory works with fastdds only";
     return nullptr;
   }
-  if (!vendor_file && (config->profile == "loopback" || config->profile == "unicast")) {
+  if (!vendor_file && config->unicast()) {
     const std::string xml = loopback_config(*config);
     const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(config->domain_id), xml.c_str());
     if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {  // "already exists" in this process is fine

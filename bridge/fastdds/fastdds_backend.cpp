@@ -298,24 +298,19 @@ class FastBackend final : public Backend {
                                                          QosIncompatibleHandler on_incompatible) override {
     const TypeSupport* ts = find_type(type);
     if (!ts) throw std::runtime_error("fastdds: unknown message type '" + type + "'");
-    dds::Topic* t = nullptr;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      const std::string key = std::string("serialized:") + ts->name;
       if (registered_.count(ts->name))
         throw std::runtime_error(std::string("fastdds: a serialised reader of ") + ts->ros_type +
                                  " needs a participant without typed endpoints of that type");
-      if (!registered_.count(key)) {
+      if (!registered_.count(serialized_key(ts))) {
         dds::TypeSupport support(new SerializedType(ts->ros_type));
         if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK)
           throw std::runtime_error(std::string("fastdds: cannot register type ") + ts->ros_type);
-        registered_[key] = support;
+        registered_[serialized_key(ts)] = support;
       }
-      auto it = topics_.find(topic);
-      t = it != topics_.end() ? it->second : participant_->create_topic(topic, ts->ros_type, dds::TOPIC_QOS_DEFAULT);
-      if (!t) throw std::runtime_error("fastdds: cannot create topic " + topic);
-      topics_[topic] = t;
     }
+    dds::Topic* t = topic_for(topic, ts);
     dds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
     apply(q, rq);
     auto listener = std::make_unique<SerializedListener>(topic, std::move(on_sample), std::move(on_incompatible));
@@ -329,7 +324,7 @@ class FastBackend final : public Backend {
     const TypeSupport* ts = find_type(type);
     if (!ts) throw std::runtime_error("fastdds: unknown message type '" + type + "'");
     std::lock_guard<std::mutex> lock(mutex_);
-    if (registered_.count(std::string("serialized:") + ts->name))
+    if (registered_.count(serialized_key(ts)))
       throw std::runtime_error(std::string("fastdds: ") + ts->ros_type + " is taken by a serialised reader in this participant");
     if (!registered_.count(ts->name)) {
       dds::TypeSupport support = ts->make_type();
@@ -349,11 +344,15 @@ class FastBackend final : public Backend {
     }
     return ts;
   }
+  /// Where a serialised reader's type support is registered (one per type name).
+  static std::string serialized_key(const TypeSupport* ts) { return std::string("serialized:") + ts->name; }
+
+  /// The topic `name` of type ts (registered, typed or serialised, under its wire name).
   dds::Topic* topic_for(const std::string& name, const TypeSupport* ts) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
-    dds::Topic* t = participant_->create_topic(name, registered_[ts->name].get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    dds::Topic* t = participant_->create_topic(name, ts->ros_type, dds::TOPIC_QOS_DEFAULT);
     if (!t) throw std::runtime_error("fastdds: cannot create topic " + name);
     topics_[name] = t;
     return t;
@@ -435,7 +434,7 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
   fdds::DomainParticipantQos q = factory->get_default_participant_qos();
   const bool vendor_file = config->honour_vendor_environment && std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
   if (!vendor_file) {
-    if ((config->profile == "loopback" || config->profile == "unicast")) {
+    if (config->unicast()) {
       loopback_qos(*config, q);
       const int idx = mosaic::bridge::fastdds::claim_participant_index(config->domain_id);
       if (idx < 0) {

@@ -46,11 +46,6 @@ std::map<std::string, Qos>& profiles() {
   static std::map<std::string, Qos> p = builtin_profiles();
   return p;
 }
-
-template <class T>
-void set_if(const std::optional<T>& v, T& out) {
-  if (v) out = *v;
-}
 }  // namespace
 
 std::optional<Qos> qos_profile(const std::string& name) {
@@ -74,15 +69,16 @@ std::vector<std::string> qos_profile_names() {
 }
 
 Qos QosOverride::apply(Qos q) const {
-  set_if(reliability, q.reliability);
-  set_if(durability, q.durability);
-  set_if(history, q.history);
-  set_if(depth, q.depth);
-  set_if(deadline_seconds, q.deadline_seconds);
-  set_if(lifespan_seconds, q.lifespan_seconds);
-  set_if(liveliness, q.liveliness);
-  set_if(liveliness_lease_seconds, q.liveliness_lease_seconds);
+  for_each_policy([&](auto mine, auto field) {
+    if (this->*mine) q.*field = *(this->*mine);
+  });
   return q;
+}
+
+void QosOverride::merge(const QosOverride& other) {
+  for_each_policy([&](auto mine, auto) {
+    if (other.*mine) this->*mine = other.*mine;
+  });
 }
 
 Qos QosOverrides::for_publisher(const std::string& ros_name, const Qos& q) const {
@@ -99,15 +95,7 @@ void QosOverrides::merge(const QosOverrides& other) {
   const auto combine = [](std::optional<QosOverride>& mine, const std::optional<QosOverride>& theirs) {
     if (!theirs) return;
     if (!mine) mine = QosOverride{};
-    const QosOverride& t = *theirs;
-    if (t.reliability) mine->reliability = t.reliability;
-    if (t.durability) mine->durability = t.durability;
-    if (t.history) mine->history = t.history;
-    if (t.depth) mine->depth = t.depth;
-    if (t.deadline_seconds) mine->deadline_seconds = t.deadline_seconds;
-    if (t.lifespan_seconds) mine->lifespan_seconds = t.lifespan_seconds;
-    if (t.liveliness) mine->liveliness = t.liveliness;
-    if (t.liveliness_lease_seconds) mine->liveliness_lease_seconds = t.liveliness_lease_seconds;
+    mine->merge(*theirs);
   };
   for (const auto& [topic, e] : other.topics) {
     combine(topics[topic].publisher, e.publisher);

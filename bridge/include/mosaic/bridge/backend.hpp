@@ -28,6 +28,8 @@ struct TransportConfig {
   /// Use the vendor's own file (CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE)
   /// instead of the settings above when that variable is set.
   bool honour_vendor_environment = true;
+  /// loopback and unicast: discovery by unicast to `peers` on `interfaces` only.
+  bool unicast() const { return profile == "loopback" || profile == "unicast"; }
 };
 
 /// Converts a vendor sample into the neutral struct at `neutral`.

@@ -185,18 +185,13 @@ class Publisher {
   Publisher(const Publisher&) = delete;
   Publisher& operator=(const Publisher&) = delete;
   void publish(const T& msg) {
-    if (slot_) {
-      if (slot_->subscriptions() > 0) slot_->publish(std::make_shared<const T>(msg));
-      if (!durable_ && writer_->matched_readers() == 0) return;  // no reader outside this participant
-    }
-    if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
+    if (slot_ && slot_->subscriptions() > 0) slot_->publish(std::make_shared<const T>(msg));
+    write_to_dds(msg);
   }
   /// The same, moving msg into the in-process copy instead of copying it.
   void publish(T&& msg) {
-    if (!slot_ || slot_->subscriptions() == 0) return publish(static_cast<const T&>(msg));
-    if (durable_ || writer_->matched_readers() > 0)
-      if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
-    slot_->publish(std::make_shared<const T>(std::move(msg)));
+    write_to_dds(msg);
+    if (slot_ && slot_->subscriptions() > 0) slot_->publish(std::make_shared<const T>(std::move(msg)));
   }
   /// Readers in other participants, plus this process's subscriptions when
   /// delivering in-process.
@@ -213,6 +208,12 @@ class Publisher {
   const std::string& topic() const { return topic_; }
 
  private:
+  /// Through DDS unless every reader is in this process (in-process delivery
+  /// on, no remote reader, and no history to keep for late joiners).
+  void write_to_dds(const T& msg) {
+    if (slot_ && !durable_ && writer_->matched_readers() == 0) return;
+    if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
+  }
   std::unique_ptr<WriterHandle> writer_;
   std::string topic_;
   bool durable_;

@@ -49,6 +49,22 @@ struct QosOverride {
   std::optional<Qos::Liveliness> liveliness;
   std::optional<double> liveliness_lease_seconds;
   Qos apply(Qos q) const;
+  /// Takes every policy `other` sets (other wins).
+  void merge(const QosOverride& other);
+
+ private:
+  /// Calls f(&QosOverride::policy, &Qos::policy) for every policy: the one list of them.
+  template <class F>
+  static void for_each_policy(F&& f) {
+    f(&QosOverride::reliability, &Qos::reliability);
+    f(&QosOverride::durability, &Qos::durability);
+    f(&QosOverride::history, &Qos::history);
+    f(&QosOverride::depth, &Qos::depth);
+    f(&QosOverride::deadline_seconds, &Qos::deadline_seconds);
+    f(&QosOverride::lifespan_seconds, &Qos::lifespan_seconds);
+    f(&QosOverride::liveliness, &Qos::liveliness);
+    f(&QosOverride::liveliness_lease_seconds, &Qos::liveliness_lease_seconds);
+  }
 };
 
 /// qos_overrides: fully qualified ROS topic name ("/pendulum/state") ->
