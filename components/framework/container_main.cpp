@@ -122,7 +122,10 @@ int main(int argc, char** argv) {
     else if (a == "--pipelines") pipelines = int_arg(a, next());
     else if (a == "--config") config = next();
     else if (a == "--algorithm") algorithm = next();
-    else if (a == "--tau") tau = double_arg(a, next());
+    else if (a == "--tau") {
+      tau = double_arg(a, next());
+      if (!(tau > 0.0)) fail(2, "--tau: must be > 0 [s]");
+    }
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... [--params FILE] [--qos FILE])\n"
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"

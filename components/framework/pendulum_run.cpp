@@ -25,11 +25,10 @@ PendulumRun load_pendulum_run(const ComponentContext& ctx) {
   if (!algorithm.empty() && !parse_algorithm(algorithm, run.config.agent.algorithm))
     throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': algorithm: expected mosaic-mr, flat or mmrl, got '" +
                              algorithm + "'");
-  double tau = ctx.tau;
-  if (tau <= 0.0 && p && p["tau"]) tau = p["tau"].as<double>();
   if (p && p["tau"] && !(p["tau"].as<double>() > 0.0))
     throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': tau: must be > 0 [s]");
-  if (tau > 0.0) run.config.agent.rl.tau = tau;
+  if (ctx.tau > 0.0) run.config.agent.rl.tau = ctx.tau;
+  else if (p && p["tau"]) run.config.agent.rl.tau = p["tau"].as<double>();
   if (ctx.seeds > 0) run.config.seeds = ctx.seeds;
   if (ctx.first_seed >= 0) run.config.first_seed = ctx.first_seed;
   run.schedule = ctx.quick ? run.config.quick_schedule : run.config.schedule;

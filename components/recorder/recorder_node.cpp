@@ -22,12 +22,12 @@ class RecorderNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     run_ = load_pendulum_run(ctx);
-    pipelines_ = ctx.pipelines;
+    misses_.assign(ctx.pipelines, 0);
     out_ = ctx.out_dir.empty() ? "results/pendulum" : ctx.out_dir;
     expected_ = static_cast<long long>(run_.config.seeds) * run_.schedule.blocks() * run_.schedule.trials_per_block;
     for (int j = 0; j < ctx.pipelines; ++j) {
       subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, ctx.pipelines),
-                                                                  lockstep_qos(), [this](const msg::TrialSummary& t) { on_trial(t); }));
+                                                                  lockstep_qos(), [this, j](const msg::TrialSummary& t) { on_trial(t, j); }));
       require_writers(subs_.back());
     }
   }
@@ -38,7 +38,8 @@ class RecorderNode final : public Component {
   std::string status() const override { return error_.empty() ? std::to_string(received_) + " trials" : error_; }
 
  private:
-  void on_trial(const msg::TrialSummary& t) {
+  /// t from pipeline j's plant.
+  void on_trial(const msg::TrialSummary& t, int j) {
     auto& seed = seeds_[static_cast<int>(t.seed)];
     seed.seed = static_cast<int>(t.seed);
     TrialRecord rec;
@@ -53,11 +54,12 @@ class RecorderNode final : public Component {
     rec.mean_td2 = t.mean_td2;
     seed.control_steps += rec.steps;
     seed.trials.push_back(std::move(rec));
-    misses_by_seed_[rec.seed] = t.deadline_misses;  // each pipeline's plant counts its own
+    misses_[j] = t.deadline_misses;  // each pipeline's plant counts its own, over all its seeds
     if (++received_ == expected_) finish();
   }
   void finish() {
     try {
+      pretrain_all(run_);  // every seed at once (a no-op when this process's learners have them)
       std::vector<SeedResult> results;
       for (auto& [s, r] : seeds_) {
         r.modules = pretrained_modules(run_, s);
@@ -66,13 +68,11 @@ class RecorderNode final : public Component {
       PendulumExperimentConfig c = run_.config;
       RunSummary summary = summarize(c, run_.schedule, results);
       summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-      // A plant's count is cumulative over its seeds: a pipeline's total is its last seed's.
-      std::map<int, unsigned> by_pipeline;
-      for (const auto& [seed, m] : misses_by_seed_) by_pipeline[pipeline_of(seed)] = m;
-      for (const auto& [j, m] : by_pipeline) misses_ += m;
-      summary.deadline_misses = static_cast<long long>(misses_);
+      long long misses = 0;
+      for (unsigned m : misses_) misses += m;
+      summary.deadline_misses = misses;
       write_pendulum_outputs(out_, c, run_.schedule, results, summary);
-      std::fprintf(stderr, "recorder: wrote %s (%lld trials, %u deadline misses)\n", out_.c_str(), received_, misses_);
+      std::fprintf(stderr, "recorder: wrote %s (%lld trials, %lld deadline misses)\n", out_.c_str(), received_, misses);
     } catch (const std::exception& e) {
       error_ = std::string("recorder: ") + e.what();
       std::fprintf(stderr, "%s\n", error_.c_str());
@@ -83,16 +83,7 @@ class RecorderNode final : public Component {
   PendulumRun run_;
   std::string out_, error_;
   long long expected_ = 0, received_ = 0;
-  unsigned misses_ = 0;
-  std::map<int, unsigned> misses_by_seed_;
-  int pipelines_ = 1;
-  int pipeline_of(int seed) const {
-    for (int j = 0; j < pipelines_; ++j) {
-      const auto [first, count] = pipeline_seeds(run_.config.first_seed, run_.config.seeds, j, pipelines_);
-      if (seed >= first && seed < first + count) return j;
-    }
-    return 0;
-  }
+  std::vector<unsigned> misses_;  // the latest count of each pipeline's plant
   bool done_ = false;
   std::map<int, SeedResult> seeds_;
   std::chrono::steady_clock::time_point t0_;
