@@ -10,6 +10,7 @@ as the C++ Cyclone backend (bridge/cyclonedds/cyclone_backend.cpp).
 """
 import os
 import sys
+import time
 import types as _types
 from dataclasses import dataclass
 
@@ -204,6 +205,37 @@ def _cyclone_types() -> dict:
         out[name] = _dataclass(cls)
     _CYCLONE_TYPES = out
     return out
+
+
+class RunWatch:
+    """When a followed run is over, for monitor and record alike.
+
+    update(writers) returns None while it goes on, "gone" when the run's
+    writers were seen and are gone, "idle" when nothing arrived (heard()) for
+    `idle` seconds since they were seen (a writer's goodbye can be lost, and
+    then its lease has to expire), "absent" when no run appeared in `wait`
+    seconds. 0 turns idle or wait off.
+    """
+
+    def __init__(self, idle: float, wait: float):
+        self.idle, self.wait = idle, wait
+        self.start = self.last = time.monotonic()
+        self.seen = False
+
+    def heard(self):
+        self.last = time.monotonic()
+
+    def update(self, writers: int):
+        now = time.monotonic()
+        if writers > 0 and not self.seen:
+            self.seen, self.last = True, now
+        if self.seen and writers == 0:
+            return "gone"
+        if self.seen and self.idle and now - self.last > self.idle:
+            return "idle"
+        if not self.seen and self.wait and now - self.start > self.wait:
+            return "absent"
+        return None
 
 
 def fail(e: Exception) -> int:

@@ -15,11 +15,11 @@ from . import live, topics
 
 
 class Monitor:
-    def __init__(self, source, out, plot=False):
+    def __init__(self, source, out, watch, plot=False):
         self.source = source
         self.out = out
+        self.watch = watch
         self.latest = {}
-        self.messages = 0
         self.trials = 0
         self.new_trials = []
         self.plot = LivePlot() if plot else None
@@ -31,7 +31,7 @@ class Monitor:
     def _callback(self, topic):
         def on_message(m):
             self.latest[topic] = m
-            self.messages += 1
+            self.watch.heard()
             if topic == topics.TRIAL_SUMMARY:
                 self.trials += 1
                 self.new_trials.append(m)
@@ -109,11 +109,9 @@ def run(args, out) -> int:
         except ImportError:
             return live.fail("--plot needs matplotlib (pip install matplotlib)")
     print("monitor: %s, namespace '%s', domain %d" % (source.name, args.namespace, args.domain), file=out, flush=True)
-    mon = Monitor(source, out, plot=args.plot)
-    start = time.monotonic()
-    last_status = start
-    seen_writers = False
-    last_count, last_message = 0, start
+    watch = live.RunWatch(args.idle, args.wait)
+    mon = Monitor(source, out, watch, plot=args.plot)
+    start = last_status = time.monotonic()
     try:
         while True:
             source.spin_once(0.02)
@@ -122,25 +120,21 @@ def run(args, out) -> int:
             if now - last_status >= args.interval:
                 last_status = now
                 mon.print_status()
-            writers = mon.writers()
-            seen_writers |= writers > 0
-            if mon.messages != last_count:
-                last_count, last_message = mon.messages, now
-            idle = seen_writers and args.idle and now - last_message > args.idle
-            if (seen_writers and writers == 0) or idle:
+            end = watch.update(mon.writers())
+            if end == "absent":
+                print("monitor: no run found in %.0f s (namespace '%s', domain %d)" % (args.wait, args.namespace, args.domain),
+                      file=out, flush=True)
+                return 1
+            if end:
                 source.spin_once(0.05)
                 mon.print_trials()
-                why = "the run's writers are gone" if writers == 0 else "nothing for %.0f s" % args.idle
+                why = "the run's writers are gone" if end == "gone" else "nothing for %.0f s" % args.idle
                 print("monitor: %s; %d trials received" % (why, mon.trials), file=out, flush=True)
                 break
             if args.trials and mon.trials >= args.trials:
                 break
             if args.duration and now - start > args.duration:
                 break
-            if not seen_writers and args.wait and now - start > args.wait:
-                print("monitor: no run found in %.0f s (namespace '%s', domain %d)" % (args.wait, args.namespace, args.domain),
-                      file=out, flush=True)
-                return 1
     except KeyboardInterrupt:
         pass
     finally:

@@ -7,7 +7,6 @@ gone (or no trial arrived for --idle seconds, or on Ctrl-C, or after --trials), 
 place; rows are sorted by seed, block and trial and formatted as the C++
 recorder formats them, so a complete recording equals its trials.csv byte for byte.
 """
-import time
 from pathlib import Path
 
 from . import live, results, topics
@@ -20,34 +19,27 @@ def run(args, out) -> int:
         return live.fail(e)
     rows = {}
     modules = [0]
-
-    last = [time.monotonic()]
+    watch = live.RunWatch(args.idle, args.wait)
 
     def on_trial(m):
-        last[0] = time.monotonic()
+        watch.heard()
         rows[(int(m.seed), int(m.block), int(m.trial))] = results.trial_row(m)
         modules[0] = len(m.mean_lambda_c)
 
     sub = source.subscribe(topics.TRIAL_SUMMARY, "TrialSummary", True, on_trial)
     print("record: %s, namespace '%s', domain %d -> %s" % (source.name, args.namespace, args.domain, args.out), file=out, flush=True)
-    start = time.monotonic()
-    seen = False
     try:
         while True:
             source.spin_once(0.02)
-            writers = source.matched_writers(sub)
-            if writers > 0 and not seen:
-                last[0] = time.monotonic()
-            seen |= writers > 0
-            idle = seen and args.idle and time.monotonic() - last[0] > args.idle
-            if (seen and writers == 0) or idle:
+            end = watch.update(source.matched_writers(sub))
+            if end == "absent":
+                print("record: no run found in %.0f s" % args.wait, file=out, flush=True)
+                return 1
+            if end:
                 source.spin_once(0.05)
                 break
             if args.trials and len(rows) >= args.trials:
                 break
-            if not seen and args.wait and time.monotonic() - start > args.wait:
-                print("record: no run found in %.0f s" % args.wait, file=out, flush=True)
-                return 1
     except KeyboardInterrupt:
         pass
     finally:
