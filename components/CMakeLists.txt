@@ -11,21 +11,26 @@ add_library(mosaic_reward reward/reward_module_bank.cpp)
 target_link_libraries(mosaic_reward PUBLIC mosaic_common)
 add_library(mosaic_forward forward/forward_module_bank.cpp)
 target_link_libraries(mosaic_forward PUBLIC mosaic_common)
-add_library(mosaic_rl rl/ngnet.cpp rl/rl_module_bank.cpp)
+add_library(mosaic_rl rl/ngnet.cpp rl/rl_module_bank.cpp rl/lqr.cpp)
 target_link_libraries(mosaic_rl PUBLIC mosaic_common)
 add_library(mosaic_arbiter arbiter/arbiter.cpp)
 target_link_libraries(mosaic_arbiter PUBLIC mosaic_common)
-add_library(mosaic_agent agent/pendulum_agents.cpp)
+add_library(mosaic_agent agent/pendulum_agents.cpp agent/walker_agent.cpp)
 target_link_libraries(mosaic_agent PUBLIC mosaic_reward mosaic_forward mosaic_rl mosaic_arbiter)
 
 add_library(mosaic_experiment
   experiment/pendulum_config.cpp
   experiment/pendulum_experiment.cpp
-  experiment/pendulum_results.cpp)
+  experiment/pendulum_results.cpp
+  experiment/experiment_io.cpp
+  experiment/walker_experiment.cpp)
 target_link_libraries(mosaic_experiment PUBLIC mosaic_agent mosaic_sim)
 
 add_executable(mosaic_pendulum experiment/mosaic_pendulum_main.cpp)
 target_link_libraries(mosaic_pendulum PRIVATE mosaic_experiment Threads::Threads)
+
+add_executable(mosaic_walker experiment/mosaic_walker_main.cpp)
+target_link_libraries(mosaic_walker PRIVATE mosaic_experiment Threads::Threads)
 
 # The component system: a shared framework library (the registry must be one
 # instance per process), one plug-in library per component, the container.

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_args.hpp"
 #include "pendulum_results.hpp"
 
 using namespace mosaic;
@@ -43,43 +44,11 @@ options:
 exit status: 0 success, 1 a run failed (e.g. a non-finite state), 2 bad input
 )";
 
-[[noreturn]] void usage_error(const std::string& msg) {
-  std::cerr << "mosaic run pendulum: " << msg << " (see --help)\n";
-  std::exit(2);
-}
-
-int parse_int(const std::string& opt, const std::string& v, int min) {
-  try {
-    size_t pos = 0;
-    const long x = std::stol(v, &pos);
-    if (pos == v.size() && x >= min && x <= 1000000) return static_cast<int>(x);
-  } catch (...) {
-  }
-  usage_error(opt + " expects an integer >= " + std::to_string(min) + ", got '" + v + "'");
-}
-
-double parse_positive(const std::string& opt, const std::string& v) {
-  try {
-    size_t pos = 0;
-    const double x = std::stod(v, &pos);
-    if (pos == v.size() && std::isfinite(x) && x > 0) return x;
-  } catch (...) {
-  }
-  usage_error(opt + " expects a positive number, got '" + v + "'");
-}
-
-/// Creates dir and proves it is writable, before any work is done.
-void check_output_dir(const std::filesystem::path& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) usage_error("--out " + dir.string() + ": cannot create the folder (" + ec.message() + ")");
-  const auto probe = dir / (".write-test." + std::to_string(::getpid()));
-  {
-    std::ofstream f(probe);
-    if (!f) usage_error("--out " + dir.string() + ": the folder is not writable");
-  }
-  std::filesystem::remove(probe, ec);
-}
+constexpr const char* kProgram = "mosaic run pendulum";
+[[noreturn]] void usage_error(const std::string& msg) { cli::usage_error(kProgram, msg); }
+int parse_int(const std::string& opt, const std::string& v, int min) { return cli::parse_int(kProgram, opt, v, min); }
+double parse_positive(const std::string& opt, const std::string& v) { return cli::parse_positive(kProgram, opt, v); }
+void check_output_dir(const std::filesystem::path& dir) { cli::check_output_dir(kProgram, dir); }
 
 std::string fmt(double v, int prec = 2) {
   char b[64];

@@ -1,5 +1,7 @@
 #include "pendulum_config.hpp"
 
+#include "experiment_io.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -79,16 +81,6 @@ void read_pretraining(YamlMap m, PretrainingParams& p) {
   m.number("trial_seconds", p.trial_seconds, positive);
   m.integer("em_iterations", p.em_iterations, positive_int);
   m.integer("restarts", p.restarts, positive_int);
-  m.finish();
-}
-
-void read_bank(YamlMap m, LocalModelBankParams& b) {
-  m.integer("count", b.modules, positive_int);
-  m.number("variance", b.responsibility.variance, positive);
-  m.number("alpha", b.responsibility.alpha, open_unit);
-  m.number("min_spatial_variance", b.min_spatial_variance, positive);
-  m.number("ridge", b.ridge, non_negative);
-  m.number("online_learning_rate", b.online_learning_rate, [](double v) { return v >= 0 && v < 1 ? "" : "must lie in [0, 1)"; });
   m.finish();
 }
 

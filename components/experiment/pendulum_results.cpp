@@ -1,5 +1,7 @@
 #include "pendulum_results.hpp"
 
+#include "experiment_io.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -138,14 +140,6 @@ BlockTable block_table(const std::vector<SeedResult>& seeds, const Schedule& sch
 
 namespace {
 
-double peak_rss_mb() {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  return 0.0;
-}
-
 int argmax(const std::vector<double>& v) { return static_cast<int>(std::max_element(v.begin(), v.end()) - v.begin()); }
 
 }  // namespace
@@ -251,62 +245,7 @@ RunSummary summarize(const PendulumExperimentConfig& c, const Schedule& schedule
 
 namespace {
 
-/// A file written beside its final name and renamed into place on commit().
-class AtomicFile {
- public:
-  explicit AtomicFile(std::filesystem::path path)
-      : path_(std::move(path)), tmp_(path_.parent_path() / ("." + path_.filename().string() + ".tmp." + std::to_string(::getpid()))) {
-    out_.open(tmp_);
-    if (!out_) throw std::runtime_error("cannot write " + tmp_.string());
-    out_ << std::setprecision(17);
-  }
-  ~AtomicFile() {
-    if (!committed_) {
-      out_.close();
-      std::error_code ec;
-      std::filesystem::remove(tmp_, ec);
-    }
-  }
-  std::ofstream& out() { return out_; }
-  void commit() {
-    out_.close();
-    if (!out_) throw std::runtime_error("writing " + tmp_.string() + " failed");
-    std::filesystem::rename(tmp_, path_);
-    committed_ = true;
-  }
-
- private:
-  std::filesystem::path path_, tmp_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream o;
-  o << std::setprecision(12) << v;
-  return o.str();
-}
-
-std::string json_vector(const Eigen::VectorXd& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json_number(v[i]);
-  return s + "]";
-}
-
-std::string json_matrix(const Eigen::MatrixXd& m) {
-  std::string s = "[";
-  for (Eigen::Index r = 0; r < m.rows(); ++r) s += (r ? ", " : "") + json_vector(m.row(r).transpose());
-  return s + "]";
-}
-
 const char* const kRoman[] = {"I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX", "X"};
-
-std::string json_rows(const Eigen::MatrixXd& m) {  // one JSON array per row
-  std::string s = "[";
-  for (Eigen::Index r = 0; r < m.rows(); ++r) s += (r ? ", " : "") + json_vector(m.row(r).transpose());
-  return s + "]";
-}
 
 /// Figure 3's curves over theta in [-pi, pi] at theta_dot = 0, T = 0, no noise:
 /// the true reward functions R_l, R_r (Eq 30) and angular accelerations of
@@ -347,9 +286,9 @@ std::string figure3_curves(const PendulumExperimentConfig& c, const PretrainedMo
   }
   return "{\"theta\": " + json_vector(theta) + ", \"R_l\": " + json_vector(truth.row(0).transpose()) +
          ", \"R_r\": " + json_vector(truth.row(1).transpose()) + ", \"F_nowind\": " + json_vector(truth.row(2).transpose()) +
-         ", \"F_wind\": " + json_vector(truth.row(3).transpose()) + ",\n    \"reward_modules\": " + json_rows(r_hat) +
-         ",\n    \"reward_spatial\": " + json_rows(r_prior) + ",\n    \"forward_theta_ddot\": " + json_rows(f_hat) +
-         ",\n    \"forward_spatial\": " + json_rows(f_prior) + "}";
+         ", \"F_wind\": " + json_vector(truth.row(3).transpose()) + ",\n    \"reward_modules\": " + json_matrix(r_hat) +
+         ",\n    \"reward_spatial\": " + json_matrix(r_prior) + ",\n    \"forward_theta_ddot\": " + json_matrix(f_hat) +
+         ",\n    \"forward_spatial\": " + json_matrix(f_prior) + "}";
 }
 
 }  // namespace

@@ -57,6 +57,8 @@ class RewardModuleBank {
 
   RewardModuleReport report(int j) const;
   const LocalModelBank& bank() const { return bank_; }
+  /// Direct access for tests and for loading saved modules.
+  LocalModelBank& bank_for_test() { return bank_; }
 
  private:
   RewardModuleBankParams params_;

@@ -36,8 +36,8 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result run(const std::string& args) {
-    const std::string cmd = std::string(MOSAIC_PENDULUM_BIN) + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
+  Result run(const std::string& args, const std::string& bin = MOSAIC_PENDULUM_BIN) {
+    const std::string cmd = bin + " " + args + " >" + (dir_ / "stdout").string() + " 2>" +
                             (dir_ / "stderr").string() + " </dev/null";
     const int raw = std::system(cmd.c_str());
     return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir_ / "stdout"), slurp(dir_ / "stderr")};
@@ -138,4 +138,36 @@ TEST_F(Cli, QuickRunWritesItsFilesAndTheSameSeedGivesTheSameTrials) {
   EXPECT_NE(ra.out.find("paper"), std::string::npos);
   // No temporary files are left in the folder.
   for (const auto& e : fs::directory_iterator(a)) EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+}
+
+// mosaic_walker (`mosaic run walker`): the same rules.
+TEST_F(Cli, WalkerBadInputIsStatus2WithOneLine) {
+  auto r = run("--seeds 0 --out " + (dir_ / "out").string(), MOSAIC_WALKER_BIN);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--seeds"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const auto cfg = write("w.yaml", "task: walker\nplant:\n  leg_mass: 0.5\n  slope_deg: 45\n");
+  r = run("--config " + cfg.string() + " --out " + (dir_ / "out").string(), MOSAIC_WALKER_BIN);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(cfg.string() + ":4: plant.slope_deg: must lie in (-30, 30) deg"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  const auto other = write("p.yaml", "task: pendulum\n");
+  r = run("--config " + other.string(), MOSAIC_WALKER_BIN);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("expected 'walker'"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, WalkerWritesItsFourFilesAndTheSummaryKeys) {
+  const fs::path out = dir_ / "out";
+  const auto r = run("--config " + std::string(MOSAIC_SOURCE_DIR) + "/launch_scripts/walker.yaml --quick --seeds 2 "
+                     "--trials 2 --jobs 2 --out " + out.string(), MOSAIC_WALKER_BIN);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"trials.csv", "trajectory.csv", "modules.json", "summary.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  const std::string summary = slurp(out / "summary.json");
+  for (const char* key : {"\"task\": \"walker\"", "\"seeds\": 2", "\"trials\": 4", "\"mean_steps\"", "\"min_steps\"",
+                          "\"falls\"", "\"rl_modules_used_95\"", "\"stride_cv\""})
+    EXPECT_NE(summary.find(key), std::string::npos) << key << " in " << summary;
+  EXPECT_EQ(lines(slurp(out / "trials.csv")), 5);  // header + 2 seeds x 2 trials
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().filename().string().rfind('.', 0), std::string::npos);
 }

@@ -10,15 +10,15 @@ it writes, into --out (default: the folder itself):
   figure7a.png / 7b    heat map and learning curves at tau = 0.5
   report.md            the images, the comparison table against the paper, the
                        learning-speed fits and the module assignment
+A walker folder (summary.json "task": "walker") gets Figures 10 and 11
+instead (walker_plot.py).
 A single run gets the figures its data allow, named after its algorithm.
 Every file is written beside its final name and renamed into place.
 """
-import io
 import math
-import os
 from pathlib import Path
 
-from . import results
+from . import results, walker_plot
 from .results import SUB_ENVIRONMENTS, write_atomic
 
 # Section 3.3 and Figures 4b / 6: maxima per sub-environment (mean +- std over 10 runs).
@@ -39,12 +39,7 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    tmp = path.with_name("." + path.name + ".tmp")
-    tmp.write_bytes(buf.getvalue())
-    os.replace(tmp, path)
+_save = results.save_png
 
 
 def _mean_std(values):
@@ -218,6 +213,10 @@ def run(args, out) -> int:
         print("mosaic_analysis: plot needs matplotlib (pip install matplotlib; `launch_scripts/mosaic analysis` "
               "sets up a virtualenv with it)", file=out)
         return 2
+    if walker_plot.is_walker_folder(args.folder):
+        dest = Path(args.out) if args.out else Path(args.folder)
+        dest.mkdir(parents=True, exist_ok=True)
+        return walker_plot.run(plt, Path(args.folder), dest, args.seed, out)
     try:
         runs = results.find_runs(args.folder)
     except (FileNotFoundError, ValueError, KeyError) as e:

@@ -31,6 +31,18 @@ def trial_row(m) -> list:
             + [fmt(float(v)) for v in m.mean_lambda_c] + [fmt(float(v)) for v in m.mean_td2])
 
 
+def save_png(fig, path: Path):
+    """A matplotlib figure as PNG, written beside the final name and renamed."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    path = Path(path)
+    tmp = path.with_name("." + path.name + ".tmp")
+    tmp.write_bytes(buf.getvalue())
+    os.replace(tmp, path)
+
+
 def write_atomic(path: Path, text: str):
     """Writes beside the final name, then renames: never a half-written file."""
     path = Path(path)

@@ -48,3 +48,25 @@ def test_not_a_results_folder_is_a_clear_error(tmp_path):
     assert r.returncode == 2
     assert "no results folder" in r.stderr
     assert not (tmp_path / "report.md").exists()
+
+
+def test_walker_figures_10_and_11(tmp_path):
+    """A walker folder gets Figures 10 and 11 and a report against the targets."""
+    run = tmp_path / "walker"
+    subprocess.run([BIN / "mosaic_walker", "--config", SOURCE / "launch_scripts" / "walker.yaml", "--quick", "--seeds", "1",
+                    "--trials", "1", "--out", run], check=True, capture_output=True)
+    out = tmp_path / "figs"
+    r = subprocess.run(analysis("plot", run, "--out", out), env=python_env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for name in ("figure10.png", "figure11.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n", name
+        assert len(data) > 10_000, name
+    report = (out / "report.md").read_text()
+    summary = json.loads((run / "summary.json").read_text())
+    assert "| min_steps | %s | >= 20 steps in every trial |" % summary["min_steps"] in report
+    assert "](figure10.png)" in report and "](figure11.png)" in report
+    assert not [p for p in out.iterdir() if p.name.startswith(".")], "temporary files left behind"
+    # A seed the trajectory does not have is a clear error.
+    r = subprocess.run(analysis("plot", run, "--out", out, "--seed", "7"), env=python_env(), capture_output=True, text=True)
+    assert r.returncode == 2 and "no rows for seed 7" in r.stderr

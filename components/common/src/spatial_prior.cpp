@@ -12,6 +12,13 @@ SpatialPrior::SpatialPrior(const StateSpace& space, std::vector<int> dims) : dim
 }
 
 void SpatialPrior::set(const Eigen::VectorXd& centre, const Eigen::MatrixXd& covariance) {
+  if (dim() == 0) {  // no spatial prior (e.g. the walker's reward modules): density 1
+    centre_.resize(0);
+    covariance_.resize(0, 0);
+    precision_.resize(0, 0);
+    log_norm_ = 0.0;
+    return;
+  }
   Eigen::LLT<Eigen::MatrixXd> llt(covariance);
   if (llt.info() != Eigen::Success) throw std::invalid_argument("spatial prior covariance is not positive definite");
   centre_ = centre;
@@ -68,6 +75,11 @@ void SpatialPrior::fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::
   }
   S /= total;
   for (int i = 0; i < dim(); ++i) S(i, i) = std::max(S(i, i), min_variance);
+  // Data on a line (e.g. correlated coordinates) can leave S singular with
+  // every diagonal entry above the floor: then widen it by the floor in every
+  // direction until it is a proper density.
+  for (int k = 0; k < 8 && Eigen::LLT<Eigen::MatrixXd>(S).info() != Eigen::Success; ++k)
+    S.diagonal().array() += min_variance * (1 << k);
   set(c, S);
 }
 
