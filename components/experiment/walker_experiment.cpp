@@ -479,54 +479,50 @@ void write_walker_outputs(const std::string& dir_name, const WalkerExperimentCon
                    << t.top_switches << ',' << t.top_switches_near_contact << '\n';
     }
 
+  // An oracle run has no learned modules: no trajectory.csv or modules.json.
   std::optional<AtomicFile> traj_file, modules_file;
   if (!oracle) {
-    traj_file.emplace(dir / "trajectory.csv");
-    modules_file.emplace(dir / "modules.json");
-  }
-  AtomicFile& traj = oracle ? trials : *traj_file;
-  AtomicFile& modules = oracle ? trials : *modules_file;
-  if (!oracle) {
+    AtomicFile& traj = traj_file.emplace(dir / "trajectory.csv");
+    AtomicFile& modules = modules_file.emplace(dir / "modules.json");
+    traj.out() << "seed,time,theta_L,theta_R,theta_L_dot,theta_R_dot,contact,torque,heel_strike,top_reward,top_forward";
+    for (int k = 0; k < K; ++k) traj.out() << ",lambda_c_" << label(k);
+    traj.out() << '\n';
+    for (const auto& seed : seeds)
+      for (const auto& r : seed.trajectory) {
+        traj.out() << seed.seed << ',' << r.time << ',' << r.x[0] << ',' << r.x[1] << ',' << r.x[2] << ',' << r.x[3] << ','
+                   << sim::name(r.stance) << ',' << r.u << ',' << (r.heel_strike ? 1 : 0) << ',' << r.top_reward + 1 << ','
+                   << r.top_forward + 1;
+        for (int k = 0; k < K; ++k) traj.out() << ',' << r.lambda_c[k];
+        traj.out() << '\n';
+      }
 
-  traj.out() << "seed,time,theta_L,theta_R,theta_L_dot,theta_R_dot,contact,torque,heel_strike,top_reward,top_forward";
-  for (int k = 0; k < K; ++k) traj.out() << ",lambda_c_" << label(k);
-  traj.out() << '\n';
-  for (const auto& seed : seeds)
-    for (const auto& r : seed.trajectory) {
-      traj.out() << seed.seed << ',' << r.time << ',' << r.x[0] << ',' << r.x[1] << ',' << r.x[2] << ',' << r.x[3] << ','
-                 << sim::name(r.stance) << ',' << r.u << ',' << (r.heel_strike ? 1 : 0) << ',' << r.top_reward + 1 << ','
-                 << r.top_forward + 1;
-      for (int k = 0; k < K; ++k) traj.out() << ',' << r.lambda_c[k];
-      traj.out() << '\n';
+    modules.out() << "{\"seeds\": [";
+    for (size_t i = 0; i < seeds.size(); ++i) {
+      const WalkerModules& m = seeds[i].modules;
+      modules.out() << (i ? ", " : "") << "{\"seed\": " << seeds[i].seed << ", \"samples\": " << m.samples
+                    << ", \"reward_by_swing\": " << json_matrix(m.reward_by_swing)
+                    << ", \"forward_by_swing\": " << json_matrix(m.forward_by_swing) << ", \"reward_modules\": [";
+      for (int j = 0; j < m.reward.modules(); ++j) {
+        const QuadraticReward q = quadratic_reward(m.reward, j, c.task.action_cost);
+        modules.out() << (j ? ", " : "") << "{\"Q\": " << json_matrix(q.Q) << ", \"q\": " << json_vector(q.q)
+                      << ", \"r0\": " << json_number(q.r0) << "}";
+      }
+      modules.out() << "], \"forward_modules\": [";
+      for (int f = 0; f < m.forward.modules(); ++f) {
+        const AffineModel a = affine_model(m.forward, f);
+        modules.out() << (f ? ", " : "") << "{\"A\": " << json_matrix(a.A) << ", \"B\": " << json_matrix(a.B)
+                      << ", \"c\": " << json_vector(a.c) << ", \"centre\": " << json_vector(m.forward.bank().spatial(f).centre())
+                      << "}";
+      }
+      modules.out() << "], \"rl_modules\": [";
+      for (int k = 0; k < m.rl.modules(); ++k) {
+        const LqrModule& l = m.rl.module(k);
+        modules.out() << (k ? ", " : "") << "{\"label\": " << json_string(label(k)) << ", \"P\": " << json_matrix(l.value.P)
+                      << ", \"p\": " << json_vector(l.value.p) << ", \"v\": " << json_number(l.value.v) << "}";
+      }
+      modules.out() << "]}";
     }
-
-  modules.out() << "{\"seeds\": [";
-  for (size_t i = 0; i < seeds.size(); ++i) {
-    const WalkerModules& m = seeds[i].modules;
-    modules.out() << (i ? ", " : "") << "{\"seed\": " << seeds[i].seed << ", \"samples\": " << m.samples
-                  << ", \"reward_by_swing\": " << json_matrix(m.reward_by_swing)
-                  << ", \"forward_by_swing\": " << json_matrix(m.forward_by_swing) << ", \"reward_modules\": [";
-    for (int j = 0; j < m.reward.modules(); ++j) {
-      const QuadraticReward q = quadratic_reward(m.reward, j, c.task.action_cost);
-      modules.out() << (j ? ", " : "") << "{\"Q\": " << json_matrix(q.Q) << ", \"q\": " << json_vector(q.q)
-                    << ", \"r0\": " << json_number(q.r0) << "}";
-    }
-    modules.out() << "], \"forward_modules\": [";
-    for (int f = 0; f < m.forward.modules(); ++f) {
-      const AffineModel a = affine_model(m.forward, f);
-      modules.out() << (f ? ", " : "") << "{\"A\": " << json_matrix(a.A) << ", \"B\": " << json_matrix(a.B)
-                    << ", \"c\": " << json_vector(a.c) << ", \"centre\": " << json_vector(m.forward.bank().spatial(f).centre())
-                    << "}";
-    }
-    modules.out() << "], \"rl_modules\": [";
-    for (int k = 0; k < m.rl.modules(); ++k) {
-      const LqrModule& l = m.rl.module(k);
-      modules.out() << (k ? ", " : "") << "{\"label\": " << json_string(label(k)) << ", \"P\": " << json_matrix(l.value.P)
-                    << ", \"p\": " << json_vector(l.value.p) << ", \"v\": " << json_number(l.value.v) << "}";
-    }
-    modules.out() << "]}";
-  }
-  modules.out() << "]}\n";
+    modules.out() << "]}\n";
   }
 
   AtomicFile summary(dir / "summary.json");
