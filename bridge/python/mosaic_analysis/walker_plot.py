@@ -17,7 +17,8 @@ from pathlib import Path
 
 from .results import save_png as _save, write_atomic
 
-MARKERS = ["o", "D", "x", "s", "^", "v", "<", ">", "P", "*"]
+# One marker per forward module (20 in the paper's walker), distinct up to 20.
+MARKERS = ["o", "D", "x", "s", "^", "v", "<", ">", "P", "*", "h", "H", "p", "d", "1", "2", "3", "4", "+", "X"]
 
 
 def is_walker_folder(folder) -> bool:
