@@ -38,7 +38,8 @@ add_library(mosaic_framework SHARED
   framework/component_registry.cpp
   framework/pendulum_run.cpp
   framework/launch_file.cpp
-  framework/qos_config.cpp)
+  framework/qos_config.cpp
+  framework/walker_run.cpp)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_experiment yaml-cpp)
 
@@ -53,6 +54,8 @@ mosaic_component(rl rl/rl_node.cpp)
 mosaic_component(arbiter arbiter/arbiter_node.cpp)
 mosaic_component(recorder recorder/recorder_node.cpp)
 mosaic_component(agent agent/agent_node.cpp)
+mosaic_component(walker_plant plant/walker_plant_node.cpp)
+mosaic_component(walker_agent agent/walker_agent_node.cpp)
 
 add_executable(mosaic_container framework/container_main.cpp)
 target_link_libraries(mosaic_container PRIVATE mosaic_framework ${CMAKE_DL_LIBS})

@@ -16,6 +16,7 @@ if(MOSAIC_BUILD_TESTS)
   target_link_libraries(mosaic_integration_tests PRIVATE GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(mosaic_integration_tests PRIVATE MOSAIC_DDS_PROBE="$<TARGET_FILE:mosaic_dds_probe>"
     MOSAIC_LAUNCH_BIN="$<TARGET_FILE:mosaic_launch>" MOSAIC_PENDULUM_BIN="$<TARGET_FILE:mosaic_pendulum>"
+    MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>"
     MOSAIC_CONTAINER_BIN="$<TARGET_FILE:mosaic_container>" MOSAIC_BUILD_DIR="${CMAKE_BINARY_DIR}"
     MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set(MOSAIC_BACKENDS)
@@ -27,7 +28,8 @@ if(MOSAIC_BUILD_TESTS)
   endif()
   add_dependencies(mosaic_integration_tests mosaic_dds_probe mosaic_launch mosaic_container mosaic_pendulum ${MOSAIC_BACKENDS}
     mosaic_component_pendulum_plant mosaic_component_reward mosaic_component_forward mosaic_component_rl
-    mosaic_component_arbiter mosaic_component_recorder mosaic_component_agent)
+    mosaic_component_arbiter mosaic_component_recorder mosaic_component_agent
+    mosaic_walker mosaic_component_walker_plant mosaic_component_walker_agent)
   if(MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
     # One DDS run at a time, so their timing does not depend on each other.
     gtest_discover_tests(mosaic_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds RESOURCE_LOCK dds_runs)

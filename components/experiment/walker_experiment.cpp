@@ -273,61 +273,76 @@ void stride_stats(const std::vector<WalkerTrial::Stride>& strides, WalkerTrialRe
 
 }  // namespace
 
+WalkerTrialBook::WalkerTrialBook(int seed, int trial, int K, bool keep_trajectory) : keep_(keep_trajectory) {
+  rec_.seed = seed;
+  rec_.trial = trial;
+  rec_.sum_lambda_c.assign(K, 0.0);
+  rec_.sum_lambda_c_left_swing.assign(K, 0.0);
+  rec_.sum_lambda_c_right_swing.assign(K, 0.0);
+}
+
+void WalkerTrialBook::before(const WalkerTrial& run, const Eigen::Ref<const Eigen::VectorXd>& lc, int top_reward,
+                             int top_forward) {
+  const int top = argmax(lc);
+  if (top_prev_ >= 0 && top != top_prev_) switch_times_.push_back(run.time());
+  top_prev_ = top;
+  auto& by_swing = run.swinging() == sim::Leg::left ? rec_.sum_lambda_c_left_swing : rec_.sum_lambda_c_right_swing;
+  for (Eigen::Index k = 0; k < lc.size(); ++k) {
+    rec_.sum_lambda_c[k] += lc[k];
+    by_swing[k] += lc[k];
+  }
+  if (keep_) pending_ = {run.time(), run.state().x, run.state().stance, 0.0, false, lc, top_reward, top_forward};
+}
+
+void WalkerTrialBook::after(const WalkerTrial& run, double u_applied, double r, double dt) {
+  rec_.cumulative_reward += r * dt;
+  if (!keep_) return;
+  pending_.u = u_applied;
+  pending_.heel_strike = run.last_event().heel_strike;
+  trajectory_.push_back(std::move(pending_));
+}
+
+WalkerTrialRecord WalkerTrialBook::finish(const WalkerTrial& run) {
+  rec_.steps = run.steps();
+  rec_.seconds = run.time();
+  rec_.fell = run.fallen();
+  stride_stats(run.strides(), rec_);
+  rec_.top_switches = static_cast<int>(switch_times_.size());
+  for (double ts : switch_times_)
+    for (const auto& s : run.strides())
+      if (std::abs(ts - s.time) <= 0.05) {
+        ++rec_.top_switches_near_contact;
+        break;
+      }
+  return rec_;
+}
+
 WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPretraining& p, int seed) {
   WalkerSeedResult res;
   res.seed = seed;
   res.modules = pretrain_walker(c, p, seed);
   WalkerAgent agent(c.plant.dt, c.arbiter, res.modules.reward, res.modules.forward, res.modules.rl);
   std::mt19937_64 start_rng = seed_stream(seed, 2);
-  const int K = agent.rl_modules();
   for (int trial = 0; trial < c.trials; ++trial) {
     WalkerTrial run(c.plant, c.task, sim::random_walker_state(c.task, c.plant.slope, start_rng));
     agent.begin_trial();
-    WalkerTrialRecord rec;
-    rec.seed = seed;
-    rec.trial = trial;
-    rec.sum_lambda_c.assign(K, 0.0);
-    rec.sum_lambda_c_left_swing.assign(K, 0.0);
-    rec.sum_lambda_c_right_swing.assign(K, 0.0);
+    WalkerTrialBook book(seed, trial, agent.rl_modules(), trial == 0);
     WalkerObservation obs;
-    int top_prev = -1;
-    std::vector<double> switch_times;
     while (true) {
       obs.x = run.state().x;
       const double u = agent.step(obs);
       if (run.done()) break;
-      const Eigen::VectorXd& lc = agent.rl_responsibility();
-      const int top = argmax(lc);
-      if (top_prev >= 0 && top != top_prev) switch_times.push_back(run.time());
-      top_prev = top;
-      for (int k = 0; k < K; ++k) {
-        rec.sum_lambda_c[k] += lc[k];
-        (run.swinging() == sim::Leg::left ? rec.sum_lambda_c_left_swing : rec.sum_lambda_c_right_swing)[k] += lc[k];
-      }
-      const double t0 = run.time();
-      const sim::Leg stance0 = run.state().stance;
+      book.before(run, agent.rl_responsibility(), argmax(agent.reward_responsibility()),
+                  argmax(agent.forward_responsibility()));
       obs.x_prev = run.state().x;
       obs.u_prev = std::clamp(u, -c.plant.torque_limit, c.plant.torque_limit);
       obs.r_prev = run.apply(u);
       obs.has_transition = true;
-      rec.cumulative_reward += obs.r_prev * c.plant.dt;
+      book.after(run, obs.u_prev, obs.r_prev, c.plant.dt);
       ++res.control_steps;
-      if (trial == 0)
-        res.trajectory.push_back({t0, obs.x_prev, stance0, obs.u_prev, run.last_event().heel_strike, lc,
-                                  argmax(agent.reward_responsibility()), argmax(agent.forward_responsibility())});
     }
-    rec.steps = run.steps();
-    rec.seconds = run.time();
-    rec.fell = run.fallen();
-    stride_stats(run.strides(), rec);
-    rec.top_switches = static_cast<int>(switch_times.size());
-    for (double ts : switch_times)
-      for (const auto& s : run.strides())
-        if (std::abs(ts - s.time) <= 0.05) {
-          ++rec.top_switches_near_contact;
-          break;
-        }
-    res.trials.push_back(std::move(rec));
+    res.trials.push_back(book.finish(run));
+    if (trial == 0) res.trajectory = std::move(book.trajectory());
   }
   return res;
 }
@@ -363,24 +378,16 @@ WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int see
   std::mt19937_64 start_rng = seed_stream(seed, 2);
   for (int trial = 0; trial < c.trials; ++trial) {
     WalkerTrial run(c.plant, c.task, sim::random_walker_state(c.task, c.plant.slope, start_rng));
-    WalkerTrialRecord rec;
-    rec.seed = seed;
-    rec.trial = trial;
-    rec.sum_lambda_c.assign(2, 0.0);
-    rec.sum_lambda_c_left_swing = rec.sum_lambda_c_right_swing = rec.sum_lambda_c;
+    WalkerTrialBook book(seed, trial, 2, false);
     while (!run.done()) {
       const int k = run.state().stance == sim::Leg::left ? 0 : 1;
       const double u = rl.greedy_actions(run.state().x)(0, k);  // Eq 28 of the true phase's module
-      rec.sum_lambda_c[k] += 1.0;
-      (run.swinging() == sim::Leg::left ? rec.sum_lambda_c_left_swing : rec.sum_lambda_c_right_swing)[k] += 1.0;
-      rec.cumulative_reward += run.apply(u) * c.plant.dt;
+      book.before(run, Eigen::Vector2d::Unit(k), 0, k);
+      const double r = run.apply(u);
+      book.after(run, std::clamp(u, -c.plant.torque_limit, c.plant.torque_limit), r, c.plant.dt);
       ++res.control_steps;
     }
-    rec.steps = run.steps();
-    rec.seconds = run.time();
-    rec.fell = run.fallen();
-    stride_stats(run.strides(), rec);
-    res.trials.push_back(std::move(rec));
+    res.trials.push_back(book.finish(run));
   }
   return res;
 }
@@ -540,7 +547,7 @@ void write_walker_outputs(const std::string& dir_name, const WalkerExperimentCon
                 << ", \"stride_cv\": " << json_number(s.stride_cv) << ", \"stride_cv_max\": " << json_number(s.stride_cv_max)
                 << ", \"top_switch_near_contact\": " << json_number(s.top_switch_near_contact)
                 << ", \"trial_seconds\": " << json_number(c.task.trial_seconds) << ", \"tau\": " << json_number(c.lqr.tau)
-                << ", \"control_steps\": " << s.control_steps << ", \"wall_seconds\": " << json_number(s.wall_seconds)
+                << ", \"control_steps\": " << s.control_steps << ", \"deadline_misses\": " << s.deadline_misses << ", \"wall_seconds\": " << json_number(s.wall_seconds)
                 << ", \"peak_rss_mb\": " << json_number(s.peak_rss_mb) << ", \"config\": " << json_string(c.source) << "}\n";
   trials.commit();
   if (traj_file) traj_file->commit();

@@ -119,6 +119,29 @@ struct WalkerTrialRecord {
   int top_switches = 0, top_switches_near_contact = 0;  // changes of the top RL module; within 0.05 s of a strike
 };
 
+/// One trial's bookkeeping, shared by the library runner and the walker plant
+/// component so both write the same rows: per control step, before the plant
+/// applies u, `step` records lambda_c (the responsibility u was mixed with),
+/// the top reward and forward modules and, after the step, the row.
+class WalkerTrialBook {
+ public:
+  WalkerTrialBook(int seed, int trial, int rl_modules, bool keep_trajectory);
+  /// Call with the trial state before run.apply(u) ...
+  void before(const WalkerTrial& run, const Eigen::Ref<const Eigen::VectorXd>& lambda_c, int top_reward, int top_forward);
+  /// ... and after it, with the applied (clipped) torque and the step's reward.
+  void after(const WalkerTrial& run, double u_applied, double r, double dt);
+  WalkerTrialRecord finish(const WalkerTrial& run);
+  std::vector<WalkerSample>& trajectory() { return trajectory_; }
+
+ private:
+  WalkerTrialRecord rec_;
+  bool keep_;
+  int top_prev_ = -1;
+  std::vector<double> switch_times_;
+  std::vector<WalkerSample> trajectory_;
+  WalkerSample pending_{};
+};
+
 struct WalkerSeedResult {
   int seed = 0;
   WalkerModules modules;
@@ -151,6 +174,7 @@ struct WalkerSummary {
   double top_switch_near_contact = 0;      // fraction of top-module changes within 0.05 s of a heel strike
   double wall_seconds = 0, peak_rss_mb = 0;
   long long control_steps = 0;
+  int deadline_misses = 0;                 // component runs: Actions that missed the plant's deadline
 };
 
 WalkerSummary summarize_walker(const std::vector<WalkerSeedResult>& seeds);

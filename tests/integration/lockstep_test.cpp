@@ -6,7 +6,8 @@
 // deadline misses; nothing is left running. QoS overrides from a launch file
 // reach the wire; Fast DDS shared memory, pipelines on a multi-threaded
 // executor and `mosaic run pendulum --study` (flat RL and MMRL as the agent
-// component) all give the library runner's files. All on loopback, each test
+// component) all give the library runner's files; so do the walker components
+// (one process, and two processes on each vendor). All on loopback, each test
 // on its own domain id.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -203,4 +204,37 @@ TEST(LockStep, MosaicRunPendulumStudyThroughTheContainerMatchesTheLibraryRunner)
   for (const char* run : {"mosaic-mr-tau1", "flat-tau1", "mmrl-tau1", "mosaic-mr-tau0.5"}) expect_same_files(ref / run, out / run);
   EXPECT_NE(slurp(log).find("flat tau=1 as components in one mosaic_container"), std::string::npos) << slurp(log);
   EXPECT_EQ(count_processes("[m]osaic_container.*mosaic_run_"), 0);
+}
+
+// The walker of Section 4 as components: the walker plant (which writes the
+// run's files) and the walker agent, in one process and in two processes on
+// each vendor, give the library runner's trials.csv, trajectory.csv and
+// modules.json byte for byte.
+TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
+  const fs::path ref = temp("walker-reference");
+  ASSERT_EQ(sh(std::string(MOSAIC_WALKER_BIN) + " --config " + kSource + "/launch_scripts/walker.yaml --quick --seeds 2 --out " +
+               ref.string() + " > /dev/null"),
+            0);
+  struct Case {
+    const char* file;
+    const char* extra;
+    int domain;
+  };
+  for (const Case& c : {Case{"walker_single_process.yaml", "", 51}, Case{"walker_distributed.yaml", "", 52},
+                        Case{"walker_distributed.yaml", "--dds fastdds", 53}}) {
+    const fs::path out = temp("walker-" + std::to_string(c.domain));
+    const std::string log = (out / "launch.log").string();
+    ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/" + c.file +
+                 " --quick --seeds 2 --domain " + std::to_string(c.domain) + " --out " + out.string() + " " + c.extra + " > " +
+                 log + " 2>&1"),
+              0)
+        << slurp(log);
+    for (const char* f : {"trials.csv", "trajectory.csv", "modules.json"}) {
+      const std::string expected = slurp(ref / f);
+      ASSERT_FALSE(expected.empty()) << f;
+      EXPECT_EQ(slurp(out / f), expected) << c.file << " " << c.extra << ": " << f << " differs from the library runner";
+    }
+    EXPECT_NE(slurp(out / "summary.json").find("\"deadline_misses\": 0"), std::string::npos);
+    EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(c.domain)), 0);
+  }
 }
