@@ -65,14 +65,17 @@ class WalkerPlant final : public Component {
   }
   void tick(std::chrono::steady_clock::time_point now) override {
     if (done_ || !waiting_) return;
-    if (now > wait_started_ + std::chrono::duration<double>(deadline_) && !actions_.count(step_)) {
-      ++misses_;
-      std::fprintf(stderr, "walker plant: Action(%llu) missed its %.3g s deadline; applying zero torque (%d misses)\n",
-                   static_cast<unsigned long long>(step_), deadline_, misses_);
-      msg::Action zero;
-      zero.step = step_;
-      zero.u = {0.0};
-      actions_[step_] = zero;
+    if (now > wait_started_ + std::chrono::duration<double>(deadline_)) {
+      if (!trial_run_->done() && !actions_.count(step_)) {
+        ++misses_;
+        std::fprintf(stderr, "walker plant: Action(%llu) missed its %.3g s deadline; applying zero torque (%d misses)\n",
+                     static_cast<unsigned long long>(step_), deadline_, misses_);
+        msg::Action zero;
+        zero.step = step_;
+        zero.u = {0.0};
+        actions_[step_] = zero;
+      }
+      forced_ = true;  // go on without the step's responsibilities if they are missing too
       advance();
     }
   }
@@ -125,23 +128,29 @@ class WalkerPlant final : public Component {
   }
   void advance() {
     while (!done_ && waiting_) {
-      std::map<uint64_t, msg::Responsibility>::iterator it[3];
+      const msg::Responsibility* now[3];  // lambda_c, lambda_r, lambda_f of step k (null: missing)
       for (int l = 0; l < 3; ++l) {
-        it[l] = resp_[l].find(step_);
-        if (it[l] == resp_[l].end()) return;
+        const auto it = resp_[l].find(step_);
+        now[l] = it == resp_[l].end() ? nullptr : &it->second;
+        if (!now[l] && !forced_) return;
       }
       const bool last = trial_run_->done();
       auto ait = actions_.find(step_);
-      if (!last && ait == actions_.end()) return;
+      if (!last && ait == actions_.end() && !forced_) return;
       waiting_ = false;
+      forced_ = false;
       if (last) {
-        for (auto& r : resp_) r.erase(r.begin(), r.upper_bound(step_));
+        for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step_));
+        actions_.erase(actions_.begin(), actions_.upper_bound(step_));
         finish_trial();
         continue;
       }
-      const double u = ait->second.u.at(0);
-      book_->before(*trial_run_, as_vector(it[0]->second.responsibility), top(it[1]->second), top(it[2]->second));
-      for (auto& r : resp_) r.erase(r.begin(), r.upper_bound(step_));
+      const double u = ait == actions_.end() ? 0.0 : ait->second.u.at(0);
+      // A step whose responsibilities missed the deadline counts as lambda_c = 0.
+      const Eigen::VectorXd none = Eigen::VectorXd::Zero(c().reward.bank.modules * c().forward.bank.modules);
+      book_->before(*trial_run_, now[0] ? Eigen::VectorXd(as_vector(now[0]->responsibility)) : none,
+                    now[1] ? top(*now[1]) : -1, now[2] ? top(*now[2]) : -1);
+      for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step_));
       actions_.erase(actions_.begin(), actions_.upper_bound(step_));
       const Eigen::Vector4d x_prev = trial_run_->state().x;
       const double u_applied = std::clamp(u, -c().plant.torque_limit, c().plant.torque_limit);
@@ -201,7 +210,7 @@ class WalkerPlant final : public Component {
   std::vector<WalkerSeedResult> results_;
   int seed_index_ = 0, seed_ = 0, trial_ = 0, misses_ = 0;
   uint64_t step_ = 0, next_step_ = 0;
-  bool waiting_ = false, done_ = false;
+  bool waiting_ = false, forced_ = false, done_ = false;
   double deadline_ = 5.0;
   std::chrono::steady_clock::time_point wait_started_, t0_;
   std::string error_;
