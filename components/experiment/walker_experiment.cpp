@@ -34,7 +34,6 @@ WalkerExperimentConfig::WalkerExperimentConfig() {
   forward.bank.features = {{0, 1, 2, 3}, 1, true};
   forward.bank.spatial_dims = {0, 1};
   forward.bank.responsibility = {100.0, 0.001, 0.01};
-  arbiter.rl_modules = 40;
   arbiter.responsibility = {0.15, 0.9, 0.01};
   propagate();
 }
@@ -53,24 +52,22 @@ void WalkerExperimentConfig::propagate() {
 
 namespace {
 
+void degrees(YamlMap& m, const std::string& key, double& radians, const std::function<std::string(double)>& check = {}) {
+  double d = radians / kDeg;
+  m.number(key, d, check);
+  radians = d * kDeg;
+}
+
 void read_pretraining(YamlMap m, WalkerPretraining& p) {
   m.integer("episodes", p.episodes, positive_int);
   m.number("episode_seconds", p.episode_seconds, positive);
   m.number("action_hold", p.action_hold, positive);
-  double deg = p.angle_range / kDeg;
-  m.number("angle_range_deg", deg, positive);
-  p.angle_range = deg * kDeg;
+  degrees(m, "angle_range_deg", p.angle_range, positive);
   m.number("stance_rate_range", p.stance_rate_range, non_negative);
   m.number("swing_rate_range", p.swing_rate_range, non_negative);
   m.integer("em_iterations", p.em_iterations, positive_int);
   m.integer("restarts", p.restarts, positive_int);
   m.finish();
-}
-
-void degrees(YamlMap& m, const std::string& key, double& radians, const std::function<std::string(double)>& check = {}) {
-  double d = radians / kDeg;
-  m.number(key, d, check);
-  radians = d * kDeg;
 }
 
 }  // namespace
@@ -158,7 +155,7 @@ WalkerTrial::WalkerTrial(const sim::WalkerParams& plant, const sim::WalkerTaskPa
 bool WalkerTrial::done() const { return fallen_ || t_ >= task_.trial_seconds - 1e-9; }
 
 double WalkerTrial::apply(double u) {
-  const double T = walker_.clip(u);
+  const double T = applied_ = walker_.clip(u);
   const double r = sim::walker_reward(task_, swinging(), s_.x, T);  // Eqs 35-36
   event_ = walker_.step(s_, T);
   if (event_.heel_strike) strides_.push_back({t_ + event_.strike_time, event_.step_length, event_.landed});
@@ -171,7 +168,6 @@ double WalkerTrial::apply(double u) {
 
 WalkerModules pretrain_walker(const WalkerExperimentConfig& c, const WalkerPretraining& p, int seed) {
   std::mt19937_64 data_rng = seed_stream(seed, 0), em_rng = seed_stream(seed, 1);
-  const sim::Walker walker(c.plant);
   std::uniform_real_distribution<double> angle(-p.angle_range, p.angle_range);
   std::uniform_real_distribution<double> stance_rate(-p.stance_rate_range, p.stance_rate_range);
   std::uniform_real_distribution<double> swing_rate(-p.swing_rate_range, p.swing_rate_range);
@@ -191,23 +187,20 @@ WalkerModules pretrain_walker(const WalkerExperimentConfig& c, const WalkerPretr
     s.x[1 - st] = a1;
     s.x[2 + st] = r0;
     s.x[3 - st] = r1;
-    if (sim::walker_fallen(walker, c.task, s)) continue;
-    starts.push_back(static_cast<int>(X.size()));
+    // The episode steps through the same plant, reward and fall rule as a walking trial.
+    WalkerTrial episode(c.plant, c.task, s);
+    if (episode.fallen()) continue;
+    starts.push_back(static_cast<int>(X.size()));  // every episode that starts adds at least one sample
     double T = 0.0;
-    for (int k = 0; k < steps; ++k) {
+    for (int k = 0; k < steps && !episode.fallen(); ++k) {
       if (k % hold == 0) T = torque(data_rng);
-      const sim::Leg sw = sim::other(s.stance);
-      const Eigen::Vector4d x0 = s.x;
-      const double r = sim::walker_reward(c.task, sw, x0, T);
-      walker.step(s, T);
+      const Eigen::Vector4d x0 = episode.state().x;
+      swing.push_back(episode.swinging() == sim::Leg::left ? 0 : 1);
+      R.push_back(episode.apply(T));
       X.push_back(x0);
-      Xd.push_back((s.x - x0) / c.plant.dt);
+      Xd.push_back((episode.state().x - x0) / c.plant.dt);
       U.push_back(T);
-      R.push_back(r);
-      swing.push_back(sw == sim::Leg::left ? 0 : 1);
-      if (sim::walker_fallen(walker, c.task, s)) break;
     }
-    if (starts.back() == static_cast<int>(X.size())) starts.pop_back();
   }
   const int n = static_cast<int>(X.size());
   if (n == 0) throw std::runtime_error("walker pretraining produced no samples (every start had fallen)");
@@ -294,10 +287,10 @@ void WalkerTrialBook::before(const WalkerTrial& run, const Eigen::Ref<const Eige
   if (keep_) pending_ = {run.time(), run.state().x, run.state().stance, 0.0, false, lc, top_reward, top_forward};
 }
 
-void WalkerTrialBook::after(const WalkerTrial& run, double u_applied, double r, double dt) {
-  rec_.cumulative_reward += r * dt;
+void WalkerTrialBook::after(const WalkerTrial& run, double r) {
+  rec_.cumulative_reward += r * run.dt();
   if (!keep_) return;
-  pending_.u = u_applied;
+  pending_.u = run.applied_torque();
   pending_.heel_strike = run.last_event().heel_strike;
   trajectory_.push_back(std::move(pending_));
 }
@@ -335,10 +328,10 @@ WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPr
       book.before(run, agent.rl_responsibility(), argmax(agent.reward_responsibility()),
                   argmax(agent.forward_responsibility()));
       obs.x_prev = run.state().x;
-      obs.u_prev = std::clamp(u, -c.plant.torque_limit, c.plant.torque_limit);
       obs.r_prev = run.apply(u);
+      obs.u_prev = run.applied_torque();
       obs.has_transition = true;
-      book.after(run, obs.u_prev, obs.r_prev, c.plant.dt);
+      book.after(run, obs.r_prev);
       ++res.control_steps;
     }
     res.trials.push_back(book.finish(run));
@@ -383,8 +376,7 @@ WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int see
       const int k = run.state().stance == sim::Leg::left ? 0 : 1;
       const double u = rl.greedy_actions(run.state().x)(0, k);  // Eq 28 of the true phase's module
       book.before(run, Eigen::Vector2d::Unit(k), 0, k);
-      const double r = run.apply(u);
-      book.after(run, std::clamp(u, -c.plant.torque_limit, c.plant.torque_limit), r, c.plant.dt);
+      book.after(run, run.apply(u));
       ++res.control_steps;
     }
     res.trials.push_back(book.finish(run));

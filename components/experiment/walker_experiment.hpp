@@ -65,6 +65,9 @@ class WalkerTrial {
   /// Applies u for one control step; returns r(k) = R_swing(x(k), u(k)) of
   /// the step's start (Eqs 35-36, with the plant's clip).
   double apply(double u);
+  /// The torque the last apply() used, after the plant's clip [N m].
+  double applied_torque() const { return applied_; }
+  double dt() const { return walker_.params().dt; }
   const sim::WalkerStepEvent& last_event() const { return event_; }
 
   struct Stride {
@@ -77,7 +80,7 @@ class WalkerTrial {
   sim::Walker walker_;
   sim::WalkerTaskParams task_;
   sim::WalkerState s_;
-  double t_ = 0.0;
+  double t_ = 0.0, applied_ = 0.0;
   bool fallen_ = false;
   sim::WalkerStepEvent event_;
   std::vector<Stride> strides_;
@@ -128,8 +131,8 @@ class WalkerTrialBook {
   WalkerTrialBook(int seed, int trial, int rl_modules, bool keep_trajectory);
   /// Call with the trial state before run.apply(u) ...
   void before(const WalkerTrial& run, const Eigen::Ref<const Eigen::VectorXd>& lambda_c, int top_reward, int top_forward);
-  /// ... and after it, with the applied (clipped) torque and the step's reward.
-  void after(const WalkerTrial& run, double u_applied, double r, double dt);
+  /// ... and after it, with the step's reward.
+  void after(const WalkerTrial& run, double r);
   WalkerTrialRecord finish(const WalkerTrial& run);
   std::vector<WalkerSample>& trajectory() { return trajectory_; }
 

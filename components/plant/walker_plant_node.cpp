@@ -153,9 +153,9 @@ class WalkerPlant final : public Component {
       for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step_));
       actions_.erase(actions_.begin(), actions_.upper_bound(step_));
       const Eigen::Vector4d x_prev = trial_run_->state().x;
-      const double u_applied = std::clamp(u, -c().plant.torque_limit, c().plant.torque_limit);
       const double r = trial_run_->apply(u);
-      book_->after(*trial_run_, u_applied, r, c().plant.dt);
+      const double u_applied = trial_run_->applied_torque();
+      book_->after(*trial_run_, r);
       ++results_.back().control_steps;
       msg::State s = base_state();
       s.x_prev = {x_prev[0], x_prev[1], x_prev[2], x_prev[3]};
