@@ -42,6 +42,7 @@ class WalkerPlant final : public Component {
     }
     run_ = load_walker_run(ctx, {"action_deadline"});
     out_dir_ = ctx.out_dir;
+    no_responsibility_ = Eigen::VectorXd::Zero(c().arbiter.rl_modules);
     if (out_dir_.empty()) throw std::runtime_error(ctx.source + ": walker plant: the run needs --out (it writes the results)");
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
     action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a) {
@@ -95,7 +96,7 @@ class WalkerPlant final : public Component {
   }
   void begin_trial() {
     trial_run_.emplace(c().plant, c().task, sim::random_walker_state(c().task, c().plant.slope, start_rng_));
-    book_.emplace(seed_, trial_, c().reward.bank.modules * c().forward.bank.modules, trial_ == 0);
+    book_.emplace(seed_, trial_, static_cast<int>(no_responsibility_.size()), trial_ == 0);
     msg::State s = base_state();
     s.trial_start = true;
     publish(std::move(s));
@@ -147,9 +148,9 @@ class WalkerPlant final : public Component {
       }
       const double u = ait == actions_.end() ? 0.0 : ait->second.u.at(0);
       // A step whose responsibilities missed the deadline counts as lambda_c = 0.
-      const Eigen::VectorXd none = Eigen::VectorXd::Zero(c().reward.bank.modules * c().forward.bank.modules);
-      book_->before(*trial_run_, now[0] ? Eigen::VectorXd(as_vector(now[0]->responsibility)) : none,
-                    now[1] ? top(*now[1]) : -1, now[2] ? top(*now[2]) : -1);
+      const int top_reward = now[1] ? top(*now[1]) : -1, top_forward = now[2] ? top(*now[2]) : -1;
+      if (now[0]) book_->before(*trial_run_, as_vector(now[0]->responsibility), top_reward, top_forward);
+      else book_->before(*trial_run_, no_responsibility_, top_reward, top_forward);
       for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step_));
       actions_.erase(actions_.begin(), actions_.upper_bound(step_));
       const Eigen::Vector4d x_prev = trial_run_->state().x;
@@ -208,6 +209,7 @@ class WalkerPlant final : public Component {
   std::optional<WalkerTrial> trial_run_;
   std::optional<WalkerTrialBook> book_;
   std::vector<WalkerSeedResult> results_;
+  Eigen::VectorXd no_responsibility_;  // lambda_c of a step whose responsibility never came (zeros)
   int seed_index_ = 0, seed_ = 0, trial_ = 0, misses_ = 0;
   uint64_t step_ = 0, next_step_ = 0;
   bool waiting_ = false, forced_ = false, done_ = false;
