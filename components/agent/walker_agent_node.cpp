@@ -21,7 +21,7 @@ class WalkerAgentNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     run_ = load_walker_run(ctx);
-    for (int i = 0; i < run_.config.seeds; ++i) walker_modules(run_, run_.config.first_seed + i);
+    pretrain_all(run_);  // before the run starts: no deadline covers it
     action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
     rl_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
     reward_pub_ = node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos());

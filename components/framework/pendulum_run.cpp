@@ -1,14 +1,11 @@
 #include "pendulum_run.hpp"
 
-#include "agent/pendulum_agents.hpp"
-
 #include <algorithm>
-#include <atomic>
-#include <thread>
-#include <map>
-#include <mutex>
 #include <stdexcept>
 #include <tuple>
+
+#include "agent/pendulum_agents.hpp"
+#include "seed_cache.hpp"
 
 namespace mosaic {
 
@@ -70,14 +67,17 @@ std::string pipeline_topic(const std::string& name, int j, int pipelines) {
 
 namespace {
 using PretrainKey = std::tuple<std::string, int, double, int, int, int>;
-std::mutex pretrain_mutex;
-std::map<PretrainKey, PretrainedModules>& pretrain_cache() {
-  static std::map<PretrainKey, PretrainedModules> cache;
+SeedCache<PretrainKey, PretrainedModules>& pretrain_cache() {
+  static SeedCache<PretrainKey, PretrainedModules> cache;
   return cache;
 }
 PretrainKey pretrain_key(const PendulumRun& run, int seed) {
   const auto& p = run.pretraining;
   return std::make_tuple(run.config.source, p.trials, p.trial_seconds, p.em_iterations, p.restarts, seed);
+}
+PretrainedModules pretrain_seed(const PendulumRun& run, int seed) {
+  std::mt19937_64 rng = seed_stream(seed, 1);
+  return pretrain_pendulum_modules(run.config, run.pretraining, rng);
 }
 }  // namespace
 
@@ -85,33 +85,13 @@ PretrainedModules pretrained_modules(const PendulumRun& run, int seed) {
   // Components of one process (reward, forward and recorder each need a
   // seed's modules) share one pretraining: it is deterministic in (experiment
   // file, pretraining amounts, seed), and costs about 1.4 s per seed.
-  const PretrainKey key = pretrain_key(run, seed);
-  {
-    std::lock_guard<std::mutex> lock(pretrain_mutex);
-    const auto it = pretrain_cache().find(key);
-    if (it != pretrain_cache().end()) return it->second;
-  }
-  std::mt19937_64 rng = seed_stream(seed, 1);
-  PretrainedModules m = pretrain_pendulum_modules(run.config, run.pretraining, rng);  // outside the lock: seeds in parallel
-  std::lock_guard<std::mutex> lock(pretrain_mutex);
-  return pretrain_cache().emplace(key, std::move(m)).first->second;
+  return pretrain_cache().get(pretrain_key(run, seed), [&] { return pretrain_seed(run, seed); });
 }
 
 void pretrain_all(const PendulumRun& run) {
-  std::vector<int> todo;
-  {
-    std::lock_guard<std::mutex> lock(pretrain_mutex);
-    for (int s = run.config.first_seed; s < run.config.first_seed + run.config.seeds; ++s)
-      if (!pretrain_cache().count(pretrain_key(run, s))) todo.push_back(s);
-  }
-  std::atomic<size_t> next{0};
-  const unsigned n = std::min<unsigned>(static_cast<unsigned>(todo.size()), std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> workers;
-  for (unsigned t = 0; t < n; ++t)
-    workers.emplace_back([&] {
-      for (size_t i; (i = next.fetch_add(1)) < todo.size();) pretrained_modules(run, todo[i]);
-    });
-  for (auto& w : workers) w.join();
+  std::vector<PretrainKey> keys;
+  for (int s = run.config.first_seed; s < run.config.first_seed + run.config.seeds; ++s) keys.push_back(pretrain_key(run, s));
+  pretrain_cache().compute_all(keys, [&](const PretrainKey& k) { return pretrain_seed(run, std::get<5>(k)); });
 }
 
 bridge::Qos lockstep_qos() { return *bridge::qos_profile("lockstep"); }

@@ -1,9 +1,10 @@
 #include "walker_run.hpp"
 
 #include <algorithm>
-#include <map>
-#include <mutex>
 #include <stdexcept>
+#include <tuple>
+
+#include "seed_cache.hpp"
 
 namespace mosaic {
 
@@ -28,17 +29,29 @@ WalkerRun load_walker_run(const ComponentContext& ctx, const std::vector<std::st
   return run;
 }
 
-const WalkerModules& walker_modules(const WalkerRun& run, int seed) {
-  static std::mutex m;
-  static std::map<std::string, WalkerModules> cache;
+namespace {
+using ModulesKey = std::tuple<std::string, int, double, int, int, double, int>;
+SeedCache<ModulesKey, WalkerModules>& modules_cache() {
+  static SeedCache<ModulesKey, WalkerModules> cache;
+  return cache;
+}
+ModulesKey modules_key(const WalkerRun& run, int seed) {
   const WalkerPretraining& q = run.pretraining;
-  const std::string key = run.config.source + "|" + std::to_string(q.episodes) + "|" + std::to_string(q.episode_seconds) + "|" +
-                          std::to_string(q.em_iterations) + "|" + std::to_string(q.restarts) + "|" +
-                          std::to_string(run.config.lqr.tau) + "|" + std::to_string(seed);
-  std::lock_guard<std::mutex> lock(m);
-  auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, pretrain_walker(run.config, run.pretraining, seed)).first;
-  return it->second;
+  return std::make_tuple(run.config.source, q.episodes, q.episode_seconds, q.em_iterations, q.restarts, run.config.lqr.tau,
+                         seed);
+}
+}  // namespace
+
+const WalkerModules& walker_modules(const WalkerRun& run, int seed) {
+  return modules_cache().get(modules_key(run, seed), [&] { return pretrain_walker(run.config, run.pretraining, seed); });
+}
+
+void pretrain_all(const WalkerRun& run) {
+  std::vector<ModulesKey> keys;
+  for (int s = run.config.first_seed; s < run.config.first_seed + run.config.seeds; ++s) keys.push_back(modules_key(run, s));
+  modules_cache().compute_all(keys, [&](const ModulesKey& k) {
+    return pretrain_walker(run.config, run.pretraining, std::get<6>(k));
+  });
 }
 
 }  // namespace mosaic

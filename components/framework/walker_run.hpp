@@ -26,4 +26,9 @@ WalkerRun load_walker_run(const ComponentContext& context, const std::vector<std
 /// that needs them in configure() and at the end pays once.
 const WalkerModules& walker_modules(const WalkerRun& run, int seed);
 
+/// Pretrains every seed of the run into the process's cache, one thread per
+/// core: called in configure(), before the lock-step run (no Action deadline
+/// covers it), and by the plant before it writes modules.json.
+void pretrain_all(const WalkerRun& run);
+
 }  // namespace mosaic

@@ -185,6 +185,7 @@ class WalkerPlant final : public Component {
   }
   void write_results() {
     try {
+      pretrain_all(run_);  // every seed at once (a no-op when this process's agent has them)
       for (auto& r : results_) r.modules = walker_modules(run_, r.seed);
       WalkerSummary s = summarize_walker(results_);
       s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
