@@ -35,6 +35,8 @@ options:
   --oracle        control experiment, not MOSAIC-MR: LQR from the plant's own
                   equations at the goal postures, switched by the true stance
                   leg (trials.csv and summary.json only)
+  --oracle-at W   where --oracle linearises: goal (default) or upright (both
+                  legs vertical, zero rates)
   -h, --help      this text
 exit status: 0 success, 1 a run failed, 2 bad input
 )";
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
   std::optional<double> tau;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quick = false, oracle = false;
+  OracleLinearization oracle_at = OracleLinearization::goal;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> std::string {
@@ -65,6 +68,12 @@ int main(int argc, char** argv) {
     else if (a == "--out") out = value();
     else if (a == "--quick") quick = true;
     else if (a == "--oracle") oracle = true;
+    else if (a == "--oracle-at") {
+      const std::string w = value();
+      if (w == "goal") oracle_at = OracleLinearization::goal;
+      else if (w == "upright") oracle_at = OracleLinearization::upright;
+      else cli::usage_error(kProgram, "--oracle-at must be goal or upright, not '" + w + "'");
+    }
     else cli::usage_error(kProgram, "unknown option '" + a + "'");
   }
   WalkerExperimentConfig c;
@@ -93,7 +102,7 @@ int main(int argc, char** argv) {
     pool.emplace_back([&] {
       for (int i; (i = next.fetch_add(1)) < c.seeds;) {
         try {
-          results[i] = oracle ? run_walker_oracle_seed(c, c.first_seed + i) : run_walker_seed(c, pre, c.first_seed + i);
+          results[i] = oracle ? run_walker_oracle_seed(c, c.first_seed + i, oracle_at) : run_walker_seed(c, pre, c.first_seed + i);
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(error_mutex);
           if (!error) error = "seed " + std::to_string(c.first_seed + i) + ": " + e.what();
@@ -106,7 +115,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   WalkerSummary s = summarize_walker(results);
-  if (oracle) s.controller = "oracle-lqr";
+  if (oracle) s.controller = oracle_at == OracleLinearization::goal ? "oracle-lqr-goal" : "oracle-lqr-upright";
   s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.peak_rss_mb = peak_rss_mb();
   try {

@@ -340,7 +340,7 @@ WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPr
   return res;
 }
 
-WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int seed) {
+WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int seed, OracleLinearization at) {
   const sim::Walker walker(c.plant);
   std::vector<LqrModule> modules;
   for (sim::Leg stance : {sim::Leg::left, sim::Leg::right}) {
@@ -348,14 +348,15 @@ WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int see
     Eigen::Vector4d goal = Eigen::Vector4d::Zero();
     goal[st] = c.task.stance_goal;
     goal[1 - st] = c.task.swing_goal;
+    const Eigen::Vector4d x0 = at == OracleLinearization::goal ? goal : Eigen::Vector4d::Zero();
     AffineModel m{Eigen::MatrixXd(4, 4), Eigen::MatrixXd(4, 1), Eigen::VectorXd(4)};
     const double h = 1e-6;
     for (int i = 0; i < 4; ++i) {
       const Eigen::Vector4d d = Eigen::Vector4d::Unit(i) * h;
-      m.A.col(i) = (walker.derivative(goal + d, stance, 0.0) - walker.derivative(goal - d, stance, 0.0)) / (2 * h);
+      m.A.col(i) = (walker.derivative(x0 + d, stance, 0.0) - walker.derivative(x0 - d, stance, 0.0)) / (2 * h);
     }
-    m.B.col(0) = (walker.derivative(goal, stance, h) - walker.derivative(goal, stance, -h)) / (2 * h);
-    m.c = walker.derivative(goal, stance, 0.0) - m.A * goal;
+    m.B.col(0) = (walker.derivative(x0, stance, h) - walker.derivative(x0, stance, -h)) / (2 * h);
+    m.c = walker.derivative(x0, stance, 0.0) - m.A * x0;
     QuadraticReward r;  // Eqs 35-36 of the phase in which the other leg swings
     r.Q = Eigen::MatrixXd::Zero(4, 4);
     r.Q(0, 0) = r.Q(1, 1) = 1.0;

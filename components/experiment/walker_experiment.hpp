@@ -155,18 +155,24 @@ struct WalkerSeedResult {
 
 WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPretraining& p, int seed);
 
+/// Where the oracle linearises the plant's equations, with zero rates: at each
+/// phase's goal posture of Eqs 35-36, or with both legs upright (mid-stance,
+/// where the stance leg falls fastest).
+enum class OracleLinearization { goal, upright };
+
 /// A control experiment, not MOSAIC-MR: the same trials driven by two LQR
-/// controllers derived from the plant's own equations (linearised at each
-/// phase's goal posture of Eqs 35-36, zero rates) and the true reward, chosen
-/// by the true stance leg. It tells whether the controller class can walk at
-/// all, apart from learning and selection. Fills trials only (no modules).
-WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int seed);
+/// controllers derived from the plant's own equations (linearised at `at`)
+/// and the true reward, chosen by the true stance leg. It tells whether the
+/// controller class can walk at all, apart from learning and selection. Fills
+/// trials only (no modules).
+WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int seed,
+                                        OracleLinearization at = OracleLinearization::goal);
 
 /// How many of the modules, largest first, carry `share` of the summed responsibility.
 int modules_carrying(const std::vector<double>& sum_lambda, double share);
 
 struct WalkerSummary {
-  std::string controller = "mosaic-mr";  // or "oracle-lqr" (run_walker_oracle_seed)
+  std::string controller = "mosaic-mr";  // or "oracle-lqr-goal" / "oracle-lqr-upright" (run_walker_oracle_seed)
   int seeds = 0, trials = 0;
   double mean_steps = 0;
   int min_steps = 0, falls = 0;

@@ -171,3 +171,36 @@ TEST_F(Cli, WalkerWritesItsFourFilesAndTheSummaryKeys) {
   EXPECT_EQ(lines(slurp(out / "trials.csv")), 5);  // header + 2 seeds x 2 trials
   for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().filename().string().rfind('.', 0), std::string::npos);
 }
+
+// The control experiment behind README "Section 4": the posture regulator of
+// Eqs 35-36, as LQR from the plant's own equations linearised upright, walks
+// only where the discount 1/tau is about twice the stance leg's falling rate
+// (12.4 1/s for the shipped plant: 1/(2 tau) = 11.9 at tau = 0.042); at
+// tau = 0.05 (1/(2 tau) = 10) and when linearised at the goal posture it falls.
+TEST_F(Cli, WalkerOracleWalksOnlyWhereTheDiscountMatchesTheStanceFall) {
+  auto trials = [&](const std::string& at, const std::string& tau) {
+    const fs::path out = dir_ / ("oracle-" + at + "-" + tau);
+    const auto r = run("--config " + std::string(MOSAIC_SOURCE_DIR) + "/launch_scripts/walker.yaml --seeds 2 --trials 10 "
+                       "--oracle --oracle-at " + at + " --tau " + tau + " --out " + out.string(), MOSAIC_WALKER_BIN);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(slurp(out / "summary.json").find("\"controller\": \"oracle-lqr-" + at + "\""), std::string::npos);
+    // trials.csv: seed,trial,steps,seconds,fell,stride_mean,stride_cv,...
+    std::istringstream csv(slurp(out / "trials.csv"));
+    std::string row;
+    std::getline(csv, row);
+    int walked = 0;  // trials of the full 10 s with at least 20 steps and a periodic stride
+    while (std::getline(csv, row)) {
+      std::vector<std::string> f;
+      std::stringstream ss(row);
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      if (std::stoi(f[2]) >= 20 && f[4] == "0" && std::stod(f[6]) < 0.05) ++walked;
+    }
+    return walked;
+  };
+  EXPECT_GE(trials("upright", "0.042"), 3);
+  EXPECT_EQ(trials("upright", "0.05"), 0);
+  EXPECT_EQ(trials("goal", "0.042"), 0);
+  const auto r = run("--oracle --oracle-at sideways", MOSAIC_WALKER_BIN);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--oracle-at"), std::string::npos) << r.err;
+}
