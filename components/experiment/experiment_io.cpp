@@ -78,4 +78,13 @@ void read_bank(YamlMap m, LocalModelBankParams& b) {
   m.finish();
 }
 
+void read_arbiter(YamlMap m, ArbiterParams& a) {
+  m.number("variance", a.responsibility.variance, positive);
+  m.number("alpha", a.responsibility.alpha, open_unit);
+  m.boolean("selection_frequency_prior", a.selection_frequency_prior);
+  m.number("frequency_pseudo_count", a.frequency_pseudo_count, positive);
+  m.boolean("reset_each_trial", a.reset_each_trial);
+  m.finish();
+}
+
 }  // namespace mosaic

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "arbiter/arbiter.hpp"
 #include "mosaic/local_model_bank.hpp"
 #include "mosaic/yaml_reader.hpp"
 
@@ -44,5 +45,11 @@ double peak_rss_mb();
 /// Reads a bank's block (count, variance, alpha, min_spatial_variance, ridge,
 /// online_learning_rate) strictly; finishes the map.
 void read_bank(YamlMap m, LocalModelBankParams& b);
+
+/// Reads the arbiter block (variance, alpha, selection_frequency_prior,
+/// frequency_pseudo_count, reset_each_trial) strictly; finishes the map.
+/// Module counts and dt are not read here: they follow from the banks and
+/// the plant (each config's propagate()).
+void read_arbiter(YamlMap m, ArbiterParams& a);
 
 }  // namespace mosaic

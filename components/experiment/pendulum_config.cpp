@@ -149,15 +149,7 @@ PendulumExperimentConfig load_pendulum_config(const std::string& path) {
       }
       r.finish();
     }
-    if (top.has("arbiter")) {
-      YamlMap a = top.map("arbiter");
-      a.number("variance", c.agent.arbiter.responsibility.variance, positive);
-      a.number("alpha", c.agent.arbiter.responsibility.alpha, open_unit);
-      a.boolean("selection_frequency_prior", c.agent.arbiter.selection_frequency_prior);
-      a.number("frequency_pseudo_count", c.agent.arbiter.frequency_pseudo_count, positive);
-      a.boolean("reset_each_trial", c.agent.arbiter.reset_each_trial);
-      a.finish();
-    }
+    if (top.has("arbiter")) read_arbiter(top.map("arbiter"), c.agent.arbiter);
     top.finish();
   } catch (const YamlError& e) {
     throw ConfigError(e.what());

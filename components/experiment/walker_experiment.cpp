@@ -131,15 +131,7 @@ WalkerExperimentConfig load_walker_config(const std::string& path) {
     r.number("q_floor", c.lqr.q_floor, non_negative);
     r.finish();
   }
-  if (top.has("arbiter")) {
-    YamlMap a = top.map("arbiter");
-    a.number("variance", c.arbiter.responsibility.variance, positive);
-    a.number("alpha", c.arbiter.responsibility.alpha, open_unit);
-    a.boolean("selection_frequency_prior", c.arbiter.selection_frequency_prior);
-    a.number("frequency_pseudo_count", c.arbiter.frequency_pseudo_count, positive);
-    a.boolean("reset_each_trial", c.arbiter.reset_each_trial);
-    a.finish();
-  }
+  if (top.has("arbiter")) read_arbiter(top.map("arbiter"), c.arbiter);
   top.finish();
   c.propagate();
   return c;
