@@ -33,8 +33,8 @@ options:
   --out DIR       output folder (default results/walker)
   --quick         short pretraining for smoke tests
   --oracle        control experiment, not MOSAIC-MR: LQR from the plant's own
-                  equations at the goal postures, switched by the true stance
-                  leg (trials.csv and summary.json only)
+                  equations (linearised as --oracle-at says), switched by the
+                  true stance leg (trials.csv and summary.json only)
   --oracle-at W   where --oracle linearises: goal (default) or upright (both
                   legs vertical, zero rates)
   -h, --help      this text
