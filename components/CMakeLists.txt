@@ -23,6 +23,7 @@ add_library(mosaic_experiment
   experiment/pendulum_experiment.cpp
   experiment/pendulum_results.cpp
   experiment/experiment_io.cpp
+  experiment/pretraining_data.cpp
   experiment/walker_experiment.cpp)
 target_link_libraries(mosaic_experiment PUBLIC mosaic_agent mosaic_sim)
 

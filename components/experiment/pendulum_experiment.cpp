@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "pretraining_data.hpp"
+
 namespace mosaic {
 
 using sim::SubEnvironment;
@@ -46,67 +48,37 @@ PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& c, c
   const int steps = std::max(1, static_cast<int>(std::lround(pre.trial_seconds / c.plant.dt)));
   std::uniform_real_distribution<double> torque(-c.plant.torque_limit, c.plant.torque_limit);
   std::uniform_int_distribution<int> env_pick(0, sim::kSubEnvironments - 1);
-  std::vector<Eigen::Vector2d> xs;
-  std::vector<double> us, rs;
-  std::vector<Eigen::Vector2d> xdots;
-  std::vector<int> starts, envs;
+  PretrainingSamples samples(2);
+  // Each sample's ground truth, for Figures 3b and 3d: reward function (0 R_l,
+  // 1 R_r) and dynamics (0 no wind, 1 wind).
+  std::vector<int> reward_truth, dynamics_truth;
   for (int t = 0; t < pre.trials; ++t) {
     const auto env = static_cast<SubEnvironment>(env_pick(rng));
     Eigen::Vector2d x = random_initial_state(c.task, rng);
-    starts.push_back(static_cast<int>(xs.size()));
+    samples.start_episode();
     for (int k = 0; k < steps; ++k) {
       const double T = torque(rng);
       const Eigen::Vector2d next = plant.step(x, T, sim::windy(env), rng);
       if (!next.allFinite())
         throw NonFiniteState("pretraining trial " + std::to_string(t + 1) + ", step " + std::to_string(k + 1) +
                              ": the pendulum state is not finite");
-      xs.push_back(x);
-      us.push_back(T);
-      rs.push_back(sim::pendulum_reward(c.task, env, x, T));
-      xdots.emplace_back(wrap_angle(next[0] - x[0]) / c.plant.dt, (next[1] - x[1]) / c.plant.dt);
-      envs.push_back(static_cast<int>(env));
+      samples.add(x, T, sim::pendulum_reward(c.task, env, x, T),
+                  Eigen::Vector2d(wrap_angle(next[0] - x[0]) / c.plant.dt, (next[1] - x[1]) / c.plant.dt));
+      reward_truth.push_back(sim::leans_left(env) ? 0 : 1);
+      dynamics_truth.push_back(sim::windy(env) ? 1 : 0);
       x = next;
       if (std::abs(x[1]) > c.task.over_rotation_speed) break;
     }
   }
-  const int n = static_cast<int>(xs.size());
-  TransitionData reward_data, forward_data;
-  reward_data.X.resize(2, n);
-  reward_data.U.resize(1, n);
-  reward_data.Y.resize(1, n);
-  for (int i = 0; i < n; ++i) {
-    reward_data.X.col(i) = xs[i];
-    reward_data.U(0, i) = us[i];
-    reward_data.Y(0, i) = rs[i];
-  }
-  reward_data.trial_start = starts;
-  forward_data.X = reward_data.X;
-  forward_data.U = reward_data.U;
-  forward_data.Y.resize(2, n);
-  for (int i = 0; i < n; ++i) forward_data.Y.col(i) = xdots[i];
-  forward_data.trial_start = starts;
-
+  const int n = samples.size();
   PretrainedModules out{RewardModuleBank(pendulum_state_space(), 1, c.reward),
                         ForwardModuleBank(pendulum_state_space(), 1, c.forward), {}, {}, 0.0, 0.0, n};
   Eigen::MatrixXd lr, lf;
-  out.reward_log_evidence = out.reward.fit(reward_data, pre.em_iterations, pre.restarts, rng, &lr);
-  out.forward_log_evidence = out.forward.fit(forward_data, pre.em_iterations, pre.restarts, rng, &lf);
+  out.reward_log_evidence = out.reward.fit(samples.reward_data(), pre.em_iterations, pre.restarts, rng, &lr);
+  out.forward_log_evidence = out.forward.fit(samples.forward_data(), pre.em_iterations, pre.restarts, rng, &lf);
   // Figure 3b/3d: mean responsibility per ground-truth reward function / dynamics.
-  out.reward_responsibility = Eigen::MatrixXd::Zero(2, lr.rows());
-  out.forward_responsibility = Eigen::MatrixXd::Zero(2, lf.rows());
-  Eigen::Vector2d nr = Eigen::Vector2d::Zero(), nf = Eigen::Vector2d::Zero();
-  for (int i = 0; i < n; ++i) {
-    const auto env = static_cast<SubEnvironment>(envs[i]);
-    const int rrow = sim::leans_left(env) ? 0 : 1, frow = sim::windy(env) ? 1 : 0;
-    out.reward_responsibility.row(rrow) += lr.col(i).transpose();
-    out.forward_responsibility.row(frow) += lf.col(i).transpose();
-    nr[rrow] += 1;
-    nf[frow] += 1;
-  }
-  for (int r = 0; r < 2; ++r) {
-    if (nr[r] > 0) out.reward_responsibility.row(r) /= nr[r];
-    if (nf[r] > 0) out.forward_responsibility.row(r) /= nf[r];
-  }
+  out.reward_responsibility = mean_responsibility_by(lr, reward_truth, 2);
+  out.forward_responsibility = mean_responsibility_by(lf, dynamics_truth, 2);
   return out;
 }
 

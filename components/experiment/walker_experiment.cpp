@@ -9,6 +9,7 @@
 
 #include "experiment_io.hpp"
 #include "pendulum_experiment.hpp"  // seed_stream
+#include "pretraining_data.hpp"
 
 namespace mosaic {
 
@@ -167,9 +168,8 @@ WalkerModules pretrain_walker(const WalkerExperimentConfig& c, const WalkerPretr
   std::bernoulli_distribution left(0.5);
   const int steps = std::max(1, static_cast<int>(std::lround(p.episode_seconds / c.plant.dt)));
   const int hold = std::max(1, static_cast<int>(std::lround(p.action_hold / c.plant.dt)));
-  std::vector<Eigen::Vector4d> X, Xd;
-  std::vector<double> U, R;
-  std::vector<int> swing, starts;
+  PretrainingSamples samples(4);
+  std::vector<int> swing;  // each sample's swinging leg (0 left, 1 right), for reward_by_swing / forward_by_swing
   for (int e = 0; e < p.episodes; ++e) {
     sim::WalkerState s;
     s.stance = left(data_rng) ? sim::Leg::left : sim::Leg::right;
@@ -182,56 +182,28 @@ WalkerModules pretrain_walker(const WalkerExperimentConfig& c, const WalkerPretr
     // The episode steps through the same plant, reward and fall rule as a walking trial.
     WalkerTrial episode(c.plant, c.task, s);
     if (episode.fallen()) continue;
-    starts.push_back(static_cast<int>(X.size()));  // every episode that starts adds at least one sample
+    samples.start_episode();  // every episode that starts adds at least one sample
     double T = 0.0;
     for (int k = 0; k < steps && !episode.fallen(); ++k) {
       if (k % hold == 0) T = torque(data_rng);
       const Eigen::Vector4d x0 = episode.state().x;
       swing.push_back(episode.swinging() == sim::Leg::left ? 0 : 1);
-      R.push_back(episode.apply(T));
-      X.push_back(x0);
-      Xd.push_back((episode.state().x - x0) / c.plant.dt);
-      U.push_back(T);
+      const double r = episode.apply(T);
+      samples.add(x0, T, r, (episode.state().x - x0) / c.plant.dt);
     }
   }
-  const int n = static_cast<int>(X.size());
+  const int n = samples.size();
   if (n == 0) throw std::runtime_error("walker pretraining produced no samples (every start had fallen)");
-  TransitionData rd, fd;
-  rd.X.resize(4, n);
-  rd.U.resize(1, n);
-  rd.Y.resize(1, n);
-  fd.Y.resize(4, n);
-  for (int t = 0; t < n; ++t) {
-    rd.X.col(t) = X[t];
-    rd.U(0, t) = U[t];
-    rd.Y(0, t) = R[t];
-    fd.Y.col(t) = Xd[t];
-  }
-  rd.trial_start = starts;
-  fd.X = rd.X;
-  fd.U = rd.U;
-  fd.trial_start = starts;
 
   WalkerModules m;
   m.samples = n;
   m.reward = RewardModuleBank(walker_state_space(), 1, c.reward);
   m.forward = ForwardModuleBank(walker_state_space(), 1, c.forward);
   Eigen::MatrixXd lr, lf;
-  m.reward.fit(rd, p.em_iterations, p.restarts, em_rng, &lr);  // Eqs 7-9
-  m.forward.fit(fd, p.em_iterations, p.restarts, em_rng, &lf);
-  m.reward_by_swing = Eigen::MatrixXd::Zero(2, m.reward.modules());
-  m.forward_by_swing = Eigen::MatrixXd::Zero(2, m.forward.modules());
-  Eigen::Vector2d count = Eigen::Vector2d::Zero();
-  for (int t = 0; t < n; ++t) {
-    m.reward_by_swing.row(swing[t]) += lr.col(t).transpose();
-    m.forward_by_swing.row(swing[t]) += lf.col(t).transpose();
-    count[swing[t]] += 1.0;
-  }
-  for (int r = 0; r < 2; ++r)
-    if (count[r] > 0) {
-      m.reward_by_swing.row(r) /= count[r];
-      m.forward_by_swing.row(r) /= count[r];
-    }
+  m.reward.fit(samples.reward_data(), p.em_iterations, p.restarts, em_rng, &lr);  // Eqs 7-9
+  m.forward.fit(samples.forward_data(), p.em_iterations, p.restarts, em_rng, &lf);
+  m.reward_by_swing = mean_responsibility_by(lr, swing, 2);
+  m.forward_by_swing = mean_responsibility_by(lf, swing, 2);
   m.rl = derive_lqr_modules(m.reward, m.forward, c.lqr);
   return m;
 }
