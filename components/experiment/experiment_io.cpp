@@ -78,6 +78,14 @@ void read_bank(YamlMap m, LocalModelBankParams& b) {
   m.finish();
 }
 
+void read_experiment_head(YamlMap& top, const std::string& expected, int& seeds, int& first_seed) {
+  std::string task = expected;
+  top.string("task", task);
+  if (task != expected) top.fail("task", "this file is for the '" + task + "' task, expected '" + expected + "'");
+  top.integer("seeds", seeds, positive_int);
+  top.integer("first_seed", first_seed, [](int v) { return v >= 0 ? "" : "must be >= 0"; });
+}
+
 void read_arbiter(YamlMap m, ArbiterParams& a) {
   m.number("variance", a.responsibility.variance, positive);
   m.number("alpha", a.responsibility.alpha, open_unit);

@@ -46,6 +46,11 @@ double peak_rss_mb();
 /// online_learning_rate) strictly; finishes the map.
 void read_bank(YamlMap m, LocalModelBankParams& b);
 
+/// Reads the head every experiment file shares: `task` (absent means
+/// `expected`; a file for another task is an error naming both), `seeds` and
+/// `first_seed`.
+void read_experiment_head(YamlMap& top, const std::string& expected, int& seeds, int& first_seed);
+
 /// Reads the arbiter block (variance, alpha, selection_frequency_prior,
 /// frequency_pseudo_count, reset_each_trial) strictly; finishes the map.
 /// Module counts and dt are not read here: they follow from the banks and

@@ -91,11 +91,7 @@ PendulumExperimentConfig load_pendulum_config(const std::string& path) {
   c.source = path;
   try {
     YamlMap top(load_yaml_file(path), path, "");
-    std::string task = "pendulum";
-    top.string("task", task);
-    if (task != "pendulum") top.fail("task", "this file is for the '" + task + "' task, expected 'pendulum'");
-    top.integer("seeds", c.seeds, positive_int);
-    top.integer("first_seed", c.first_seed, [](int v) { return v >= 0 ? "" : "must be >= 0"; });
+    read_experiment_head(top, "pendulum", c.seeds, c.first_seed);
     std::string algorithm = name(c.agent.algorithm);
     top.string("algorithm", algorithm);
     if (!parse_algorithm(algorithm, c.agent.algorithm)) top.fail("algorithm", "expected mosaic-mr, flat or mmrl, got '" + algorithm + "'");

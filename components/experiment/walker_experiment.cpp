@@ -77,11 +77,7 @@ WalkerExperimentConfig load_walker_config(const std::string& path) {
   WalkerExperimentConfig c;
   c.source = path;
   YamlMap top(load_yaml_file(path), path, "");
-  std::string task = "walker";
-  top.string("task", task);
-  if (task != "walker") top.fail("task", "this file is for task '" + task + "', expected 'walker'");
-  top.integer("seeds", c.seeds, positive_int);
-  top.integer("first_seed", c.first_seed, [](int v) { return v >= 0 ? "" : "must be >= 0"; });
+  read_experiment_head(top, "walker", c.seeds, c.first_seed);
   top.integer("trials", c.trials, positive_int);
   if (top.has("plant")) {
     YamlMap p = top.map("plant");
