@@ -46,14 +46,7 @@ class AgentNode final : public Component {
       for (int k = 0; k < agent_->rl_modules(); ++k) ids_.push_back(module_letter(k));
     }
     if (s.trial_start) agent_->begin_trial();
-    AgentObservation obs;
-    obs.x = as_vector(s.x);
-    obs.has_transition = !s.trial_start;
-    if (obs.has_transition) {
-      obs.x_prev = as_vector(s.x_prev);
-      obs.u_prev = s.u_prev.at(0);
-      obs.r_prev = s.r_prev;
-    }
+    AgentObservation obs = observation_of<AgentObservation>(s);
     obs.wants_action = !s.trial_end;
     const double u = agent_->step(obs);
     msg::Responsibility r;

@@ -41,14 +41,7 @@ class WalkerAgentNode final : public Component {
       agent_.emplace(run_.config.plant.dt, run_.config.arbiter, m.reward, m.forward, m.rl);
     }
     if (s.trial_start) agent_->begin_trial();
-    WalkerObservation obs;
-    obs.x = as_vector(s.x);
-    obs.has_transition = !s.trial_start;
-    if (obs.has_transition) {
-      obs.x_prev = as_vector(s.x_prev);
-      obs.u_prev = s.u_prev.at(0);
-      obs.r_prev = s.r_prev;
-    }
+    const WalkerObservation obs = observation_of<WalkerObservation>(s);
     const double u = agent_->step(obs);
     publish(rl_pub_, s, "rl", agent_->rl_responsibility(), &agent_->td_errors());
     publish(reward_pub_, s, "reward", agent_->reward_responsibility(), nullptr);

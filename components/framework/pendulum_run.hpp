@@ -79,4 +79,20 @@ inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v)
 }
 inline std::vector<double> to_std(const Eigen::Ref<const Eigen::VectorXd>& v) { return {v.data(), v.data() + v.size()}; }
 
+/// A learner's view of a State message: x(k) and, after a trial's first
+/// state, the transition k-1 -> k: x(k-1), u(k-1) as applied [N m], r(k-1).
+/// Observation is AgentObservation (pendulum) or WalkerObservation.
+template <class Observation>
+Observation observation_of(const msg::State& s) {
+  Observation o;
+  o.x = as_vector(s.x);
+  o.has_transition = !s.trial_start;
+  if (o.has_transition) {
+    o.x_prev = as_vector(s.x_prev);
+    o.u_prev = s.u_prev.at(0);
+    o.r_prev = s.r_prev;
+  }
+  return o;
+}
+
 }  // namespace mosaic
