@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <stdexcept>
-#include <tuple>
 
 #include "seed_cache.hpp"
 
@@ -30,15 +29,25 @@ WalkerRun load_walker_run(const ComponentContext& ctx, const std::vector<std::st
 }
 
 namespace {
-using ModulesKey = std::tuple<std::string, int, double, int, int, double, int>;
+// Everything a seed's modules depend on: the experiment file (plant, task,
+// banks), the pretraining amounts in use (full or quick), tau (the
+// container's --tau overrides the file) and the seed.
+struct ModulesKey {
+  std::string source;
+  int episodes, em_iterations, restarts;
+  double episode_seconds, action_hold, angle_range, stance_rate_range, swing_rate_range, tau;
+  int seed;
+  auto operator<=>(const ModulesKey&) const = default;
+};
 SeedCache<ModulesKey, WalkerModules>& modules_cache() {
   static SeedCache<ModulesKey, WalkerModules> cache;
   return cache;
 }
 ModulesKey modules_key(const WalkerRun& run, int seed) {
   const WalkerPretraining& q = run.pretraining;
-  return std::make_tuple(run.config.source, q.episodes, q.episode_seconds, q.em_iterations, q.restarts, run.config.lqr.tau,
-                         seed);
+  return {run.config.source,  q.episodes,        q.em_iterations,       q.restarts,
+          q.episode_seconds,  q.action_hold,     q.angle_range,         q.stance_rate_range,
+          q.swing_rate_range, run.config.lqr.tau, seed};
 }
 }  // namespace
 
@@ -50,7 +59,7 @@ void pretrain_all(const WalkerRun& run) {
   std::vector<ModulesKey> keys;
   for (int s = run.config.first_seed; s < run.config.first_seed + run.config.seeds; ++s) keys.push_back(modules_key(run, s));
   modules_cache().compute_all(keys, [&](const ModulesKey& k) {
-    return pretrain_walker(run.config, run.pretraining, std::get<6>(k));
+    return pretrain_walker(run.config, run.pretraining, k.seed);
   });
 }
 
