@@ -141,8 +141,7 @@ class WalkerPlant final : public Component {
       waiting_ = false;
       forced_ = false;
       if (last) {
-        for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step_));
-        actions_.erase(actions_.begin(), actions_.upper_bound(step_));
+        forget_through(step_);
         finish_trial();
         continue;
       }
@@ -151,8 +150,7 @@ class WalkerPlant final : public Component {
       const int top_reward = now[1] ? top(*now[1]) : -1, top_forward = now[2] ? top(*now[2]) : -1;
       if (now[0]) book_->before(*trial_run_, as_vector(now[0]->responsibility), top_reward, top_forward);
       else book_->before(*trial_run_, no_responsibility_, top_reward, top_forward);
-      for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step_));
-      actions_.erase(actions_.begin(), actions_.upper_bound(step_));
+      forget_through(step_);
       const Eigen::Vector4d x_prev = trial_run_->state().x;
       const double r = trial_run_->apply(u);
       const double u_applied = trial_run_->applied_torque();
@@ -167,6 +165,11 @@ class WalkerPlant final : public Component {
       s.over_rotated = trial_run_->fallen();  // the walker's trial end by a fall
       publish(std::move(s));
     }
+  }
+  /// Drops the pending messages of steps up to `step` (used, or late for a missed deadline).
+  void forget_through(uint64_t step) {
+    for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step));
+    actions_.erase(actions_.begin(), actions_.upper_bound(step));
   }
   void finish_trial() {
     WalkerSeedResult& res = results_.back();
