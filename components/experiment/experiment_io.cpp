@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -66,6 +67,15 @@ double peak_rss_mb() {
   while (std::getline(in, line))
     if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
   return 0.0;
+}
+
+MeanStd mean_and_sample_std(const std::vector<double>& v) {
+  double m = 0;
+  for (double e : v) m += e;
+  m /= static_cast<double>(std::max<size_t>(1, v.size()));
+  double var = 0;
+  for (double e : v) var += (e - m) * (e - m);
+  return {m, v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0};
 }
 
 void read_bank(YamlMap m, LocalModelBankParams& b) {

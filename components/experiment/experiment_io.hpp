@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "arbiter/arbiter.hpp"
 #include "mosaic/local_model_bank.hpp"
@@ -41,6 +42,13 @@ std::string json_string(const std::string& s);
 
 /// Peak resident set size of this process (VmHWM) [MB].
 double peak_rss_mb();
+
+/// Mean and sample standard deviation (divisor n - 1) of `v`; the deviation
+/// is 0 for fewer than two values and both are 0 for none.
+struct MeanStd {
+  double mean = 0.0, std = 0.0;
+};
+MeanStd mean_and_sample_std(const std::vector<double>& v);
 
 /// Reads a bank's block (count, variance, alpha, min_spatial_variance, ridge,
 /// online_learning_rate) strictly; finishes the map.

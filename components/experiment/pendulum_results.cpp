@@ -126,14 +126,9 @@ BlockTable block_table(const std::vector<SeedResult>& seeds, const Schedule& sch
     }
   }
   for (int b = 1; b <= B; ++b) {
-    const auto& v = per_seed[b];
-    double m = 0;
-    for (double e : v) m += e;
-    m /= std::max<size_t>(1, v.size());
-    double var = 0;
-    for (double e : v) var += (e - m) * (e - m);
-    t.mean[b] = m;
-    t.std[b] = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0;  // sample std over seeds
+    const MeanStd ms = mean_and_sample_std(per_seed[b]);  // sample std over seeds
+    t.mean[b] = ms.mean;
+    t.std[b] = ms.std;
   }
   return t;
 }

@@ -214,14 +214,9 @@ void stride_stats(const std::vector<WalkerTrial::Stride>& strides, WalkerTrialRe
     if (s.time > 1.0) L.push_back(s.length);
   rec.strides_after_first_second = static_cast<int>(L.size());
   if (L.empty()) return;
-  double mean = 0;
-  for (double v : L) mean += v;
-  mean /= static_cast<double>(L.size());
-  double var = 0;
-  for (double v : L) var += (v - mean) * (v - mean);
-  var = L.size() > 1 ? var / static_cast<double>(L.size() - 1) : 0.0;
-  rec.stride_mean = mean;
-  rec.stride_cv = mean > 0 ? std::sqrt(var) / mean : 0.0;
+  const MeanStd ms = mean_and_sample_std(L);
+  rec.stride_mean = ms.mean;
+  rec.stride_cv = ms.mean > 0 ? ms.std / ms.mean : 0.0;
 }
 
 }  // namespace
