@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "experiment/experiment_io.hpp"
 #include "experiment/pendulum_experiment.hpp"
 #include "experiment/pendulum_results.hpp"
 
@@ -126,4 +127,16 @@ TEST(Experiment, MosaicMrBeatsFlatRlRightAfterRewardSwitches) {
   RecordProperty("mosaic_mr", std::to_string(mosaic));
   RecordProperty("flat", std::to_string(flat));
   EXPECT_GT(mosaic, flat + 0.5) << "MOSAIC-MR " << mosaic << " vs flat RL " << flat;
+}
+
+TEST(ExperimentIo, MeanAndSampleStdUseTheNMinusOneDivisor) {
+  const MeanStd a = mean_and_sample_std({1.0, 2.0, 3.0, 4.0});
+  EXPECT_DOUBLE_EQ(a.mean, 2.5);
+  EXPECT_DOUBLE_EQ(a.std, std::sqrt(5.0 / 3.0));  // sum of squares 5, n - 1 = 3
+  const MeanStd one = mean_and_sample_std({7.0});
+  EXPECT_DOUBLE_EQ(one.mean, 7.0);
+  EXPECT_EQ(one.std, 0.0);
+  const MeanStd none = mean_and_sample_std({});
+  EXPECT_EQ(none.mean, 0.0);
+  EXPECT_EQ(none.std, 0.0);
 }
