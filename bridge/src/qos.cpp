@@ -34,8 +34,9 @@ const std::map<std::string, Qos>& builtin_profiles() {
       // reliable and transient-local, so a late subscriber gets the last 1000
       // trials; keep-last, because a transient-local keep-all writer keeps
       // every sample for the life of the run (about 31 MB per seed of a full
-      // run on Cyclone: peak RSS 45 MB against 15 MB with it volatile, one seed). One trial takes 20-200 control steps, so a reader
-      // would have to lag 1000 trials behind to lose one.
+      // run on Cyclone: peak RSS 45 MB against 15 MB with it volatile, one
+      // seed). One trial takes 20-200 control steps, so a reader would have
+      // to lag 1000 trials behind to lose one.
       {"lockstep", {R::reliable, D::volatile_, H::keep_all, 100, 0.0, 0.0, L::automatic, 0.0}},
       {"lockstep_log", {R::reliable, D::transient_local, H::keep_last, 1000, 0.0, 0.0, L::automatic, 0.0}},
   };
