@@ -73,8 +73,8 @@ if(MOSAIC_ROSIDL_ENABLED)
 endif()
 
 add_subdirectory(bridge)
-add_subdirectory(sim)
 add_subdirectory(components)
+add_subdirectory(sim)
 
 if(MOSAIC_BUILD_TESTS OR MOSAIC_BUILD_BENCHMARKS)
   enable_testing()

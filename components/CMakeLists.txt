@@ -1,62 +1,63 @@
-# The learning architecture (no middleware types anywhere in it).
-add_library(mosaic_common
-  common/src/responsibility.cpp
-  common/src/spatial_prior.cpp
-  common/src/local_model_bank.cpp
-  common/src/yaml_reader.cpp)
-target_include_directories(mosaic_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common/include ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mosaic_common PUBLIC Eigen3::Eigen yaml-cpp)
+# The generic layers. Each is its own target whose include root holds only
+# that layer, so an include from a lower layer to a higher one does not
+# compile (README "Layout"):
+#   mosaic_core          components/core     MOSAIC-MR itself; Eigen only (no task, no DDS, no YAML)
+#   mosaic_task_support  components/task     what every task's experiment shares (YAML reading, result
+#                                            files, pretraining data, seed streams); no task, no DDS
+#   mosaic_framework     components/framework  the component API, lock-step helpers, the task contract
+#                                            (LearnerTask), launch-file and QoS readers; over the bridge
+#   generic plug-ins     components/<part>   reward, forward, rl, arbiter: thin nodes over core; the task
+#                                            is a parameter
+# Tasks (sim/<task>/) sit above core and task support and provide their own
+# plug-ins (plant, agent, recorder) and their LearnerTask.
 
-add_library(mosaic_reward reward/reward_module_bank.cpp)
-target_link_libraries(mosaic_reward PUBLIC mosaic_common)
-add_library(mosaic_forward forward/forward_module_bank.cpp)
-target_link_libraries(mosaic_forward PUBLIC mosaic_common)
-add_library(mosaic_rl rl/ngnet.cpp rl/rl_module_bank.cpp rl/lqr.cpp)
-target_link_libraries(mosaic_rl PUBLIC mosaic_common)
-add_library(mosaic_arbiter arbiter/arbiter.cpp)
-target_link_libraries(mosaic_arbiter PUBLIC mosaic_common)
-add_library(mosaic_agent agent/pendulum_agents.cpp agent/walker_agent.cpp)
-target_link_libraries(mosaic_agent PUBLIC mosaic_reward mosaic_forward mosaic_rl mosaic_arbiter)
+add_library(mosaic_core STATIC
+  core/src/responsibility.cpp
+  core/src/spatial_prior.cpp
+  core/src/local_model_bank.cpp
+  core/src/reward_module_bank.cpp
+  core/src/forward_module_bank.cpp
+  core/src/ngnet.cpp
+  core/src/rl_module_bank.cpp
+  core/src/lqr.cpp
+  core/src/arbiter.cpp
+  core/src/value_modules.cpp
+  core/src/control_step.cpp)
+target_include_directories(mosaic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
+target_link_libraries(mosaic_core PUBLIC Eigen3::Eigen)
 
-add_library(mosaic_experiment
-  experiment/pendulum_config.cpp
-  experiment/pendulum_experiment.cpp
-  experiment/pendulum_results.cpp
-  experiment/experiment_io.cpp
-  experiment/pretraining_data.cpp
-  experiment/walker_experiment.cpp)
-target_link_libraries(mosaic_experiment PUBLIC mosaic_agent mosaic_sim)
+add_library(mosaic_task_support STATIC
+  task/src/yaml_reader.cpp
+  task/src/experiment_io.cpp
+  task/src/pretraining_data.cpp)
+target_include_directories(mosaic_task_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/task/include)
+target_link_libraries(mosaic_task_support PUBLIC mosaic_core yaml-cpp)
 
-add_executable(mosaic_pendulum experiment/mosaic_pendulum_main.cpp)
-target_link_libraries(mosaic_pendulum PRIVATE mosaic_experiment Threads::Threads)
-
-add_executable(mosaic_walker experiment/mosaic_walker_main.cpp)
-target_link_libraries(mosaic_walker PRIVATE mosaic_experiment Threads::Threads)
-
-# The component system: a shared framework library (the registry must be one
-# instance per process), one plug-in library per component, the container.
+# The component system: a shared framework library (the component and task
+# registries must be one instance per process), one plug-in library per
+# generic component, the container and the launcher. Its include root is
+# components/ (framework/..., and the generic parts): never sim/.
 add_library(mosaic_framework SHARED
   framework/component_registry.cpp
-  framework/pendulum_run.cpp
+  framework/lockstep.cpp
+  framework/learner_task.cpp
   framework/launch_file.cpp
-  framework/qos_config.cpp
-  framework/walker_run.cpp)
-target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
-target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_experiment yaml-cpp)
+  framework/qos_config.cpp)
+target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_task_support)
 
-function(mosaic_component target)
-  add_library(mosaic_component_${target} MODULE ${ARGN})
-  target_link_libraries(mosaic_component_${target} PRIVATE mosaic_framework)
+# mosaic_component(NAME sources...): a plug-in library libmosaic_component_NAME.so
+# that mosaic_container loads; extra link libraries after LINK.
+function(mosaic_component name)
+  cmake_parse_arguments(C "" "" "LINK" ${ARGN})
+  add_library(mosaic_component_${name} MODULE ${C_UNPARSED_ARGUMENTS})
+  target_link_libraries(mosaic_component_${name} PRIVATE mosaic_framework ${C_LINK})
+  set_property(GLOBAL APPEND PROPERTY MOSAIC_COMPONENT_TARGETS mosaic_component_${name})
 endfunction()
-mosaic_component(pendulum_plant plant/pendulum_plant_node.cpp)
 mosaic_component(reward reward/reward_node.cpp)
 mosaic_component(forward forward/forward_node.cpp)
 mosaic_component(rl rl/rl_node.cpp)
 mosaic_component(arbiter arbiter/arbiter_node.cpp)
-mosaic_component(recorder recorder/recorder_node.cpp)
-mosaic_component(agent agent/agent_node.cpp)
-mosaic_component(walker_plant plant/walker_plant_node.cpp)
-mosaic_component(walker_agent agent/walker_agent_node.cpp)
 
 add_executable(mosaic_container framework/container_main.cpp)
 target_link_libraries(mosaic_container PRIVATE mosaic_framework ${CMAKE_DL_LIBS})

@@ -1,4 +1,5 @@
-# Plant dynamics. Depends on the shared geometry helpers only.
-add_library(mosaic_sim pendulum.cpp walker.cpp)
-target_include_directories(mosaic_sim PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/components/common/include)
-target_link_libraries(mosaic_sim PUBLIC Eigen3::Eigen)
+# One folder per task. A task sees the core and the task support (and, for
+# its plug-ins, the framework); it never sees another task, and no generic
+# code sees it.
+add_subdirectory(pendulum)
+add_subdirectory(walker)

@@ -3,7 +3,7 @@ if(MOSAIC_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB MOSAIC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
   add_executable(mosaic_unit_tests ${MOSAIC_UNIT_TESTS})
-  target_link_libraries(mosaic_unit_tests PRIVATE mosaic_experiment mosaic_bridge mosaic_framework GTest::gtest GTest::gtest_main Threads::Threads)
+  target_link_libraries(mosaic_unit_tests PRIVATE mosaic_task_pendulum mosaic_task_walker mosaic_bridge mosaic_framework GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(mosaic_unit_tests PRIVATE MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MOSAIC_PENDULUM_BIN="$<TARGET_FILE:mosaic_pendulum>"
                              MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>")
@@ -19,6 +19,7 @@ if(MOSAIC_BUILD_TESTS)
     MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>"
     MOSAIC_CONTAINER_BIN="$<TARGET_FILE:mosaic_container>" MOSAIC_BUILD_DIR="${CMAKE_BINARY_DIR}"
     MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  get_property(MOSAIC_COMPONENT_TARGETS GLOBAL PROPERTY MOSAIC_COMPONENT_TARGETS)
   set(MOSAIC_BACKENDS)
   if(MOSAIC_WITH_CYCLONEDDS)
     list(APPEND MOSAIC_BACKENDS mosaic_bridge_cyclonedds)
@@ -27,9 +28,7 @@ if(MOSAIC_BUILD_TESTS)
     list(APPEND MOSAIC_BACKENDS mosaic_bridge_fastdds)
   endif()
   add_dependencies(mosaic_integration_tests mosaic_dds_probe mosaic_launch mosaic_container mosaic_pendulum ${MOSAIC_BACKENDS}
-    mosaic_component_pendulum_plant mosaic_component_reward mosaic_component_forward mosaic_component_rl
-    mosaic_component_arbiter mosaic_component_recorder mosaic_component_agent
-    mosaic_walker mosaic_component_walker_plant mosaic_component_walker_agent)
+    mosaic_walker ${MOSAIC_COMPONENT_TARGETS})
   if(MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
     # One DDS run at a time, so their timing does not depend on each other.
     gtest_discover_tests(mosaic_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds RESOURCE_LOCK dds_runs)
@@ -60,5 +59,5 @@ endif()
 if(MOSAIC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(mosaic_benchmarks bench/step_benchmarks.cpp)
-  target_link_libraries(mosaic_benchmarks PRIVATE mosaic_experiment benchmark::benchmark)
+  target_link_libraries(mosaic_benchmarks PRIVATE mosaic_task_pendulum mosaic_task_walker benchmark::benchmark)
 endif()

@@ -1,25 +1,26 @@
-// Arbiter component: lambda_c and the mixed action (Eqs 17, 19, 23, 24, 29).
+// Arbiter component: lambda_c and the mixed action (Eqs 17, 19, 23, 24, 29),
+// for any task.
 //
 // Ports (lock-step QoS):
 //   subscribes state, rl/candidates, reward/responsibility, forward/responsibility (step k)
 //   publishes  action             mosaic_msgs/Action          u(k) (not on a trial's last state)
 //              rl/responsibility  mosaic_msgs/Responsibility  lambda_c, prior, log-likelihood, delta
-// Parameters: config, run_id.
+// Parameters: config, run_id, task (else the experiment file's). Runs the
+// core's arbiter_stage (control_step.hpp), the one the library learner runs.
 #include <map>
 
-#include "arbiter.hpp"
 #include "framework/component.hpp"
-#include "framework/pendulum_run.hpp"
+#include "framework/learner_task.hpp"
+#include "framework/lockstep.hpp"
 #include "mosaic/msg/all.hpp"
-#include "experiment/pendulum_results.hpp"
 
 namespace mosaic {
 
 class ArbiterNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
-    run_ = load_pendulum_run(ctx);
-    require_mosaic_mr(run_, ctx);
+    task_ = make_learner_task(ctx);
+    ids_ = task_->rl_module_ids();
     action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
     auto q = lockstep_qos();
@@ -30,7 +31,6 @@ class ArbiterNode final : public Component {
                                                         [this](const msg::Responsibility& m) { lr_[m.step] = m; pump(); });
     s4_ = node.create_subscription<msg::Responsibility>(topics::forward_responsibility, q,
                                                         [this](const msg::Responsibility& m) { lf_[m.step] = m; pump(); });
-    for (int k = 0; k < run_.config.agent.rl.modules; ++k) ids_.push_back(module_letter(k));
     require_readers(action_pub_, 1);
     require_readers(resp_pub_, 2);
     require_writers(s1_);
@@ -59,39 +59,40 @@ class ArbiterNode final : public Component {
   void step(const msg::State& s, const msg::RlCandidates& c, const msg::Responsibility& r, const msg::Responsibility& f) {
     if (!arbiter_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
-      arbiter_ = std::make_unique<Arbiter>(run_.config.agent.arbiter);
+      arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
     }
-    if (s.trial_start) arbiter_->reset();
-    const Eigen::VectorXd lambda_r = as_vector(r.responsibility), lambda_f = as_vector(f.responsibility);
-    if (!s.trial_start) {
-      lambda_c_ = arbiter_->observe(as_vector(c.td_error), lambda_r, lambda_f);  // Eqs 17, 19, 23, 24
-    } else {
-      lambda_c_ = arbiter_->prior(lambda_r, lambda_f);  // Eq 23 alone
-    }
+    const Observation o = observation_of(s);
+    lambda_r_ = as_vector(r.responsibility);
+    lambda_f_ = as_vector(f.responsibility);
+    td_ = as_vector(c.td_error);
+    const Eigen::Index m = c.action_dim, K = m > 0 ? static_cast<Eigen::Index>(c.actions.size()) / m : 0;
+    actions_ = Eigen::Map<const Eigen::MatrixXd>(c.actions.data(), m, K);  // module-major: column k is u_k
+    const Eigen::VectorXd& lambda_c =
+        arbiter_stage(*arbiter_, o, td_, lambda_r_, lambda_f_, o.wants_action ? &actions_ : nullptr, u_);
     msg::Responsibility out;
     stamp(out, s);
     out.layer = "rl";
     out.module_ids = ids_;
-    out.responsibility = to_std(lambda_c_);
+    out.responsibility = to_std(lambda_c);
     out.prior = to_std(arbiter_->signal().last_prior());
-    if (!s.trial_start) out.log_likelihood = to_std(arbiter_->signal().log_likelihood());
+    if (o.has_transition) out.log_likelihood = to_std(arbiter_->signal().log_likelihood());
     out.error = c.td_error;
-    if (!s.trial_end) {
-      const Eigen::MatrixXd actions = Eigen::Map<const Eigen::MatrixXd>(c.actions.data(), 1, static_cast<Eigen::Index>(c.actions.size()));
+    if (o.wants_action) {
       msg::Action a;
       stamp(a, s);
-      a.u = {actions.row(0).dot(lambda_c_)};  // Eq 29
+      a.u = to_std(u_);  // Eq 29
       action_pub_->publish(std::move(a));
     }
     resp_pub_->publish(std::move(out));
     done_ = s.run_end;
   }
 
-  PendulumRun run_;
+  std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<Arbiter> arbiter_;
   int seed_ = -1;
   bool done_ = false;
-  Eigen::VectorXd lambda_c_;
+  Eigen::VectorXd lambda_r_, lambda_f_, td_, u_;
+  Eigen::MatrixXd actions_;
   std::vector<std::string> ids_;
   std::map<uint64_t, msg::State> states_;
   std::map<uint64_t, msg::RlCandidates> cands_;

@@ -5,7 +5,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "mosaic/yaml_reader.hpp"
+#include "mosaic/task/yaml_reader.hpp"
 
 namespace mosaic {
 

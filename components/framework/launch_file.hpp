@@ -34,7 +34,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "mosaic/bridge/backend.hpp"
-#include "mosaic/yaml_reader.hpp"
+#include "mosaic/task/yaml_reader.hpp"
 #include "qos_config.hpp"
 
 namespace mosaic {

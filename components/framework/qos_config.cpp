@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "mosaic/yaml_reader.hpp"
+#include "mosaic/task/yaml_reader.hpp"
 
 namespace mosaic {
 namespace {

@@ -1,19 +1,21 @@
-// RL component: the RL module bank (Eqs 20, 25-28).
+// RL component: the task's value modules (Eqs 20, 25-28; NGNet learned by TD
+// or LQR-derived, components/core/value_modules.hpp).
 //
 // Ports (lock-step QoS):
 //   subscribes state, reward/estimate, forward/prediction   (step k)
 //              rl/responsibility                            lambda_c(k) from the arbiter
 //   publishes  rl/candidates   mosaic_msgs/RlCandidates     delta_k(k-1 -> k), u_k at x(k)
-// Parameters: config, run_id. Initial weights from seed stream 2.
+// Parameters: config, run_id, task (else the experiment file's).
 //
 // Step k is taken once State(k), RewardEstimate(k) and ForwardPrediction(k)
-// are here and step k-1's learning (Eq 27 with lambda_c(k-1)) is done, the
-// order the library agent uses.
+// are here and step k-1's learning (learn_stage with lambda_c(k-1)) is done:
+// the core's rl_stage, then learn_stage, in the order the library learner
+// runs them.
 #include <map>
 
-#include "experiment/pendulum_experiment.hpp"
 #include "framework/component.hpp"
-#include "framework/pendulum_run.hpp"
+#include "framework/learner_task.hpp"
+#include "framework/lockstep.hpp"
 #include "mosaic/msg/all.hpp"
 
 namespace mosaic {
@@ -21,8 +23,8 @@ namespace mosaic {
 class RlNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
-    run_ = load_pendulum_run(ctx);
-    require_mosaic_mr(run_, ctx);
+    task_ = make_learner_task(ctx);
+    terminal_ = task_->terminal_reward();
     pub_ = node.create_publisher<msg::RlCandidates>(topics::rl_candidates, lockstep_qos());
     auto q = lockstep_qos();
     s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) { states_[m.step] = m; pump(); });
@@ -46,12 +48,9 @@ class RlNode final : public Component {
       if (learning_pending_) {
         auto it = resps_.find(pending_.step);
         if (it == resps_.end()) return;
-        const Eigen::VectorXd lambda = as_vector(it->second.responsibility);
-        if (!pending_.trial_start) bank_->learn(lambda);  // Eqs 25-27
-        if (pending_.trial_end && pending_.over_rotated) {
-          const OverRotationTerminal t = over_rotation_terminal(run_.config.task, run_.config.plant.dt);
-          bank_->terminal_update(as_vector(pending_.x), t.reward_rate, t.steps, lambda);
-        }
+        const Eigen::VectorXd lambda_c = as_vector(it->second.responsibility);
+        learn_stage(*rl_, pending_obs_, lambda_c);  // Eqs 25-27
+        if (pending_.trial_end && pending_.over_rotated) rl_->terminal(as_vector(pending_.x), terminal_, lambda_c);
         resps_.erase(resps_.begin(), std::next(it));
         learning_pending_ = false;
         if (pending_.run_end) done_ = true;
@@ -69,33 +68,38 @@ class RlNode final : public Component {
   }
 
   void step(const msg::State& s, const msg::RewardEstimate& r, const msg::ForwardPrediction& p) {
-    if (!bank_ || static_cast<int>(s.seed) != seed_) {
+    if (!rl_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
-      std::mt19937_64 rng = seed_stream(seed_, 2);
-      bank_ = std::make_unique<RLModuleBank>(run_.config.agent.rl, rng);
+      rl_ = task_->value_modules(seed_);
     }
+    const Observation o = observation_of(s);
+    xdot_hat_ = as_vector(p.xdot_hat);
+    // J arrives row-major n x m.
+    const Eigen::Index n = static_cast<Eigen::Index>(p.state_dim), m = static_cast<Eigen::Index>(p.action_dim);
+    J_.resize(p.input_jacobian.empty() ? 0 : n, p.input_jacobian.empty() ? 0 : m);
+    for (Eigen::Index i = 0; i < J_.rows(); ++i)
+      for (Eigen::Index j = 0; j < J_.cols(); ++j) J_(i, j) = p.input_jacobian.at(static_cast<size_t>(i * m + j));
+    const RlStageOutput out = rl_stage(*rl_, o, r.r_hat, xdot_hat_, J_);  // Eqs 20, 28
     msg::RlCandidates c;
     stamp(c, s);
-    c.action_dim = 1;
-    if (!s.trial_start) {
-      const Eigen::MatrixXd xdot_hat = as_vector(p.xdot_hat);
-      c.td_error = to_std(bank_->td_errors(as_vector(s.x_prev), r.r_hat, xdot_hat));  // Eq 20
-    }
-    if (!s.trial_end) {
-      const Eigen::MatrixXd J = as_vector(p.input_jacobian);
-      const Eigen::MatrixXd& u = bank_->greedy_actions(as_vector(s.x), J);  // Eq 28
-      c.actions.assign(u.data(), u.data() + u.size());
-    }
+    c.action_dim = static_cast<uint32_t>(task_->action_dim());
+    if (out.td_errors) c.td_error = to_std(*out.td_errors);
+    if (out.actions) c.actions.assign(out.actions->data(), out.actions->data() + out.actions->size());  // module-major
     pub_->publish(std::move(c));
     pending_ = s;
+    pending_obs_ = o;
     learning_pending_ = true;
   }
 
-  PendulumRun run_;
-  std::unique_ptr<RLModuleBank> bank_;
+  std::unique_ptr<LearnerTask> task_;
+  std::unique_ptr<ValueModules> rl_;
+  TerminalReward terminal_;
   int seed_ = -1;
   bool done_ = false, learning_pending_ = false;
   msg::State pending_;
+  Observation pending_obs_;
+  Eigen::VectorXd xdot_hat_;
+  Eigen::MatrixXd J_;
   std::map<uint64_t, msg::State> states_;
   std::map<uint64_t, msg::RewardEstimate> rewards_;
   std::map<uint64_t, msg::ForwardPrediction> preds_;

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "experiment/pendulum_experiment.hpp"
+#include "pendulum_experiment.hpp"
 
 using namespace mosaic;
 
@@ -24,18 +24,23 @@ void control_step(benchmark::State& state, Algorithm algorithm) {
   Eigen::Vector2d x(th(plant_rng), om(plant_rng));
   AgentObservation obs;
   obs.x = x;
+  obs.u_prev.resize(1);
   agent->begin_trial();
   int k = 0;
   for (auto _ : state) {
     const double T = plant.clip(agent->step(obs));
     const double r = sim::pendulum_reward(c.task, env, x, T);
     const Eigen::Vector2d next = plant.step(x, T, true, plant_rng);
-    obs = AgentObservation{next, true, x, T, r, true};
+    obs.has_transition = true;
+    obs.x_prev = x;
+    obs.u_prev[0] = T;
+    obs.r_prev = r;
+    obs.x = next;
     x = next;
     if (++k == 200 || std::abs(x[1]) > c.task.over_rotation_speed) {  // a new trial, as in the experiment
       k = 0;
       x = Eigen::Vector2d(th(plant_rng), om(plant_rng));
-      obs = AgentObservation{};
+      obs.has_transition = false;
       obs.x = x;
       agent->begin_trial();
     }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "arbiter/arbiter.hpp"
+#include "mosaic/core/arbiter.hpp"
 
 using namespace mosaic;
 

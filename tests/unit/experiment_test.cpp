@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "experiment/experiment_io.hpp"
-#include "experiment/pendulum_experiment.hpp"
-#include "experiment/pendulum_results.hpp"
+#include "mosaic/task/experiment_io.hpp"
+#include "pendulum_experiment.hpp"
+#include "pendulum_results.hpp"
 
 using namespace mosaic;
 using sim::SubEnvironment;

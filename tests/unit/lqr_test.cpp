@@ -6,9 +6,9 @@
 #include <cmath>
 #include <random>
 
-#include "agent/walker_agent.hpp"
-#include "experiment/walker_experiment.hpp"
-#include "rl/lqr.hpp"
+#include "walker_agent.hpp"
+#include "walker_experiment.hpp"
+#include "mosaic/core/lqr.hpp"
 
 using namespace mosaic;
 
@@ -183,7 +183,7 @@ TEST(Lqr, ArbiterPicksTheModuleWhoseModelMatchesTheData) {
     const Eigen::Vector4d xn = x + c.plant.dt * (models[truth].A * x + models[truth].B * uu + models[truth].c);
     o.has_transition = true;
     o.x_prev = x;
-    o.u_prev = u;
+    o.u_prev = Eigen::VectorXd::Constant(1, u);
     o.r_prev = -x[0] * x[0] - x[1] * x[1] - 0.5 * c.task.action_cost * u * u;
     x = xn;
   }

@@ -5,8 +5,8 @@
 #include <numbers>
 #include <random>
 
-#include "forward/forward_module_bank.hpp"
-#include "reward/reward_module_bank.hpp"
+#include "mosaic/core/forward_module_bank.hpp"
+#include "mosaic/core/reward_module_bank.hpp"
 
 using namespace mosaic;
 constexpr double pi = std::numbers::pi;

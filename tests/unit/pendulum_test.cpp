@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "mosaic/state_space.hpp"
-#include "sim/pendulum.hpp"
+#include "mosaic/core/state_space.hpp"
+#include "pendulum.hpp"
 
 using namespace mosaic;
 using namespace mosaic::sim;

@@ -2,7 +2,7 @@
 // use for their banks' pretraining data (Sections 3.1 and 4).
 #include <gtest/gtest.h>
 
-#include "experiment/pretraining_data.hpp"
+#include "mosaic/task/pretraining_data.hpp"
 
 using namespace mosaic;
 

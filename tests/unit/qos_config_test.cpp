@@ -156,7 +156,7 @@ TEST(QosProfiles, LivelinessRequestOffer) {
 
 }  // namespace
 
-#include "framework/pendulum_run.hpp"
+#include "framework/lockstep.hpp"
 
 TEST(Pipelines, SeedsAreDealtContiguouslyAndCompletely) {
   // 10 seeds from 3 over 4 pipelines: 3 + 3 + 2 + 2.

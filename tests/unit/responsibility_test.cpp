@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "mosaic/responsibility.hpp"
+#include "mosaic/core/responsibility.hpp"
 
 using namespace mosaic;
 

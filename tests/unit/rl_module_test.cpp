@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "rl/rl_module_bank.hpp"
+#include "mosaic/core/rl_module_bank.hpp"
 
 using namespace mosaic;
 constexpr double pi = std::numbers::pi;

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <random>
 
-#include "mosaic/spatial_prior.hpp"
+#include "mosaic/core/spatial_prior.hpp"
 
 using namespace mosaic;
 constexpr double pi = std::numbers::pi;

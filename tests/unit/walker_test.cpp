@@ -6,7 +6,7 @@
 #include <numbers>
 #include <random>
 
-#include "sim/walker.hpp"
+#include "walker.hpp"
 
 using namespace mosaic::sim;
 

@@ -1,0 +1,142 @@
+// A bank of local regression modules selected by responsibility: the machinery
+// the reward bank (Section 2.1, Eqs 1-10) and the forward bank (Section 2.2,
+// Eqs 11-16) have in common. Each module m predicts
+//
+//     y_hat_m = W_m z(x ⊖ o_m, u)                                (Eqs 3, 13)
+//
+// where o_m is the module's origin (its spatial centre x_m on the spatial
+// coordinates, 0 elsewhere) and z is a polynomial feature vector. Modules are
+// selected by ResponsibilitySignal with the spatial prior of Eq 6 / 16, and
+// learned by responsibility-weighted least squares: batch EM (Eqs 7-9) or the
+// on-line rule (Eq 10).
+#pragma once
+
+#include <Eigen/Dense>
+#include <random>
+#include <vector>
+
+#include "mosaic/core/responsibility.hpp"
+#include "mosaic/core/spatial_prior.hpp"
+#include "mosaic/core/state_space.hpp"
+
+namespace mosaic {
+
+/// z(d, u) = [1, d_s, (upper triangle of d_s d_s^T if degree 2), (u if action)],
+/// where d_s are the coordinates `state_dims` of the deviation d = x ⊖ o_m.
+struct PolynomialFeatures {
+  std::vector<int> state_dims;
+  int degree = 1;       // 1 or 2
+  bool action = false;  // append the action linearly
+
+  int size(int action_dim) const;
+  /// Index in z of the first action entry (valid when action is true).
+  int action_offset() const;
+  void compute(const Eigen::Ref<const Eigen::VectorXd>& d, const Eigen::Ref<const Eigen::VectorXd>& u,
+               Eigen::Ref<Eigen::VectorXd> z) const;
+};
+
+struct LocalModelBankParams {
+  int modules = 4;
+  ResponsibilityParams responsibility;
+  /// Coordinates of the spatial prior (Eq 6); empty: no spatial prior.
+  std::vector<int> spatial_dims;
+  /// Floor on the spatial prior's variances, in the coordinates' units squared.
+  double min_spatial_variance = 0.01;
+  PolynomialFeatures features;
+  /// Tikhonov term added to <z z^T> so a module with little data stays solvable.
+  double ridge = 1e-6;
+  /// eta of Eq 10 for learning during control; 0 freezes the modules.
+  double online_learning_rate = 0.0;
+};
+
+/// Samples for batch learning: columns are time steps; trials are contiguous
+/// runs starting at the indices in trial_start (ascending, first is 0).
+struct TransitionData {
+  Eigen::MatrixXd X;  // state x(t)            n x T
+  Eigen::MatrixXd U;  // action u(t)           m x T
+  Eigen::MatrixXd Y;  // regression target     q x T
+  std::vector<int> trial_start;
+  int size() const { return static_cast<int>(X.cols()); }
+};
+
+class LocalModelBank {
+ public:
+  /// Upper bound on the feature dimension p and the output dimension q.
+  static constexpr int kMaxFeatures = 16;
+
+  LocalModelBank() = default;
+  LocalModelBank(StateSpace space, int output_dim, int action_dim, LocalModelBankParams params);
+
+  int modules() const { return params_.modules; }
+  int output_dim() const { return output_dim_; }
+  const LocalModelBankParams& params() const { return params_; }
+  const StateSpace& space() const { return space_; }
+
+  /// Start of a trial: temporal continuity restarts (Eq 5 sums from t = 0).
+  void reset() { signal_.reset(); }
+
+  /// Predictions of every module at (x, u): column m is y_hat_m.
+  void predict(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+               Eigen::Ref<Eigen::MatrixXd> Y) const;
+
+  /// Prior for the next observation, at state x: temporal continuity (Eq 4)
+  /// times spatial locality (Eq 6).
+  const Eigen::VectorXd& prior(const Eigen::Ref<const Eigen::VectorXd>& x);
+
+  /// Observes target y for (x, u): computes every module's prediction
+  /// (returned in predictions()), the posterior responsibility (Eq 1), and,
+  /// when online_learning_rate > 0, applies Eq 10.
+  const Eigen::VectorXd& observe(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const Eigen::Ref<const Eigen::VectorXd>& u,
+                                 const Eigen::Ref<const Eigen::VectorXd>& y);
+
+  const Eigen::MatrixXd& predictions() const { return predictions_; }
+  const ResponsibilitySignal& signal() const { return signal_; }
+  /// sum_m lambda_m y_hat_m of the last observe (Eq 21 / 22).
+  template <class Out>
+  void mixed_prediction(Out& out) const {
+    out.noalias() = predictions_ * signal_.responsibility();
+  }
+  Eigen::VectorXd mixed_prediction() const { return predictions_ * signal_.responsibility(); }
+
+  /// Batch EM (Eqs 7-9) with `restarts` random starts; keeps the start with the
+  /// highest log evidence. Returns that log evidence; lambda (modules x T) gets
+  /// the final posterior responsibilities.
+  /// EM stops early when an iteration improves the log evidence by less than
+  /// `tolerance` times its magnitude.
+  double fit_em(const TransitionData& data, int iterations, int restarts, std::mt19937_64& rng,
+                Eigen::MatrixXd* lambda = nullptr, double tolerance = 1e-6);
+
+  const Eigen::MatrixXd& weights(int m) const { return W_[m]; }
+  const SpatialPrior& spatial(int m) const { return spatial_[m]; }
+  /// Module origin o_m (full state): spatial centre on spatial coordinates, 0 elsewhere.
+  Eigen::VectorXd origin(int m) const;
+  void set_module(int m, const Eigen::VectorXd& centre, const Eigen::MatrixXd& covariance, const Eigen::MatrixXd& W);
+
+ private:
+  void features_at(int m, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                   Eigen::Ref<Eigen::VectorXd> z) const;
+  void spatial_log_prior(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const;
+  double e_step(const TransitionData& data, Eigen::MatrixXd& lambda);
+  void m_step(const TransitionData& data, const Eigen::MatrixXd& lambda);
+  void online_update(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                     const Eigen::Ref<const Eigen::VectorXd>& y);
+  void solve_normal_equations(int m);
+
+  StateSpace space_;
+  int output_dim_ = 0, action_dim_ = 0, feature_dim_ = 0;
+  LocalModelBankParams params_;
+  ResponsibilitySignal signal_;
+  std::vector<SpatialPrior> spatial_;
+  std::vector<Eigen::MatrixXd> W_;  // q x p each
+  // Eq 10 running statistics, per module: <zz^T> (lower triangle kept current
+  // on-line), <y z^T>.
+  std::vector<Eigen::MatrixXd> Szz_, Syz_;
+  // scratch
+  Eigen::MatrixXd predictions_;
+  mutable Eigen::MatrixXd Z_;  // features of every module at the last predict(), p x M
+  mutable Eigen::VectorXd z_, d_;
+  Eigen::VectorXd sq_, log_spatial_;
+};
+
+}  // namespace mosaic

@@ -1,0 +1,272 @@
+#include "mosaic/core/local_model_bank.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace mosaic {
+
+int PolynomialFeatures::size(int action_dim) const {
+  const int s = static_cast<int>(state_dims.size());
+  int n = 1 + s;
+  if (degree == 2) n += s * (s + 1) / 2;
+  if (action) n += action_dim;
+  return n;
+}
+
+int PolynomialFeatures::action_offset() const { return size(0); }
+
+void PolynomialFeatures::compute(const Eigen::Ref<const Eigen::VectorXd>& d,
+                                 const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> z) const {
+  int k = 0;
+  z[k++] = 1.0;
+  const int s = static_cast<int>(state_dims.size());
+  for (int i = 0; i < s; ++i) z[k++] = d[state_dims[i]];
+  if (degree == 2)
+    for (int i = 0; i < s; ++i)
+      for (int j = i; j < s; ++j) z[k++] = d[state_dims[i]] * d[state_dims[j]];
+  if (action)
+    for (Eigen::Index a = 0; a < u.size(); ++a) z[k++] = u[a];
+}
+
+LocalModelBank::LocalModelBank(StateSpace space, int output_dim, int action_dim, LocalModelBankParams params)
+    : space_(std::move(space)), output_dim_(output_dim), action_dim_(action_dim), params_(std::move(params)) {
+  if (params_.modules < 1) throw std::invalid_argument("a module bank needs at least one module");
+  feature_dim_ = params_.features.size(action_dim_);
+  if (feature_dim_ > kMaxFeatures || output_dim_ > kMaxFeatures)
+    throw std::invalid_argument("a local model may have at most " + std::to_string(kMaxFeatures) + " features and outputs");
+  signal_ = ResponsibilitySignal(params_.modules, params_.responsibility);
+  for (int m = 0; m < params_.modules; ++m) {
+    spatial_.emplace_back(space_, params_.spatial_dims);
+    W_.push_back(Eigen::MatrixXd::Zero(output_dim_, feature_dim_));
+    Szz_.push_back(Eigen::MatrixXd::Identity(feature_dim_, feature_dim_) * params_.ridge);
+    Syz_.push_back(Eigen::MatrixXd::Zero(output_dim_, feature_dim_));
+  }
+  predictions_.resize(output_dim_, params_.modules);
+  Z_.resize(feature_dim_, params_.modules);
+  z_.resize(feature_dim_);
+  sq_.resize(params_.modules);
+  log_spatial_.resize(params_.spatial_dims.empty() ? 0 : params_.modules);
+  d_.resize(space_.dim());
+}
+
+Eigen::VectorXd LocalModelBank::origin(int m) const {
+  Eigen::VectorXd o = Eigen::VectorXd::Zero(space_.dim());
+  const auto& dims = spatial_[m].dims();
+  for (size_t i = 0; i < dims.size(); ++i) o[dims[i]] = spatial_[m].centre()[static_cast<Eigen::Index>(i)];
+  return o;
+}
+
+void LocalModelBank::set_module(int m, const Eigen::VectorXd& centre, const Eigen::MatrixXd& covariance,
+                                const Eigen::MatrixXd& W) {
+  if (!params_.spatial_dims.empty()) spatial_[m].set(centre, covariance);
+  W_[m] = W;
+}
+
+void LocalModelBank::features_at(int m, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> z) const {
+  // Deviation from the module origin; coordinates outside the spatial prior are
+  // taken as they are (origin 0), wrapped when periodic.
+  Eigen::VectorXd& d = d_;
+  for (int i = 0; i < space_.dim(); ++i) d[i] = space_.periodic[i] ? wrap_angle(x[i]) : x[i];
+  const auto& dims = spatial_[m].dims();
+  for (size_t i = 0; i < dims.size(); ++i) {
+    const double diff = x[dims[i]] - spatial_[m].centre()[static_cast<Eigen::Index>(i)];
+    d[dims[i]] = space_.periodic[dims[i]] ? wrap_angle(diff) : diff;
+  }
+  params_.features.compute(d, u, z);
+}
+
+void LocalModelBank::predict(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                             Eigen::Ref<Eigen::MatrixXd> Y) const {
+  for (int m = 0; m < modules(); ++m) {
+    auto z = Z_.col(m);
+    features_at(m, x, u, z);
+    Y.col(m).noalias() = W_[m] * z;
+  }
+}
+
+void LocalModelBank::spatial_log_prior(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const {
+  if (params_.spatial_dims.empty()) return;
+  for (int m = 0; m < modules(); ++m) out[m] = spatial_[m].log_density(x);
+}
+
+const Eigen::VectorXd& LocalModelBank::prior(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  spatial_log_prior(x, log_spatial_);
+  return signal_.prior(log_spatial_);
+}
+
+const Eigen::VectorXd& LocalModelBank::observe(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                               const Eigen::Ref<const Eigen::VectorXd>& u,
+                                               const Eigen::Ref<const Eigen::VectorXd>& y) {
+  predict(x, u, predictions_);
+  for (int m = 0; m < modules(); ++m) sq_[m] = (predictions_.col(m) - y).squaredNorm();
+  spatial_log_prior(x, log_spatial_);
+  signal_.observe(sq_, log_spatial_);
+  if (params_.online_learning_rate > 0.0) online_update(x, u, y);
+  return signal_.responsibility();
+}
+
+void LocalModelBank::solve_normal_equations(int m) {
+  // Eq 8 for module m: W (Szz + ridge I) = Syz, by a Cholesky factorisation
+  // written out for the small p here (p <= kMaxFeatures); Eigen's general
+  // dynamic-size LLT costs several times more at p = 3 or 4, and this runs
+  // every control step for every module.
+  const int p = feature_dim_, q = output_dim_;
+  double L[kMaxFeatures][kMaxFeatures], inv_diag[kMaxFeatures];
+  const Eigen::MatrixXd& S = Szz_[m];
+  for (int j = 0; j < p; ++j) {
+    double d = S(j, j) + params_.ridge;
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    L[j][j] = std::sqrt(std::max(d, 1e-300));
+    inv_diag[j] = 1.0 / L[j][j];
+    for (int i = j + 1; i < p; ++i) {
+      double sum = S(i, j);
+      for (int k = 0; k < j; ++k) sum -= L[i][k] * L[j][k];
+      L[i][j] = sum * inv_diag[j];
+    }
+  }
+  double y[kMaxFeatures];
+  for (int r = 0; r < q; ++r) {
+    // L y = Syz(r, :)^T, then L^T w = y.
+    for (int i = 0; i < p; ++i) {
+      double sum = Syz_[m](r, i);
+      for (int k = 0; k < i; ++k) sum -= L[i][k] * y[k];
+      y[i] = sum * inv_diag[i];
+    }
+    for (int i = p - 1; i >= 0; --i) {
+      double sum = y[i];
+      for (int k = i + 1; k < p; ++k) sum -= L[k][i] * W_[m](r, k);
+      W_[m](r, i) = sum * inv_diag[i];
+    }
+  }
+}
+
+void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   const Eigen::Ref<const Eigen::VectorXd>& u,
+                                   const Eigen::Ref<const Eigen::VectorXd>& y) {
+  // Eq 10: <.>(t) = (1 - eta) <.>(t - dt) + eta . lambda(t), then Eq 8 re-solved.
+  // The statistics are kept about each module's current origin; the spatial
+  // prior's centre is not moved on-line (it is fixed by the batch fit).
+  const double eta = params_.online_learning_rate;
+  const auto& lambda = signal_.responsibility();
+  // Called right after predict(x, u): Z_ holds every module's features.
+  const int p = feature_dim_, q = output_dim_;
+  for (int m = 0; m < modules(); ++m) {
+    const double* z = Z_.col(m).data();
+    const double w = eta * lambda[m], keep = 1.0 - eta;
+    Eigen::MatrixXd& S = Szz_[m];
+    for (int j = 0; j < p; ++j)
+      for (int i = j; i < p; ++i) S(i, j) = keep * S(i, j) + w * z[i] * z[j];  // lower triangle: all the solve reads
+    Eigen::MatrixXd& R = Syz_[m];
+    for (int j = 0; j < p; ++j)
+      for (int r = 0; r < q; ++r) R(r, j) = keep * R(r, j) + w * y[r] * z[j];
+    solve_normal_equations(m);
+  }
+}
+
+double LocalModelBank::e_step(const TransitionData& data, Eigen::MatrixXd& lambda) {
+  double evidence = 0.0;
+  size_t next_trial = 0;
+  for (int t = 0; t < data.size(); ++t) {
+    if (next_trial < data.trial_start.size() && data.trial_start[next_trial] == t) {
+      signal_.reset();
+      ++next_trial;
+    }
+    const double eta = params_.online_learning_rate;
+    params_.online_learning_rate = 0.0;  // batch E-step never learns
+    lambda.col(t) = observe(data.X.col(t), data.U.col(t), data.Y.col(t));
+    params_.online_learning_rate = eta;
+    evidence += signal_.log_evidence();
+  }
+  signal_.reset();
+  return evidence;
+}
+
+void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& lambda) {
+  for (int m = 0; m < modules(); ++m) {
+    const Eigen::VectorXd w = lambda.row(m).transpose();
+    if (!params_.spatial_dims.empty()) spatial_[m].fit(data.X, w, params_.min_spatial_variance);  // Eq 7
+    // Eqs 8-9: W = <y z^T> <z z^T>^-1 with responsibility-weighted sums.
+    Eigen::MatrixXd Szz = params_.ridge * Eigen::MatrixXd::Identity(feature_dim_, feature_dim_);
+    Eigen::MatrixXd Syz = Eigen::MatrixXd::Zero(output_dim_, feature_dim_);
+    for (int t = 0; t < data.size(); ++t) {
+      if (w[t] < 1e-12) continue;
+      features_at(m, data.X.col(t), data.U.col(t), z_);
+      Szz.selfadjointView<Eigen::Lower>().rankUpdate(z_, w[t]);
+      Syz.noalias() += w[t] * data.Y.col(t) * z_.transpose();
+    }
+    Szz.triangularView<Eigen::Upper>() = Szz.transpose();
+    W_[m] = Szz.ldlt().solve(Syz.transpose()).transpose();
+    // Seed the on-line statistics (Eq 10) with the batch means.
+    const double total = std::max(w.sum(), 1e-12);
+    Szz_[m] = Szz / total;
+    Syz_[m] = Syz / total;
+  }
+}
+
+double LocalModelBank::fit_em(const TransitionData& data, int iterations, int restarts, std::mt19937_64& rng,
+                              Eigen::MatrixXd* lambda_out, double tolerance) {
+  if (data.size() == 0) throw std::invalid_argument("EM needs data");
+  const int M = modules();
+  Eigen::MatrixXd lambda(M, data.size());
+  double best = -std::numeric_limits<double>::infinity();
+  std::vector<SpatialPrior> best_spatial = spatial_;
+  std::vector<Eigen::MatrixXd> best_W = W_, best_Szz = Szz_, best_Syz = Syz_;
+  std::gamma_distribution<double> gamma(1.0, 1.0);
+  std::uniform_int_distribution<int> pick(0, data.size() - 1);
+  for (int r = 0; r < std::max(1, restarts); ++r) {
+    // Start: each trial gets random module weights (Dirichlet(1)), each module
+    // a random data point as its centre; responsibilities are their product
+    // with a broad spatial kernel. The first M-step turns that into modules.
+    std::vector<Eigen::VectorXd> centres;
+    for (int m = 0; m < M; ++m) centres.push_back(data.X.col(pick(rng)));
+    size_t trial = 0;
+    Eigen::VectorXd trial_w(M);
+    for (int t = 0; t < data.size(); ++t) {
+      if (trial < data.trial_start.size() && data.trial_start[trial] == t) {
+        for (int m = 0; m < M; ++m) trial_w[m] = gamma(rng);
+        ++trial;
+      }
+      for (int m = 0; m < M; ++m) {
+        double q = 0.0;
+        for (int dim : params_.spatial_dims) {
+          const double diff = data.X(dim, t) - centres[m][dim];
+          const double dd = space_.periodic[dim] ? wrap_angle(diff) : diff;
+          q += dd * dd;
+        }
+        lambda(m, t) = trial_w[m] * std::exp(-0.5 * q);
+      }
+      lambda.col(t) /= std::max(lambda.col(t).sum(), 1e-300);
+    }
+    m_step(data, lambda);
+    // With the temporal-continuity prior the iteration is not a true EM and
+    // the evidence need not rise monotonically: keep the best parameters seen.
+    double evidence = -std::numeric_limits<double>::infinity();
+    for (int it = 0; it <= iterations; ++it) {
+      const double previous = evidence;
+      evidence = e_step(data, lambda);
+      if (evidence > best) {
+        best = evidence;
+        best_spatial = spatial_;
+        best_W = W_;
+        best_Szz = Szz_;
+        best_Syz = Syz_;
+      }
+      if (it == iterations || std::abs(evidence - previous) < tolerance * std::abs(evidence)) break;
+      m_step(data, lambda);
+    }
+  }
+  spatial_ = best_spatial;
+  W_ = best_W;
+  Szz_ = best_Szz;
+  Syz_ = best_Syz;
+  if (lambda_out) {
+    lambda_out->resize(M, data.size());
+    e_step(data, *lambda_out);
+  }
+  return best;
+}
+
+}  // namespace mosaic

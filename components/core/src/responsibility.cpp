@@ -1,0 +1,76 @@
+#include "mosaic/core/responsibility.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace mosaic {
+
+double log_gaussian(double squared_error, double variance) {
+  return -0.5 * std::log(2.0 * std::numbers::pi * variance) - 0.5 * squared_error / variance;
+}
+
+double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
+                             Eigen::Ref<Eigen::VectorXd> p) {
+  const Eigen::Index n = log_w.size();
+  double top = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (log_w[i] > top) top = log_w[i];  // NaN compares false: never the max
+  if (!std::isfinite(top)) {
+    p.setConstant(1.0 / static_cast<double>(n));
+    return -std::numeric_limits<double>::infinity();
+  }
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double w = std::isnan(log_w[i]) ? 0.0 : std::exp(log_w[i] - top);
+    p[i] = w;
+    sum += w;
+  }
+  p /= sum;  // sum >= 1: the max term contributes exp(0)
+  return top + std::log(sum);
+}
+
+ResponsibilitySignal::ResponsibilitySignal(int n, const ResponsibilityParams& params)
+    : params_(params),
+      decay_(std::pow(params.alpha, params.dt)),
+      log_norm_(-0.5 * std::log(2.0 * std::numbers::pi * params.variance)),
+      half_inv_var_(0.5 / params.variance),
+      E_(Eigen::VectorXd::Zero(n)),
+      prior_(Eigen::VectorXd::Constant(n, 1.0 / n)),
+      log_likelihood_(Eigen::VectorXd::Zero(n)),
+      posterior_(Eigen::VectorXd::Constant(n, 1.0 / n)),
+      scratch_(n) {}
+
+void ResponsibilitySignal::reset() {
+  E_.setZero();
+  prior_.setConstant(1.0 / size());
+  posterior_.setConstant(1.0 / size());
+  log_likelihood_.setZero();
+}
+
+void ResponsibilitySignal::log_prior_into(const Eigen::Ref<const Eigen::VectorXd>& extra,
+                                          Eigen::VectorXd& out) const {
+  // Eq 4: P(m) ∝ 1/(sqrt(2 pi) sigma) exp(-E_m(t - dt) / (2 sigma^2)), times extra.
+  out = log_norm_ - half_inv_var_ * E_.array();
+  if (extra.size() != 0) out += extra;
+}
+
+const Eigen::VectorXd& ResponsibilitySignal::prior(const Eigen::Ref<const Eigen::VectorXd>& extra) {
+  log_prior_into(extra, scratch_);
+  normalize_log_weights(scratch_, prior_);
+  return prior_;
+}
+
+const Eigen::VectorXd& ResponsibilitySignal::observe(
+    const Eigen::Ref<const Eigen::VectorXd>& sq, const Eigen::Ref<const Eigen::VectorXd>& extra) {
+  log_prior_into(extra, scratch_);
+  scratch_.array() -= normalize_log_weights(scratch_, prior_);  // normalised log prior
+  log_likelihood_ = log_norm_ - half_inv_var_ * sq.array();  // Eq 2
+  scratch_ += log_likelihood_;                                // Eq 1 numerator, log
+  log_evidence_ = normalize_log_weights(scratch_, posterior_);
+  // Eq 5: E(t) = e(t)^2 + alpha^dt E(t - dt)
+  E_ = sq + decay_ * E_;
+  return posterior_;
+}
+
+}  // namespace mosaic

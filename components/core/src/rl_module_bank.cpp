@@ -1,0 +1,158 @@
+#include "mosaic/core/rl_module_bank.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace mosaic {
+
+namespace {
+
+/// W [c, c'] in one pass over W (column-major): wc = W c, wdc = W c'.
+/// Hand-written because Eigen routes a 15 x 15 by 15 x 2 product through its
+/// general GEMM kernel, whose packing costs more than the arithmetic here.
+void times_basis(const Eigen::MatrixXd& W, const NGNetBasis& b, Eigen::VectorXd& wc, Eigen::VectorXd& wdc) {
+  const Eigen::Index rows = W.rows(), cols = W.cols();
+  wc.setZero(rows);
+  wdc.setZero(rows);
+  double* __restrict pc = wc.data();
+  double* __restrict pd = wdc.data();
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* __restrict col = W.data() + j * rows;
+    const double cj = b.c[j], dcj = b.dc[j];
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      pc[i] += col[i] * cj;
+      pd[i] += col[i] * dcj;
+    }
+  }
+}
+
+}  // namespace
+
+RLModuleBank::RLModuleBank(const RLModuleBankParams& p, std::mt19937_64& rng) : params_(p), net_(p.grid) {
+  if (p.modules < 1) throw std::invalid_argument("the RL bank needs at least one module");
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int k = 0; k < p.modules; ++k) {
+    Eigen::MatrixXd W(net_.rows(), net_.cols());
+    for (Eigen::Index i = 0; i < W.size(); ++i) W.data()[i] = p.initial_weight_std > 0 ? p.initial_weight_std * n01(rng) : 0.0;
+    W_.push_back(W);
+  }
+  delta_ = Eigen::VectorXd::Zero(p.modules);
+  actions_.resize(1, p.modules);
+}
+
+const NGNetBasis& RLModuleBank::basis_at(const Eigen::Vector2d& x) {
+  for (int i = 0; i < 2; ++i)
+    if (cache_valid_[i] && cache_x_[i] == x) return cache_[i];
+  const int slot = cache_next_;
+  cache_next_ ^= 1;
+  net_.evaluate(x, cache_[slot]);
+  cache_x_[slot] = x;
+  cache_valid_[slot] = true;
+  return cache_[slot];
+}
+
+const Eigen::VectorXd& RLModuleBank::td_errors(const Eigen::Vector2d& x, double r_hat, const Eigen::MatrixXd& xdot_hat) {
+  td_basis_ = basis_at(x);
+  td_xdot_ = xdot_hat;
+  const double inv_tau = 1.0 / params_.tau;
+  const bool cached = proj_valid_ && proj_x_ == x;
+  for (int k = 0; k < modules(); ++k) {
+    const auto xd = xdot_hat.col(xdot_hat.cols() == 1 ? 0 : k);
+    if (!cached) times_basis(W_[k], td_basis_, wc_, wdc_);
+    const Eigen::VectorXd& wc = cached ? proj_wc_[k] : wc_;
+    const Eigen::VectorXd& wdc = cached ? proj_wdc_[k] : wdc_;
+    const double V = td_basis_.a.dot(wc);
+    const double dV0 = td_basis_.da.dot(wc);
+    const double dV1 = td_basis_.a.dot(wdc);
+    delta_[k] = r_hat - inv_tau * V + dV0 * xd[0] + dV1 * xd[1];  // Eq 20
+  }
+  return delta_;
+}
+
+Eigen::VectorXd greedy_action(const Eigen::Ref<const Eigen::VectorXd>& dV_dx, const Eigen::Ref<const Eigen::MatrixXd>& J,
+                              double action_cost, double limit) {
+  return ((J.transpose() * dV_dx) / action_cost).cwiseMax(-limit).cwiseMin(limit);
+}
+
+template <class JacobianOf>
+const Eigen::MatrixXd& RLModuleBank::greedy_actions_with(const Eigen::Vector2d& x, int action_dim, JacobianOf&& J) {
+  const NGNetBasis& b = basis_at(x);
+  actions_.resize(action_dim, modules());
+  proj_wc_.resize(modules());
+  proj_wdc_.resize(modules());
+  proj_x_ = x;
+  proj_c_ = b.c;
+  proj_dc_ = b.dc;
+  proj_valid_ = true;
+  for (int k = 0; k < modules(); ++k) {
+    times_basis(W_[k], b, proj_wc_[k], proj_wdc_[k]);
+    const Eigen::Vector2d dV(b.da.dot(proj_wc_[k]), b.a.dot(proj_wdc_[k]));
+    actions_.col(k).noalias() = J(k).transpose() * dV;  // Eq 28, then S'^-1 and the box
+    actions_.col(k) = (actions_.col(k) / params_.action_cost).cwiseMax(-params_.action_limit).cwiseMin(params_.action_limit);
+  }
+  return actions_;
+}
+
+const Eigen::MatrixXd& RLModuleBank::greedy_actions(const Eigen::Vector2d& x, const Eigen::MatrixXd& J) {
+  return greedy_actions_with(x, static_cast<int>(J.cols()), [&](int) -> const Eigen::MatrixXd& { return J; });
+}
+
+const Eigen::MatrixXd& RLModuleBank::greedy_actions(const Eigen::Vector2d& x, const std::vector<Eigen::MatrixXd>& J) {
+  return greedy_actions_with(x, static_cast<int>(J.front().cols()), [&](int k) -> const Eigen::MatrixXd& { return J[k]; });
+}
+
+void RLModuleBank::learn(const Eigen::VectorXd& lambda) {
+  // Eq 27: d delta_k / d W = (-a/tau + xd0 a') c^T + xd1 a c'^T.
+  // (Eq 27 writes xdot; the derivative of Eq 25 with delta_k from Eq 20 has
+  // xdot_hat, which is what is used, so that Eq 26 holds exactly.)
+  const double inv_tau = 1.0 / params_.tau;
+  const NGNetBasis& b = td_basis_;
+  for (int k = 0; k < modules(); ++k) {
+    const double step = params_.learning_rate * params_.dt * lambda[k] * delta_[k];
+    if (step == 0.0) continue;
+    const auto xd = td_xdot_.col(td_xdot_.cols() == 1 ? 0 : k);
+    // W -= step [(-a/tau + xd0 a') c^T + xd1 a c'^T], one pass over W.
+    left_ = step * (-inv_tau * b.a + xd[0] * b.da);
+    right_ = (step * xd[1]) * b.a;
+    const Eigen::Index rows = W_[k].rows(), cols = W_[k].cols();
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      double* __restrict col = W_[k].data() + j * rows;
+      const double cj = b.c[j], dcj = b.dc[j];
+      for (Eigen::Index i = 0; i < rows; ++i) col[i] -= left_[i] * cj + right_[i] * dcj;
+    }
+    if (proj_valid_) {
+      // (W - L c^T - R c'^T) p = W p - L (c . p) - R (c' . p) for p = proj_c_, proj_dc_.
+      const double cc = b.c.dot(proj_c_), dcc = b.dc.dot(proj_c_);
+      const double cdc = b.c.dot(proj_dc_), dcdc = b.dc.dot(proj_dc_);
+      proj_wc_[k] -= left_ * cc + right_ * dcc;
+      proj_wdc_[k] -= left_ * cdc + right_ * dcdc;
+    }
+  }
+}
+
+void RLModuleBank::terminal_update(const Eigen::Vector2d& x_T, double reward_rate, int steps,
+                                   const Eigen::VectorXd& lambda) {
+  const NGNetBasis& b = basis_at(x_T);
+  const double inv_tau = 1.0 / params_.tau;
+  proj_valid_ = false;
+  for (int s = 0; s < steps; ++s)
+    for (int k = 0; k < modules(); ++k) {
+      const double delta = reward_rate - inv_tau * NGNet2D::value(W_[k], b);
+      const double step = params_.learning_rate * params_.dt * lambda[k] * delta;
+      W_[k].noalias() += (step * inv_tau * b.a) * b.c.transpose();
+    }
+}
+
+double RLModuleBank::value(int k, const Eigen::Vector2d& x) const {
+  NGNetBasis b;
+  net_.evaluate(x, b);
+  return NGNet2D::value(W_[k], b);
+}
+
+Eigen::Vector2d RLModuleBank::value_gradient(int k, const Eigen::Vector2d& x) const {
+  NGNetBasis b;
+  net_.evaluate(x, b);
+  return NGNet2D::gradient(W_[k], b);
+}
+
+}  // namespace mosaic

@@ -1,0 +1,86 @@
+#include "mosaic/core/spatial_prior.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace mosaic {
+
+SpatialPrior::SpatialPrior(const StateSpace& space, std::vector<int> dims) : dims_(std::move(dims)) {
+  for (int d : dims_) periodic_.push_back(space.periodic.at(d));
+  set(Eigen::VectorXd::Zero(dim()), Eigen::MatrixXd::Identity(dim(), dim()));
+}
+
+void SpatialPrior::set(const Eigen::VectorXd& centre, const Eigen::MatrixXd& covariance) {
+  if (dim() == 0) {  // no spatial prior (e.g. the walker's reward modules): density 1
+    centre_.resize(0);
+    covariance_.resize(0, 0);
+    precision_.resize(0, 0);
+    log_norm_ = 0.0;
+    return;
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(covariance);
+  if (llt.info() != Eigen::Success) throw std::invalid_argument("spatial prior covariance is not positive definite");
+  centre_ = centre;
+  for (int i = 0; i < dim(); ++i)
+    if (periodic_[i]) centre_[i] = wrap_angle(centre_[i]);
+  covariance_ = covariance;
+  precision_ = llt.solve(Eigen::MatrixXd::Identity(dim(), dim()));
+  const double log_det = 2.0 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
+  log_norm_ = -0.5 * (dim() * std::log(2.0 * std::numbers::pi) + log_det);
+}
+
+void SpatialPrior::deviation(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> d) const {
+  for (int i = 0; i < dim(); ++i) {
+    const double diff = x[dims_[i]] - centre_[i];
+    d[i] = periodic_[i] ? wrap_angle(diff) : diff;
+  }
+}
+
+double SpatialPrior::log_density(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  double q = 0.0;
+  if (dim() == 1) {
+    const double diff = x[dims_[0]] - centre_[0];
+    const double d = periodic_[0] ? wrap_angle(diff) : diff;
+    q = d * d * precision_(0, 0);
+  } else {
+    Eigen::VectorXd d(dim());
+    deviation(x, d);
+    q = d.dot(precision_ * d);
+  }
+  return log_norm_ - 0.5 * q;
+}
+
+void SpatialPrior::fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::VectorXd>& w,
+                       double min_variance) {
+  const double total = w.sum();
+  if (!(total > 1e-12)) return;  // no data for this module: keep its prior
+  Eigen::VectorXd c(dim());
+  for (int i = 0; i < dim(); ++i) {
+    const auto row = X.row(dims_[i]);
+    if (periodic_[i]) {
+      c[i] = std::atan2((row.array().sin() * w.transpose().array()).sum(),
+                        (row.array().cos() * w.transpose().array()).sum());
+    } else {
+      c[i] = row.dot(w) / total;
+    }
+  }
+  centre_ = c;
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(dim(), dim());
+  Eigen::VectorXd d(dim());
+  for (Eigen::Index n = 0; n < X.cols(); ++n) {
+    if (w[n] == 0.0) continue;
+    deviation(X.col(n), d);
+    S.noalias() += w[n] * d * d.transpose();
+  }
+  S /= total;
+  for (int i = 0; i < dim(); ++i) S(i, i) = std::max(S(i, i), min_variance);
+  // Data on a line (e.g. correlated coordinates) can leave S singular with
+  // every diagonal entry above the floor: then widen it by the floor in every
+  // direction until it is a proper density.
+  for (int k = 0; k < 8 && Eigen::LLT<Eigen::MatrixXd>(S).info() != Eigen::Success; ++k)
+    S.diagonal().array() += min_variance * (1 << k);
+  set(c, S);
+}
+
+}  // namespace mosaic

@@ -1,0 +1,47 @@
+#include "learner_task.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <stdexcept>
+
+namespace mosaic {
+
+std::map<std::string, LearnerTaskFactory>& learner_task_registry() {
+  static std::map<std::string, LearnerTaskFactory> r;
+  return r;
+}
+
+std::unique_ptr<LearnerTask> make_learner_task(const ComponentContext& ctx) {
+  const std::string where = ctx.source + ": component '" + ctx.name + "': ";
+  YAML::Node params = ctx.parameters ? YAML::Clone(ctx.parameters) : YAML::Node(YAML::NodeType::Map);
+  std::string task;
+  if (params["task"]) {
+    if (!params["task"].IsScalar()) throw std::runtime_error(where + "parameter 'task' must be a task name");
+    task = params["task"].as<std::string>();
+    params.remove("task");
+  } else {
+    const std::string config = !ctx.config.empty() ? ctx.config
+                               : params["config"] && params["config"].IsScalar() ? params["config"].as<std::string>()
+                                                                                  : "";
+    if (config.empty()) throw std::runtime_error(where + "parameter 'config' (the experiment YAML) is required");
+    YAML::Node file;
+    try {
+      file = YAML::LoadFile(config);
+    } catch (const YAML::Exception& e) {
+      throw std::runtime_error(config + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+    task = file.IsMap() && file["task"] && file["task"].IsScalar() ? file["task"].as<std::string>() : "pendulum";
+  }
+  const auto& reg = learner_task_registry();
+  const auto it = reg.find(task);
+  if (it == reg.end()) {
+    std::string known;
+    for (const auto& [k, v] : reg) known += (known.empty() ? "" : ", ") + k;
+    throw std::runtime_error(where + "unknown task '" + task + "' (known: " + (known.empty() ? "none loaded" : known) + ")");
+  }
+  ComponentContext c = ctx;
+  c.parameters.reset(params);  // not `=`: yaml-cpp's assignment would overwrite the shared node itself
+  return it->second(c);
+}
+
+}  // namespace mosaic

@@ -1,0 +1,25 @@
+# The pendulum of Section 3: plant (Eq 32), rewards (Eqs 30-31), schedule,
+# pretraining (Section 3.1), learners (MOSAIC-MR and the baselines of
+# Section 3.3), results; no DDS.
+add_library(mosaic_task_pendulum STATIC
+  pendulum.cpp
+  pendulum_config.cpp
+  pendulum_experiment.cpp
+  pendulum_results.cpp
+  pendulum_agents.cpp)
+target_include_directories(mosaic_task_pendulum PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mosaic_task_pendulum PUBLIC mosaic_task_support)
+
+# The library runner.
+add_executable(mosaic_pendulum mosaic_pendulum_main.cpp)
+target_link_libraries(mosaic_pendulum PRIVATE mosaic_task_pendulum Threads::Threads)
+
+# The task's plug-ins: plant, agent (whole learners, for the baselines),
+# recorder, and the pendulum LearnerTask the generic components run on.
+mosaic_component(pendulum
+  components/pendulum_run.cpp
+  components/pendulum_learner_task.cpp
+  components/pendulum_plant_node.cpp
+  components/agent_node.cpp
+  components/recorder_node.cpp
+  LINK mosaic_task_pendulum)

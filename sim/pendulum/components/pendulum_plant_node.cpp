@@ -1,0 +1,249 @@
+// Plant component: the pendulum of Section 3 driven through the block schedule.
+//
+// Ports (namespace-relative topics, lock-step QoS):
+//   publishes  state          mosaic_msgs/State         every step k
+//              trial_summary  mosaic_msgs/TrialSummary  at every trial's end
+//   subscribes action             mosaic_msgs/Action          u(k)
+//              rl/responsibility  mosaic_msgs/Responsibility  lambda_c(k), delta(k) (for the trial's means)
+// Parameters: config (experiment YAML), run_id, action_deadline (seconds, default 5),
+// state_readers (learners reading state before the start: 4, or 1 for mosaic::PendulumAgent).
+//
+// It publishes State(k) and waits for Action(k) and the RL responsibility of
+// step k; when Action(k) misses the deadline it applies zero torque, counts
+// and logs the miss, and goes on. It draws initial states and noise from
+// seed stream 3, as the library runner does, so the numbers are the same.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <optional>
+
+#include "framework/component.hpp"
+#include "pendulum_run.hpp"
+#include "pendulum_experiment.hpp"
+#include "mosaic/msg/all.hpp"
+#include "pendulum.hpp"
+
+namespace mosaic {
+
+class PendulumPlant final : public Component {
+ public:
+  void configure(bridge::Node& node, const ComponentContext& ctx) override {
+    YAML::Node params = YAML::Clone(ctx.parameters);
+    if (params && params["action_deadline"]) {
+      deadline_ = params["action_deadline"].as<double>();
+      if (!(deadline_ > 0)) throw std::runtime_error(ctx.source + ": plant: action_deadline must be > 0");
+      params.remove("action_deadline");
+    }
+    // state_readers: how many learners read the state before the run may
+    // start (4: reward, forward, rl and arbiter; 1: a whole agent).
+    if (params && params["state_readers"]) {
+      state_readers_ = params["state_readers"].as<int>();
+      if (state_readers_ < 1) throw std::runtime_error(ctx.source + ": plant: state_readers must be >= 1");
+      params.remove("state_readers");
+    }
+    ComponentContext c = ctx;
+    c.parameters.reset(params);  // not `=`: yaml-cpp's assignment would overwrite the shared node itself
+    run_ = load_pendulum_run(c);
+    plant_.emplace(run_.config.plant);
+    steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
+    state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
+    summary_pub_ = node.create_publisher<msg::TrialSummary>(topics::trial_summary, trial_summary_qos());
+    action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(),
+                                                        [this](const msg::Action& a) { actions_[a.step] = a; advance(); });
+    resp_sub_ = node.create_subscription<msg::Responsibility>(
+        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) { rl_[r.step] = r; advance(); });
+    require_readers(state_pub_, state_readers_);
+    require_readers(summary_pub_, 1);
+    require_writers(action_sub_);
+    require_writers(resp_sub_);
+  }
+  void start() override {
+    seed_index_ = 0;
+    begin_seed();
+  }
+  void tick(std::chrono::steady_clock::time_point now) override {
+    if (done_ || !waiting_action_) return;
+    if (now > wait_started_ + std::chrono::duration<double>(deadline_)) {
+      ++misses_;
+      std::fprintf(stderr, "plant: Action(%llu) missed its %.3g s deadline; applying zero torque (%d misses)\n",
+                   static_cast<unsigned long long>(step_), deadline_, misses_);
+      forced_zero_ = true;
+      advance();
+    }
+  }
+  bool done() const override { return done_; }
+  int exit_code() const override { return error_.empty() ? 0 : 1; }
+  std::string status() const override {
+    return error_.empty() ? "deadline misses: " + std::to_string(misses_) : error_;
+  }
+
+ private:
+  void begin_seed() {
+    seed_ = run_.config.first_seed + seed_index_;
+    rng_ = seed_stream(seed_, 3);
+    block_ = 1;
+    trial_ = 1;
+    begin_trial();
+  }
+  void begin_trial() {
+    x_ = random_initial_state(run_.config.task, rng_);
+    env_ = run_.schedule.at(block_);
+    cumulative_ = 0.0;
+    trial_steps_ = 0;
+    over_rotated_ = false;
+    lambda_sum_.clear();
+    td2_sum_.clear();
+    actions_count_ = transitions_ = 0;
+    msg::State s = base_state();
+    s.trial_start = true;
+    s.x = {x_[0], x_[1]};
+    publish(std::move(s), true);
+  }
+  msg::State base_state() const {
+    msg::State s;
+    s.run_id = run_.run_id;
+    s.step = next_step_;
+    s.sim_time = static_cast<double>(next_step_) * run_.config.plant.dt;
+    s.seed = static_cast<uint32_t>(seed_);
+    s.block = static_cast<uint32_t>(block_);
+    s.trial = static_cast<uint32_t>(trial_);
+    s.trial_step = static_cast<uint32_t>(trial_steps_);
+    s.sub_environment = sim::name(env_);
+    return s;
+  }
+  void publish(msg::State&& s, bool wants_action) {
+    step_ = s.step;
+    ++next_step_;
+    waiting_action_ = wants_action;
+    wait_started_ = std::chrono::steady_clock::now();
+    state_pub_->publish(std::move(s));
+  }
+  void accumulate(const msg::Responsibility& r, bool action_step, bool transition) {
+    if (lambda_sum_.empty()) {
+      lambda_sum_.assign(r.responsibility.size(), 0.0);
+      td2_sum_.assign(r.responsibility.size(), 0.0);
+    }
+    if (action_step) {
+      for (size_t k = 0; k < r.responsibility.size(); ++k) lambda_sum_[k] += r.responsibility[k];
+      ++actions_count_;
+    }
+    if (transition) {
+      for (size_t k = 0; k < r.error.size(); ++k) td2_sum_[k] += r.error[k] * r.error[k];
+      ++transitions_;
+    }
+  }
+  /// Acts when the inputs of the current step are there (or the deadline passed).
+  void advance() {
+    while (!done_) {
+      auto rit = rl_.find(step_);
+      if (waiting_action_) {
+        auto ait = actions_.find(step_);
+        if (!forced_zero_ && (ait == actions_.end() || rit == rl_.end())) return;
+        const bool have = !forced_zero_ && ait != actions_.end();
+        const double T = plant_->clip(have ? ait->second.u.at(0) : 0.0);
+        if (rit != rl_.end()) accumulate(rit->second, true, trial_steps_ > 0);
+        forced_zero_ = false;
+        actions_.erase(actions_.begin(), actions_.upper_bound(step_));
+        rl_.erase(rl_.begin(), rl_.upper_bound(step_));
+        const double r = sim::pendulum_reward(run_.config.task, env_, x_, T);
+        cumulative_ += r * run_.config.plant.dt;
+        const Eigen::Vector2d next = plant_->step(x_, T, sim::windy(env_), rng_);
+        if (!next.allFinite()) {
+          error_ = "seed " + std::to_string(seed_) + ", block " + std::to_string(block_) + ", trial " + std::to_string(trial_) +
+                   ", step " + std::to_string(trial_steps_ + 1) + ": the pendulum state is not finite";
+          std::fprintf(stderr, "plant: %s\n", error_.c_str());
+          done_ = true;
+          return;
+        }
+        ++trial_steps_;
+        over_rotated_ = std::abs(next[1]) > run_.config.task.over_rotation_speed;
+        const bool end = over_rotated_ || trial_steps_ == steps_per_trial_;
+        msg::State s = base_state();
+        s.x = {next[0], next[1]};
+        s.x_prev = {x_[0], x_[1]};
+        s.u_prev = {T};
+        s.r_prev = r;
+        Observation o;
+        o.x = next;
+        o.x_prev = x_;
+        euler_derivative(pendulum_state_space(), o, run_.config.plant.dt, xdot_);
+        s.xdot_prev = to_std(xdot_);
+        s.trial_end = end;
+        s.over_rotated = over_rotated_;
+        s.run_end = end && is_last_trial();
+        x_ = next;
+        publish(std::move(s), !end);
+        if (!end) return;
+        continue;  // wait for the RL responsibility of the final transition
+      }
+      // The trial's last state: no action, but its TD error counts.
+      if (rit == rl_.end()) return;
+      accumulate(rit->second, false, true);
+      rl_.erase(rl_.begin(), rl_.upper_bound(step_));
+      finish_trial();
+      if (done_) return;
+    }
+  }
+  bool is_last_trial() const {
+    return seed_index_ + 1 == run_.config.seeds && block_ == run_.schedule.blocks() && trial_ == run_.schedule.trials_per_block;
+  }
+  void finish_trial() {
+    msg::TrialSummary t;
+    t.run_id = run_.run_id;
+    t.step = step_;
+    t.sim_time = static_cast<double>(step_) * run_.config.plant.dt;
+    t.seed = static_cast<uint32_t>(seed_);
+    t.block = static_cast<uint32_t>(block_);
+    t.trial = static_cast<uint32_t>(trial_);
+    t.sub_environment = sim::name(env_);
+    t.cumulative_reward = cumulative_ - (over_rotated_ ? run_.config.task.over_rotation_penalty : 0.0);
+    t.over_rotated = over_rotated_;
+    t.steps = static_cast<uint32_t>(trial_steps_);
+    for (size_t k = 0; k < lambda_sum_.size(); ++k) {
+      t.mean_lambda_c.push_back(lambda_sum_[k] / actions_count_);
+      t.mean_td2.push_back(td2_sum_[k] / transitions_);
+    }
+    t.deadline_misses = static_cast<uint32_t>(misses_);
+    summary_pub_->publish(t);
+    if (is_last_trial()) {
+      done_ = true;
+      return;
+    }
+    if (++trial_ > run_.schedule.trials_per_block) {
+      trial_ = 1;
+      if (++block_ > run_.schedule.blocks()) {
+        ++seed_index_;
+        begin_seed();
+        return;
+      }
+    }
+    begin_trial();
+  }
+
+  PendulumRun run_;
+  std::optional<sim::Pendulum> plant_;
+  std::shared_ptr<bridge::Publisher<msg::State>> state_pub_;
+  std::shared_ptr<bridge::Publisher<msg::TrialSummary>> summary_pub_;
+  std::shared_ptr<bridge::Subscription<msg::Action>> action_sub_;
+  std::shared_ptr<bridge::Subscription<msg::Responsibility>> resp_sub_;
+  std::map<uint64_t, msg::Action> actions_;
+  std::map<uint64_t, msg::Responsibility> rl_;
+  std::mt19937_64 rng_;
+  Eigen::Vector2d x_;
+  Eigen::VectorXd xdot_;
+  sim::SubEnvironment env_ = sim::SubEnvironment::purple;
+  int seed_index_ = 0, seed_ = 0, block_ = 1, trial_ = 1, trial_steps_ = 0, steps_per_trial_ = 200;
+  uint64_t step_ = 0, next_step_ = 0;
+  bool waiting_action_ = false, forced_zero_ = false, over_rotated_ = false, done_ = false;
+  std::chrono::steady_clock::time_point wait_started_;
+  double deadline_ = 5.0, cumulative_ = 0.0;
+  int state_readers_ = 4;
+  std::vector<double> lambda_sum_, td2_sum_;
+  int actions_count_ = 0, transitions_ = 0, misses_ = 0;
+  std::string error_;
+};
+
+}  // namespace mosaic
+
+using mosaic::PendulumPlant;
+MOSAIC_REGISTER_COMPONENT(PendulumPlant, "mosaic::PendulumPlant")

@@ -1,0 +1,96 @@
+// Recorder component: writes the library runner's files (trials.csv,
+// blocks.csv, modules.json, summary.json) from the topics alone.
+//
+// Ports:
+//   subscribes trial_summary  mosaic_msgs/TrialSummary (lock-step QoS); with
+//              --pipelines J, p0/trial_summary .. p<J-1>/trial_summary
+// Parameters: config, run_id; the output folder is the container's --out.
+// modules.json is rebuilt from the seeds (pretraining is deterministic per
+// seed); everything else comes from the TrialSummary messages.
+#include <chrono>
+#include <cstdio>
+#include <map>
+
+#include "pendulum_results.hpp"
+#include "framework/component.hpp"
+#include "pendulum_run.hpp"
+#include "mosaic/msg/all.hpp"
+
+namespace mosaic {
+
+class RecorderNode final : public Component {
+ public:
+  void configure(bridge::Node& node, const ComponentContext& ctx) override {
+    run_ = load_pendulum_run(ctx);
+    misses_.assign(ctx.pipelines, 0);
+    out_ = ctx.out_dir.empty() ? "results/pendulum" : ctx.out_dir;
+    expected_ = static_cast<long long>(run_.config.seeds) * run_.schedule.blocks() * run_.schedule.trials_per_block;
+    for (int j = 0; j < ctx.pipelines; ++j) {
+      subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, ctx.pipelines),
+                                                                  lockstep_qos(), [this, j](const msg::TrialSummary& t) { on_trial(t, j); }));
+      require_writers(subs_.back());
+    }
+  }
+  bool aggregates_pipelines() const override { return true; }
+  void start() override { t0_ = std::chrono::steady_clock::now(); }
+  bool done() const override { return done_; }
+  int exit_code() const override { return error_.empty() ? 0 : 1; }
+  std::string status() const override { return error_.empty() ? std::to_string(received_) + " trials" : error_; }
+
+ private:
+  /// t from pipeline j's plant.
+  void on_trial(const msg::TrialSummary& t, int j) {
+    auto& seed = seeds_[static_cast<int>(t.seed)];
+    seed.seed = static_cast<int>(t.seed);
+    TrialRecord rec;
+    rec.seed = static_cast<int>(t.seed);
+    rec.block = static_cast<int>(t.block);
+    rec.trial = static_cast<int>(t.trial);
+    rec.sub_environment = run_.schedule.at(rec.block);
+    rec.cumulative_reward = t.cumulative_reward;
+    rec.over_rotated = t.over_rotated;
+    rec.steps = static_cast<int>(t.steps);
+    rec.mean_lambda_c = t.mean_lambda_c;
+    rec.mean_td2 = t.mean_td2;
+    seed.control_steps += rec.steps;
+    seed.trials.push_back(std::move(rec));
+    misses_[j] = t.deadline_misses;  // each pipeline's plant counts its own, over all its seeds
+    if (++received_ == expected_) finish();
+  }
+  void finish() {
+    try {
+      pretrain_all(run_);  // every seed at once (a no-op when this process's learners have them)
+      std::vector<SeedResult> results;
+      for (auto& [s, r] : seeds_) {
+        r.modules = pretrained_modules(run_, s);
+        results.push_back(std::move(r));
+      }
+      PendulumExperimentConfig c = run_.config;
+      RunSummary summary = summarize(c, run_.schedule, results);
+      summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+      long long misses = 0;
+      for (unsigned m : misses_) misses += m;
+      summary.deadline_misses = misses;
+      write_pendulum_outputs(out_, c, run_.schedule, results, summary);
+      std::fprintf(stderr, "recorder: wrote %s (%lld trials, %lld deadline misses)\n", out_.c_str(), received_, misses);
+    } catch (const std::exception& e) {
+      error_ = std::string("recorder: ") + e.what();
+      std::fprintf(stderr, "%s\n", error_.c_str());
+    }
+    done_ = true;
+  }
+
+  PendulumRun run_;
+  std::string out_, error_;
+  long long expected_ = 0, received_ = 0;
+  std::vector<unsigned> misses_;  // the latest count of each pipeline's plant
+  bool done_ = false;
+  std::map<int, SeedResult> seeds_;
+  std::chrono::steady_clock::time_point t0_;
+  std::vector<std::shared_ptr<bridge::Subscription<msg::TrialSummary>>> subs_;  // one per pipeline
+};
+
+}  // namespace mosaic
+
+using mosaic::RecorderNode;
+MOSAIC_REGISTER_COMPONENT(RecorderNode, "mosaic::Recorder")

@@ -1,0 +1,160 @@
+#include "pendulum_experiment.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "mosaic/task/pretraining_data.hpp"
+
+namespace mosaic {
+
+using sim::SubEnvironment;
+
+StateSpace pendulum_state_space() { return StateSpace{{true, false}}; }
+
+Eigen::Vector2d random_initial_state(const sim::PendulumTaskParams& task, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> th(-task.initial_theta_range, task.initial_theta_range);
+  std::uniform_real_distribution<double> om(-task.initial_theta_dot_range, task.initial_theta_dot_range);
+  const double theta = th(rng);
+  return {wrap_angle(theta), om(rng)};
+}
+
+OverRotationTerminal over_rotation_terminal(const sim::PendulumTaskParams& task, double dt) {
+  OverRotationTerminal t;
+  t.steps = static_cast<int>(std::lround(task.over_rotation_penalty_seconds / dt));
+  t.reward_rate = task.over_rotation_penalty_seconds > 0 ? -task.over_rotation_penalty / task.over_rotation_penalty_seconds : 0.0;
+  return t;
+}
+
+namespace {
+
+void check_finite(const Eigen::Vector2d& x, int seed, int block, int trial, int step) {
+  if (!x.allFinite())
+    throw NonFiniteState("seed " + std::to_string(seed) + ", block " + std::to_string(block) + ", trial " +
+                         std::to_string(trial) + ", step " + std::to_string(step) +
+                         ": the pendulum state is not finite (theta=" + std::to_string(x[0]) +
+                         ", theta_dot=" + std::to_string(x[1]) + ")");
+}
+
+}  // namespace
+
+PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& c, const PretrainingParams& pre,
+                                            std::mt19937_64& rng) {
+  const sim::Pendulum plant(c.plant);
+  const int steps = std::max(1, static_cast<int>(std::lround(pre.trial_seconds / c.plant.dt)));
+  std::uniform_real_distribution<double> torque(-c.plant.torque_limit, c.plant.torque_limit);
+  std::uniform_int_distribution<int> env_pick(0, sim::kSubEnvironments - 1);
+  PretrainingSamples samples(2);
+  // Each sample's ground truth, for Figures 3b and 3d: reward function (0 R_l,
+  // 1 R_r) and dynamics (0 no wind, 1 wind).
+  std::vector<int> reward_truth, dynamics_truth;
+  for (int t = 0; t < pre.trials; ++t) {
+    const auto env = static_cast<SubEnvironment>(env_pick(rng));
+    Eigen::Vector2d x = random_initial_state(c.task, rng);
+    samples.start_episode();
+    for (int k = 0; k < steps; ++k) {
+      const double T = torque(rng);
+      const Eigen::Vector2d next = plant.step(x, T, sim::windy(env), rng);
+      if (!next.allFinite())
+        throw NonFiniteState("pretraining trial " + std::to_string(t + 1) + ", step " + std::to_string(k + 1) +
+                             ": the pendulum state is not finite");
+      samples.add(x, T, sim::pendulum_reward(c.task, env, x, T),
+                  Eigen::Vector2d(wrap_angle(next[0] - x[0]) / c.plant.dt, (next[1] - x[1]) / c.plant.dt));
+      reward_truth.push_back(sim::leans_left(env) ? 0 : 1);
+      dynamics_truth.push_back(sim::windy(env) ? 1 : 0);
+      x = next;
+      if (std::abs(x[1]) > c.task.over_rotation_speed) break;
+    }
+  }
+  const int n = samples.size();
+  PretrainedModules out{RewardModuleBank(pendulum_state_space(), 1, c.reward),
+                        ForwardModuleBank(pendulum_state_space(), 1, c.forward), {}, {}, 0.0, 0.0, n};
+  Eigen::MatrixXd lr, lf;
+  out.reward_log_evidence = out.reward.fit(samples.reward_data(), pre.em_iterations, pre.restarts, rng, &lr);
+  out.forward_log_evidence = out.forward.fit(samples.forward_data(), pre.em_iterations, pre.restarts, rng, &lf);
+  // Figure 3b/3d: mean responsibility per ground-truth reward function / dynamics.
+  out.reward_responsibility = mean_responsibility_by(lr, reward_truth, 2);
+  out.forward_responsibility = mean_responsibility_by(lf, dynamics_truth, 2);
+  return out;
+}
+
+SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& schedule,
+                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done) {
+  SeedResult result;
+  result.seed = seed;
+  std::mt19937_64 pretrain_rng = seed_stream(seed, 1), agent_rng = seed_stream(seed, 2), plant_rng = seed_stream(seed, 3);
+  try {
+    result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
+  } catch (const NonFiniteState& e) {
+    throw NonFiniteState("seed " + std::to_string(seed) + ", " + e.what());
+  }
+  auto agent = make_pendulum_agent(c.agent, result.modules.reward, result.modules.forward, agent_rng);
+  const sim::Pendulum plant(c.plant);
+  const int steps = static_cast<int>(std::lround(c.task.trial_seconds / c.plant.dt));
+  const int K = agent->rl_modules();
+  const OverRotationTerminal terminal = over_rotation_terminal(c.task, c.plant.dt);
+  result.trials.reserve(static_cast<size_t>(schedule.blocks()) * schedule.trials_per_block);
+  Eigen::VectorXd lambda_sum(K), td2_sum(K);
+  for (int block = 1; block <= schedule.blocks(); ++block) {
+    const SubEnvironment env = schedule.at(block);
+    const bool wind = sim::windy(env);
+    for (int trial = 1; trial <= schedule.trials_per_block; ++trial) {
+      TrialRecord rec;
+      rec.seed = seed;
+      rec.block = block;
+      rec.trial = trial;
+      rec.sub_environment = env;
+      Eigen::Vector2d x = random_initial_state(c.task, plant_rng);
+      agent->begin_trial();
+      AgentObservation obs;
+      obs.x = x;
+      obs.u_prev.resize(1);
+      lambda_sum.setZero();
+      td2_sum.setZero();
+      int actions = 0, transitions = 0;
+      for (int k = 0; k < steps; ++k) {
+        const double T = plant.clip(agent->step(obs));
+        lambda_sum += agent->rl_responsibility();
+        ++actions;
+        if (obs.has_transition) {
+          td2_sum += agent->td_errors().array().square().matrix();
+          ++transitions;
+        }
+        const double r = sim::pendulum_reward(c.task, env, x, T);
+        rec.cumulative_reward += r * c.plant.dt;
+        const Eigen::Vector2d next = plant.step(x, T, wind, plant_rng);
+        check_finite(next, seed, block, trial, k + 1);
+        obs.has_transition = true;
+        obs.x_prev = x;
+        obs.u_prev[0] = T;
+        obs.r_prev = r;
+        obs.x = next;
+        x = next;
+        ++rec.steps;
+        if (std::abs(x[1]) > c.task.over_rotation_speed) {
+          rec.over_rotated = true;
+          break;
+        }
+      }
+      obs.wants_action = false;  // the last transition of the trial is still learned from
+      agent->step(obs);
+      td2_sum += agent->td_errors().array().square().matrix();
+      ++transitions;
+      if (rec.over_rotated) {
+        agent->terminal(x, terminal.reward_rate, terminal.steps);
+        rec.cumulative_reward -= c.task.over_rotation_penalty;
+      }
+      result.control_steps += rec.steps;
+      rec.mean_lambda_c.resize(K);
+      rec.mean_td2.resize(K);
+      for (int m = 0; m < K; ++m) {
+        rec.mean_lambda_c[m] = lambda_sum[m] / actions;
+        rec.mean_td2[m] = td2_sum[m] / transitions;
+      }
+      result.trials.push_back(std::move(rec));
+    }
+    if (blocks_done) blocks_done->fetch_add(1, std::memory_order_relaxed);
+  }
+  return result;
+}
+
+}  // namespace mosaic

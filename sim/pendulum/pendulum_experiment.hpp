@@ -1,0 +1,72 @@
+// The pendulum experiment of Section 3, run directly on the library (no
+// middleware): pretraining of the reward and forward modules on random-action
+// data (Section 3.1), then RL learning over the block schedule (Section 3.2).
+// Each seed is fully determined by its number: three independent random
+// streams (pretraining data, RL initial weights, plant initial states + noise).
+#pragma once
+
+#include <atomic>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "mosaic/task/seed_stream.hpp"
+#include "pendulum_config.hpp"
+
+namespace mosaic {
+
+/// One trial's outcome: one row of trials.csv.
+struct TrialRecord {
+  int seed = 0, block = 0, trial = 0;
+  sim::SubEnvironment sub_environment = sim::SubEnvironment::purple;
+  double cumulative_reward = 0.0;  // sum r dt, minus the over-rotation penalty
+  bool over_rotated = false;
+  int steps = 0;
+  std::vector<double> mean_lambda_c;  // per RL module, over the trial's control steps
+  std::vector<double> mean_td2;       // per RL module, over the trial's transitions
+};
+
+/// Reward and forward banks after Section 3.1's pretraining, with the data of
+/// Figure 3b/3d: mean responsibility of each module per reward function
+/// (row 0 R_l, row 1 R_r) and per dynamics (row 0 F_nowind, row 1 F_wind).
+struct PretrainedModules {
+  RewardModuleBank reward;
+  ForwardModuleBank forward;
+  Eigen::MatrixXd reward_responsibility;   // 2 x reward modules
+  Eigen::MatrixXd forward_responsibility;  // 2 x forward modules
+  double reward_log_evidence = 0.0, forward_log_evidence = 0.0;
+  int samples = 0;
+};
+
+struct SeedResult {
+  int seed = 0;
+  std::vector<TrialRecord> trials;
+  PretrainedModules modules;
+  long long control_steps = 0;
+};
+
+/// A NaN or infinity appeared in the plant state: the seed stops here.
+struct NonFiniteState : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+StateSpace pendulum_state_space();
+
+/// theta(0) ~ U[-a, a] (wrapped), theta_dot(0) ~ U[-b, b] (Section 3.2). The
+/// library runner and the plant component both draw through this, so their
+/// random streams stay identical.
+Eigen::Vector2d random_initial_state(const sim::PendulumTaskParams& task, std::mt19937_64& rng);
+
+/// Over-rotation as terminal TD steps (Doya's "-1 for 1 s"): the reward rate
+/// and the number of steps at the final state (see RLModuleBank::terminal_update).
+using OverRotationTerminal = TerminalReward;
+OverRotationTerminal over_rotation_terminal(const sim::PendulumTaskParams& task, double dt);
+
+PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& config, const PretrainingParams& pretraining,
+                                            std::mt19937_64& rng);
+
+/// Runs one seed. blocks_done (may be null) is incremented after each block.
+SeedResult run_pendulum_seed(const PendulumExperimentConfig& config, const Schedule& schedule,
+                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done = nullptr);
+
+}  // namespace mosaic

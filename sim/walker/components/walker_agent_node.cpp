@@ -1,0 +1,79 @@
+// Walker agent component: MOSAIC-MR for the walker of Section 4
+// (components/agent/walker_agent.hpp) behind the walker plant's topics.
+//
+// Ports (lock-step QoS):
+//   subscribes state                  mosaic_msgs/State           x(k) and the transition k-1 -> k
+//   publishes  action                 mosaic_msgs/Action          u(k) (not on a trial's last state)
+//              rl/responsibility      mosaic_msgs/Responsibility  lambda_c and delta per RL module (40)
+//              reward/responsibility  mosaic_msgs/Responsibility  lambda_r (2)
+//              forward/responsibility mosaic_msgs/Responsibility  lambda_f (20)
+// Parameters: config, run_id (or the container's --config). Every seed's
+// modules are pretrained in configure(), before the lock-step run starts.
+#include "walker_agent.hpp"
+#include "framework/component.hpp"
+#include "framework/lockstep.hpp"
+#include "walker_run.hpp"
+#include "mosaic/msg/all.hpp"
+
+namespace mosaic {
+
+class WalkerAgentNode final : public Component {
+ public:
+  void configure(bridge::Node& node, const ComponentContext& ctx) override {
+    run_ = load_walker_run(ctx);
+    pretrain_all(run_);  // before the run starts: no deadline covers it
+    action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
+    rl_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
+    reward_pub_ = node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos());
+    forward_pub_ = node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos());
+    sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
+    for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) require_readers(*p, 1);
+    require_readers(action_pub_, 1);
+    require_writers(sub_);
+  }
+  bool done() const override { return done_; }
+
+ private:
+  void on_state(const msg::State& s) {
+    if (!agent_ || static_cast<int>(s.seed) != seed_) {
+      seed_ = static_cast<int>(s.seed);
+      const WalkerModules& m = walker_modules(run_, seed_);
+      agent_.emplace(run_.config.plant.dt, run_.config.arbiter, m.reward, m.forward, m.rl);
+    }
+    if (s.trial_start) agent_->begin_trial();
+    const WalkerObservation obs = observation_of(s);
+    const double u = agent_->step(obs);
+    publish(rl_pub_, s, "rl", agent_->rl_responsibility(), &agent_->td_errors());
+    publish(reward_pub_, s, "reward", agent_->reward_responsibility(), nullptr);
+    publish(forward_pub_, s, "forward", agent_->forward_responsibility(), nullptr);
+    if (!s.trial_end) {
+      msg::Action a;
+      stamp(a, s);
+      a.u = {u};
+      action_pub_->publish(std::move(a));
+    }
+    done_ = s.run_end;
+  }
+  void publish(std::shared_ptr<bridge::Publisher<msg::Responsibility>>& pub, const msg::State& s, const char* layer,
+               const Eigen::VectorXd& lambda, const Eigen::VectorXd* error) {
+    msg::Responsibility r;
+    stamp(r, s);
+    r.layer = layer;
+    r.responsibility = to_std(lambda);
+    if (error) r.error = to_std(*error);
+    pub->publish(std::move(r));
+  }
+
+  WalkerRun run_;
+  std::optional<WalkerAgent> agent_;
+  int seed_ = -1;
+  bool done_ = false;
+  std::shared_ptr<bridge::Publisher<msg::Action>> action_pub_;
+  std::shared_ptr<bridge::Publisher<msg::Responsibility>> rl_pub_, reward_pub_, forward_pub_;
+  std::shared_ptr<bridge::Subscription<msg::State>> sub_;
+};
+
+}  // namespace mosaic
+
+using mosaic::WalkerAgentNode;
+MOSAIC_REGISTER_COMPONENT(WalkerAgentNode, "mosaic::WalkerAgent")

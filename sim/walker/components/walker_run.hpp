@@ -1,0 +1,34 @@
+// What the walker components read from their parameters: the experiment file
+// (launch_scripts/walker.yaml, the one the library runner uses) with the
+// container's --config, --seeds, --first-seed and --quick applied.
+#pragma once
+
+#include <string>
+
+#include "framework/component.hpp"
+#include "walker_experiment.hpp"
+
+namespace mosaic {
+
+struct WalkerRun {
+  WalkerExperimentConfig config;
+  WalkerPretraining pretraining;
+  std::string run_id;
+};
+
+/// Parameters: config (path, required unless the container's --config),
+/// run_id (default "run"), and the component's own keys in `extra` (read by
+/// the caller). Any other key is an error naming it.
+WalkerRun load_walker_run(const ComponentContext& context, const std::vector<std::string>& extra = {});
+
+/// Seed `seed`'s pretrained modules (reward and forward banks, LQR modules),
+/// the same the library runner builds; cached per process, so a component
+/// that needs them in configure() and at the end pays once.
+const WalkerModules& walker_modules(const WalkerRun& run, int seed);
+
+/// Pretrains every seed of the run into the process's cache, one thread per
+/// core: called in configure(), before the lock-step run (no Action deadline
+/// covers it), and by the plant before it writes modules.json.
+void pretrain_all(const WalkerRun& run);
+
+}  // namespace mosaic

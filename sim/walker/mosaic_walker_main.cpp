@@ -1,0 +1,134 @@
+// mosaic_walker: the two-link walker of Section 4 on the library
+// (`launch_scripts/mosaic run walker` calls it). See --help.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "mosaic/task/cli_args.hpp"
+#include "mosaic/task/experiment_io.hpp"
+#include "walker_experiment.hpp"
+
+using namespace mosaic;
+
+namespace {
+
+constexpr const char* kProgram = "mosaic run walker";
+constexpr const char* kUsage = R"(usage: mosaic run walker [options]
+
+Runs the walker of Section 4: per seed, pretraining of 2 reward and 20 forward
+modules on random-action data, 40 RL modules derived by LQR, then walking
+trials from random initial states under MOSAIC-MR. Writes trials.csv,
+trajectory.csv (each seed's first trial), modules.json and summary.json.
+
+options:
+  --config FILE   experiment YAML (the mosaic command passes launch_scripts/walker.yaml)
+  --seeds N       number of seeds, 1.. (default 10)
+  --trials N      walking trials per seed (default 10)
+  --tau T         value-function time constant tau [s] (default 1)
+  --jobs J        worker threads (default: one per core)
+  --out DIR       output folder (default results/walker)
+  --quick         short pretraining for smoke tests
+  --oracle        control experiment, not MOSAIC-MR: LQR from the plant's own
+                  equations (linearised as --oracle-at says), switched by the
+                  true stance leg (trials.csv and summary.json only)
+  --oracle-at W   where --oracle linearises: goal (default) or upright (both
+                  legs vertical, zero rates)
+  -h, --help      this text
+exit status: 0 success, 1 a run failed, 2 bad input
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  std::string config_path, out = "results/walker";
+  std::optional<int> seeds, trials;
+  std::optional<double> tau;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool quick = false, oracle = false;
+  OracleLinearization oracle_at = OracleLinearization::goal;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) cli::usage_error(kProgram, a + " needs a value");
+      return args[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--config") config_path = value();
+    else if (a == "--seeds") seeds = cli::parse_int(kProgram, a, value(), 1);
+    else if (a == "--trials") trials = cli::parse_int(kProgram, a, value(), 1);
+    else if (a == "--tau") tau = cli::parse_positive(kProgram, a, value());
+    else if (a == "--jobs") jobs = cli::parse_int(kProgram, a, value(), 1);
+    else if (a == "--out") out = value();
+    else if (a == "--quick") quick = true;
+    else if (a == "--oracle") oracle = true;
+    else if (a == "--oracle-at") {
+      const std::string w = value();
+      if (w == "goal") oracle_at = OracleLinearization::goal;
+      else if (w == "upright") oracle_at = OracleLinearization::upright;
+      else cli::usage_error(kProgram, "--oracle-at must be goal or upright, not '" + w + "'");
+    }
+    else cli::usage_error(kProgram, "unknown option '" + a + "'");
+  }
+  WalkerExperimentConfig c;
+  if (!config_path.empty()) {
+    try {
+      c = load_walker_config(config_path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+  }
+  if (seeds) c.seeds = *seeds;
+  if (trials) c.trials = *trials;
+  if (tau) c.lqr.tau = *tau;
+  c.propagate();
+  cli::check_output_dir(kProgram, out);
+  const WalkerPretraining& pre = quick ? c.quick_pretraining : c.pretraining;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<WalkerSeedResult> results(c.seeds);
+  std::atomic<int> next{0};
+  std::mutex error_mutex;
+  std::optional<std::string> error;
+  std::vector<std::thread> pool;
+  for (int w = 0; w < std::max(1, std::min(jobs, c.seeds)); ++w)
+    pool.emplace_back([&] {
+      for (int i; (i = next.fetch_add(1)) < c.seeds;) {
+        try {
+          results[i] = oracle ? run_walker_oracle_seed(c, c.first_seed + i, oracle_at) : run_walker_seed(c, pre, c.first_seed + i);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = "seed " + std::to_string(c.first_seed + i) + ": " + e.what();
+        }
+      }
+    });
+  for (auto& t : pool) t.join();
+  if (error) {
+    std::fprintf(stderr, "%s: %s; nothing was written\n", kProgram, error->c_str());
+    return 1;
+  }
+  WalkerSummary s = summarize_walker(results);
+  if (oracle) s.controller = oracle_at == OracleLinearization::goal ? "oracle-lqr-goal" : "oracle-lqr-upright";
+  s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.peak_rss_mb = peak_rss_mb();
+  try {
+    write_walker_outputs(out, c, results, s);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
+    return 1;
+  }
+  std::printf("walker: %d seeds x %d trials: mean %.1f steps (min %d), %d falls, stride CV %.3f (max %.3f), "
+              "RL modules carrying 95%%: %d (left swing %d, right swing %d), %.0f%% of top-module switches within "
+              "0.05 s of a heel strike, %.1f s\n-> %s\n",
+              s.seeds, c.trials, s.mean_steps, s.min_steps, s.falls, s.stride_cv, s.stride_cv_max, s.rl_modules_used_95,
+              s.rl_modules_used_95_left, s.rl_modules_used_95_right, 100.0 * s.top_switch_near_contact, s.wall_seconds,
+              out.c_str());
+  return 0;
+}
