@@ -1,6 +1,7 @@
-# The walker of Section 4 in two processes talking DDS on loopback: the
-# walker plant (and the run's files) in one, MOSAIC-MR's walker agent in the
-# other. Same numbers as the library runner (tested).
+# The walker of Section 4 in four processes talking DDS on loopback, laid out
+# as the pendulum's: plant (and the run's files) | reward + forward | rl |
+# arbiter, the same generic components (the task comes from walker.yaml's
+# `task: walker`). Same numbers as the library runner (tested, both vendors).
 #   mosaic launch walker_distributed.yaml --quick --seeds 1 --out results/walker-dist
 run:
   namespace: walker
@@ -13,6 +14,13 @@ processes:
   - name: plant
     components:
       - {plugin: mosaic::WalkerPlant, name: plant}
-  - name: agent
+  - name: models
     components:
-      - {plugin: mosaic::WalkerAgent, name: agent}
+      - {plugin: mosaic::RewardModules, name: reward}
+      - {plugin: mosaic::ForwardModules, name: forward}
+  - name: rl
+    components:
+      - {plugin: mosaic::RlModules, name: rl}
+  - name: arbiter
+    components:
+      - {plugin: mosaic::Arbiter, name: arbiter}

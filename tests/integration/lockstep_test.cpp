@@ -220,8 +220,11 @@ TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
     const char* extra;
     int domain;
   };
+  // The generic reward, forward, rl and arbiter components in one process, in
+  // four on each vendor and on both; and the whole learner as one component.
   for (const Case& c : {Case{"walker_single_process.yaml", "", 51}, Case{"walker_distributed.yaml", "", 52},
-                        Case{"walker_distributed.yaml", "--dds fastdds", 53}}) {
+                        Case{"walker_distributed.yaml", "--dds fastdds", 53}, Case{"walker_mixed_vendor.yaml", "", 54},
+                        Case{"walker_agent.yaml", "", 55}}) {
     const fs::path out = temp("walker-" + std::to_string(c.domain));
     const std::string log = (out / "launch.log").string();
     ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/" + c.file +

@@ -9,7 +9,8 @@
 //              rl/responsibility      mosaic_msgs/Responsibility  lambda_c(k)
 //              reward/responsibility  mosaic_msgs/Responsibility  lambda_r(k)
 //              forward/responsibility mosaic_msgs/Responsibility  lambda_f(k)
-// Parameters: config, run_id, action_deadline (seconds, default 5).
+// Parameters: config, run_id, action_deadline (seconds, default 5),
+// state_readers (learners reading state before the start: 4, or 1 for mosaic::WalkerAgent).
 //
 // It publishes State(k) and waits for Action(k) and the three responsibilities
 // of step k; when Action(k) misses the deadline it applies zero torque, counts
@@ -40,7 +41,13 @@ class WalkerPlant final : public Component {
       deadline_ = ctx.parameters["action_deadline"].as<double>();
       if (!(deadline_ > 0)) throw std::runtime_error(ctx.source + ": walker plant: action_deadline must be > 0");
     }
-    run_ = load_walker_run(ctx, {"action_deadline"});
+    // state_readers: how many learners read the state before the run may
+    // start (4: reward, forward, rl and arbiter; 1: the whole WalkerAgent).
+    if (ctx.parameters && ctx.parameters["state_readers"]) {
+      state_readers_ = ctx.parameters["state_readers"].as<int>();
+      if (state_readers_ < 1) throw std::runtime_error(ctx.source + ": walker plant: state_readers must be >= 1");
+    }
+    run_ = load_walker_run(ctx, {"action_deadline", "state_readers"});
     out_dir_ = ctx.out_dir;
     no_responsibility_ = Eigen::VectorXd::Zero(c().arbiter.rl_modules);
     if (out_dir_.empty()) throw std::runtime_error(ctx.source + ": walker plant: the run needs --out (it writes the results)");
@@ -55,7 +62,7 @@ class WalkerPlant final : public Component {
         resp_[l][r.step] = r;
         advance();
       });
-    require_readers(state_pub_, 1);
+    require_readers(state_pub_, state_readers_);
     require_writers(action_sub_);
     for (auto& s : resp_sub_) require_writers(s);
   }
@@ -218,6 +225,7 @@ class WalkerPlant final : public Component {
   uint64_t step_ = 0, next_step_ = 0;
   bool waiting_ = false, forced_ = false, done_ = false;
   double deadline_ = 5.0;
+  int state_readers_ = 4;
   std::chrono::steady_clock::time_point wait_started_, t0_;
   std::string error_;
 };
