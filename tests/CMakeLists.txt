@@ -61,3 +61,42 @@ if(MOSAIC_BUILD_BENCHMARKS)
   add_executable(mosaic_benchmarks bench/step_benchmarks.cpp)
   target_link_libraries(mosaic_benchmarks PRIVATE mosaic_task_pendulum mosaic_task_walker benchmark::benchmark)
 endif()
+
+# The layers are a build fact (README "Layout"): with a layer's own include
+# roots, a source includes what sits below it and nothing above. Each probe
+# compiles one include with exactly the roots the layer's targets get; the
+# positive probes show the roots are complete, the WILL_FAIL ones that an
+# upward include does not compile. (System headers such as yaml-cpp/yaml.h
+# are visible to every layer; that core does not use yaml-cpp is its link line.)
+if(MOSAIC_BUILD_TESTS)
+  set(MOSAIC_EIGEN_ROOTS $<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>)
+  set(MOSAIC_LAYER_core ${PROJECT_SOURCE_DIR}/components/core/include ${MOSAIC_EIGEN_ROOTS})
+  set(MOSAIC_LAYER_task ${MOSAIC_LAYER_core} ${PROJECT_SOURCE_DIR}/components/task/include)
+  set(MOSAIC_LAYER_generic ${MOSAIC_LAYER_task} ${PROJECT_SOURCE_DIR}/components
+      $<TARGET_PROPERTY:mosaic_bridge,INTERFACE_INCLUDE_DIRECTORIES>)
+  function(mosaic_layer_probe layer header expect)
+    string(MAKE_C_IDENTIFIER "${layer}_${header}" id)
+    set(src ${CMAKE_CURRENT_BINARY_DIR}/layer_probes/${id}.cpp)
+    file(WRITE ${src} "#include \"${header}\"\n")
+    add_test(NAME layers.${layer}.${expect}.${header}
+             COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only "-I$<JOIN:${MOSAIC_LAYER_${layer}},;-I>" ${src}
+             COMMAND_EXPAND_LISTS)
+    if(expect STREQUAL "cannot_include")
+      set_tests_properties(layers.${layer}.${expect}.${header} PROPERTIES WILL_FAIL TRUE LABELS layers)
+    else()
+      set_tests_properties(layers.${layer}.${expect}.${header} PROPERTIES LABELS layers)
+    endif()
+  endfunction()
+  mosaic_layer_probe(core mosaic/core/control_step.hpp includes)
+  foreach(h mosaic/task/yaml_reader.hpp mosaic/bridge/node.hpp framework/component.hpp pendulum.hpp walker.hpp)
+    mosaic_layer_probe(core ${h} cannot_include)
+  endforeach()
+  mosaic_layer_probe(task mosaic/task/experiment_io.hpp includes)
+  foreach(h framework/component.hpp mosaic/bridge/node.hpp pendulum_config.hpp walker_experiment.hpp)
+    mosaic_layer_probe(task ${h} cannot_include)
+  endforeach()
+  mosaic_layer_probe(generic framework/learner_task.hpp includes)
+  foreach(h pendulum.hpp pendulum_run.hpp walker_experiment.hpp walker_run.hpp)
+    mosaic_layer_probe(generic ${h} cannot_include)
+  endforeach()
+endif()
