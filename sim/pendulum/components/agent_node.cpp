@@ -1,5 +1,5 @@
 // Agent component: a whole learner of the library (MOSAIC-MR, flat RL or
-// MMRL, components/agent/pendulum_agents.hpp) behind the plant's topics, so
+// MMRL, sim/pendulum/pendulum_agents.hpp) behind the plant's topics, so
 // the baselines of Section 3.3 run as components too. MOSAIC-MR as separate
 // reward, forward, rl and arbiter components is the shipped launch files'
 // way; this one is for the baselines and for comparing the two.

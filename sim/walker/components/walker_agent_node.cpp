@@ -1,5 +1,5 @@
 // Walker agent component: MOSAIC-MR for the walker of Section 4
-// (components/agent/walker_agent.hpp) behind the walker plant's topics.
+// (sim/walker/walker_agent.hpp) behind the walker plant's topics.
 //
 // Ports (lock-step QoS):
 //   subscribes state                  mosaic_msgs/State           x(k) and the transition k-1 -> k
