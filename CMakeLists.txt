@@ -80,3 +80,10 @@ if(MOSAIC_BUILD_TESTS OR MOSAIC_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The plug-in manifest (components/framework/plugin_manifest.hpp), written
+# after every directory has declared its plug-ins.
+get_property(MOSAIC_MANIFEST_LINES GLOBAL PROPERTY MOSAIC_MANIFEST_LINES)
+list(SORT MOSAIC_MANIFEST_LINES)
+file(GENERATE OUTPUT ${CMAKE_BINARY_DIR}/lib/mosaic_components.manifest
+     CONTENT "# kind name library: the plug-ins of this build (written by CMake)\n$<JOIN:${MOSAIC_MANIFEST_LINES},\n>\n")

@@ -41,23 +41,37 @@ add_library(mosaic_framework SHARED
   framework/component_registry.cpp
   framework/lockstep.cpp
   framework/learner_task.cpp
+  framework/plugin_manifest.cpp
   framework/launch_file.cpp
   framework/qos_config.cpp)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_task_support)
+target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_task_support PRIVATE ${CMAKE_DL_LIBS})
 
-# mosaic_component(NAME sources...): a plug-in library libmosaic_component_NAME.so
-# that mosaic_container loads; extra link libraries after LINK.
+# mosaic_component(NAME sources... COMPONENTS plugin... [TASKS task...] [LINK lib...]):
+# a plug-in library libmosaic_component_NAME.so and its lines in
+# build/lib/mosaic_components.manifest (framework/plugin_manifest.hpp), through
+# which mosaic_container finds a plug-in by name. COMPONENTS and TASKS must list
+# exactly what the library registers (MOSAIC_REGISTER_COMPONENT,
+# MOSAIC_REGISTER_LEARNER_TASK): the container checks it after loading.
 function(mosaic_component name)
-  cmake_parse_arguments(C "" "" "LINK" ${ARGN})
+  cmake_parse_arguments(C "" "" "COMPONENTS;TASKS;LINK" ${ARGN})
+  if(NOT C_COMPONENTS AND NOT C_TASKS)
+    message(FATAL_ERROR "mosaic_component(${name}): list the plug-ins it registers after COMPONENTS (and TASKS)")
+  endif()
   add_library(mosaic_component_${name} MODULE ${C_UNPARSED_ARGUMENTS})
   target_link_libraries(mosaic_component_${name} PRIVATE mosaic_framework ${C_LINK})
   set_property(GLOBAL APPEND PROPERTY MOSAIC_COMPONENT_TARGETS mosaic_component_${name})
+  foreach(p ${C_COMPONENTS})
+    set_property(GLOBAL APPEND PROPERTY MOSAIC_MANIFEST_LINES "component ${p} $<TARGET_FILE_NAME:mosaic_component_${name}>")
+  endforeach()
+  foreach(t ${C_TASKS})
+    set_property(GLOBAL APPEND PROPERTY MOSAIC_MANIFEST_LINES "task ${t} $<TARGET_FILE_NAME:mosaic_component_${name}>")
+  endforeach()
 endfunction()
-mosaic_component(reward reward/reward_node.cpp)
-mosaic_component(forward forward/forward_node.cpp)
-mosaic_component(rl rl/rl_node.cpp)
-mosaic_component(arbiter arbiter/arbiter_node.cpp)
+mosaic_component(reward reward/reward_node.cpp COMPONENTS mosaic::RewardModules)
+mosaic_component(forward forward/forward_node.cpp COMPONENTS mosaic::ForwardModules)
+mosaic_component(rl rl/rl_node.cpp COMPONENTS mosaic::RlModules)
+mosaic_component(arbiter arbiter/arbiter_node.cpp COMPONENTS mosaic::Arbiter)
 
 add_executable(mosaic_container framework/container_main.cpp)
 target_link_libraries(mosaic_container PRIVATE mosaic_framework ${CMAKE_DL_LIBS})

@@ -38,7 +38,7 @@ msg::State make_state(int i) {
   s.trial_step = static_cast<uint32_t>(i);
   s.trial_start = (i % 3) == 0;
   s.trial_end = (i % 5) == 0;
-  s.over_rotated = (i % 7) == 0;
+  s.terminal = (i % 7) == 0;
   s.x = {std::sin(i * 0.1), -1.0 * i};
   if (i % 2) s.x_prev = {0.25, -0.5};  // empty sequence on even samples
   s.u_prev = {3.5 * i};

@@ -24,6 +24,7 @@
 
 #include "component.hpp"
 #include "launch_file.hpp"
+#include "plugin_manifest.hpp"
 
 using namespace mosaic;
 namespace fs = std::filesystem;
@@ -51,22 +52,6 @@ fs::path exe_dir() {
   if (n <= 0) return fs::current_path();
   buf[n] = 0;
   return fs::path(buf).parent_path();
-}
-
-/// Loads every libmosaic_component_*.so beside the bridge backends.
-void load_component_libraries() {
-  std::vector<fs::path> dirs;
-  if (const char* d = std::getenv("MOSAIC_COMPONENT_PATH")) dirs.emplace_back(d);
-  dirs.push_back(exe_dir() / ".." / "lib");
-  for (const auto& dir : dirs) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      const std::string f = e.path().filename().string();
-      if (f.rfind("libmosaic_component_", 0) != 0 || e.path().extension() != ".so") continue;
-      if (!::dlopen(e.path().c_str(), RTLD_NOW | RTLD_LOCAL))
-        fail(2, "cannot load component library " + e.path().string() + ": " + ::dlerror());
-    }
-  }
 }
 
 /// A whole-string number for `option`, or exit 2 naming the option and the text.
@@ -192,14 +177,17 @@ int main(int argc, char** argv) {
   if (specs.empty()) fail(2, "no components to run (give --launch and --process, or --component)");
   if (domain < 0) domain = 0;
 
-  load_component_libraries();
+  // Only the libraries of the plug-ins asked for are loaded (plugin_manifest.hpp).
   std::set<std::string> names;
   for (const auto& s : specs) {
-    if (!component_registry().count(s.plugin)) {
-      std::string known;
-      for (const auto& [k, v] : component_registry()) known += (known.empty() ? "" : ", ") + k;
-      fail(2, "unknown plug-in '" + s.plugin + "' for component '" + s.name + "' (known: " + (known.empty() ? "none found" : known) + ")");
+    try {
+      load_plugin(PluginKind::component, s.plugin);
+    } catch (const std::exception& e) {
+      fail(2, "component '" + s.name + "': " + e.what());
     }
+    if (!component_registry().count(s.plugin))
+      fail(2, "component '" + s.name + "': the library the manifest lists for plug-in '" + s.plugin +
+                  "' does not register it (its mosaic_component() COMPONENTS list is wrong)");
     if (!names.insert(s.name).second) fail(2, "duplicate component name '" + s.name + "'");
   }
 

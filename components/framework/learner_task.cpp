@@ -1,5 +1,7 @@
 #include "learner_task.hpp"
 
+#include "plugin_manifest.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <stdexcept>
@@ -33,12 +35,17 @@ std::unique_ptr<LearnerTask> make_learner_task(const ComponentContext& ctx) {
     task = file.IsMap() && file["task"] && file["task"].IsScalar() ? file["task"].as<std::string>() : "pendulum";
   }
   const auto& reg = learner_task_registry();
-  const auto it = reg.find(task);
-  if (it == reg.end()) {
-    std::string known;
-    for (const auto& [k, v] : reg) known += (known.empty() ? "" : ", ") + k;
-    throw std::runtime_error(where + "unknown task '" + task + "' (known: " + (known.empty() ? "none loaded" : known) + ")");
+  if (!reg.count(task)) {
+    try {
+      load_plugin(PluginKind::task, task);  // plugin_manifest.hpp
+    } catch (const std::exception& e) {
+      throw std::runtime_error(where + e.what());
+    }
   }
+  const auto it = reg.find(task);
+  if (it == reg.end())
+    throw std::runtime_error(where + "the library the manifest lists for task '" + task +
+                             "' does not register it (its mosaic_component() TASKS list is wrong)");
   ComponentContext c = ctx;
   c.parameters.reset(params);  // not `=`: yaml-cpp's assignment would overwrite the shared node itself
   return it->second(c);

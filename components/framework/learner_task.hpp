@@ -43,7 +43,7 @@ class LearnerTask {
   virtual std::unique_ptr<ValueModules> value_modules(int seed) = 0;
   virtual ArbiterParams arbiter() const = 0;
   /// What the value modules learn when a trial ends in a terminal state
-  /// (State.over_rotated: the pendulum's over-rotation, the walker's fall).
+  /// (State.terminal: the pendulum's over-rotation, the walker's fall).
   virtual TerminalReward terminal_reward() const = 0;
   /// Labels of the RL modules in messages and files (e.g. A, B, ...).
   virtual std::vector<std::string> rl_module_ids() const = 0;

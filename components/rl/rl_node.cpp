@@ -50,7 +50,7 @@ class RlNode final : public Component {
         if (it == resps_.end()) return;
         const Eigen::VectorXd lambda_c = as_vector(it->second.responsibility);
         learn_stage(*rl_, pending_obs_, lambda_c);  // Eqs 25-27
-        if (pending_.trial_end && pending_.over_rotated) rl_->terminal(as_vector(pending_.x), terminal_, lambda_c);
+        if (pending_.trial_end && pending_.terminal) rl_->terminal(as_vector(pending_.x), terminal_, lambda_c);
         resps_.erase(resps_.begin(), std::next(it));
         learning_pending_ = false;
         if (pending_.run_end) done_ = true;

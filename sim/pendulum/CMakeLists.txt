@@ -22,4 +22,6 @@ mosaic_component(pendulum
   components/pendulum_plant_node.cpp
   components/agent_node.cpp
   components/recorder_node.cpp
+  COMPONENTS mosaic::PendulumPlant mosaic::PendulumAgent mosaic::Recorder
+  TASKS pendulum
   LINK mosaic_task_pendulum)

@@ -15,4 +15,6 @@ mosaic_component(walker
   components/walker_learner_task.cpp
   components/walker_plant_node.cpp
   components/walker_agent_node.cpp
+  COMPONENTS mosaic::WalkerPlant mosaic::WalkerAgent
+  TASKS walker
   LINK mosaic_task_walker)

@@ -241,3 +241,26 @@ TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
     EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(c.domain)), 0);
   }
 }
+
+TEST(Container, FindsPlugInsByNameThroughTheManifestAndLoadsNothingElse) {
+  // A library in MOSAIC_COMPONENT_PATH that no manifest lists is never
+  // loaded (the old rule loaded every libmosaic_component_*.so in a folder,
+  // so a stale or broken one stopped every run); an unknown plug-in's error
+  // lists the known ones and the manifests read; a bad manifest line is named.
+  const fs::path dir = temp("manifest");
+  std::ofstream(dir / "libmosaic_component_stale.so") << "not a library";
+  const std::string log = (dir / "log").string();
+  const std::string env = "MOSAIC_COMPONENT_PATH=" + dir.string() + " ";
+  EXPECT_EQ(sh(env + MOSAIC_CONTAINER_BIN + " --component mosaic::NoSuchPlugin > " + log + " 2>&1"), 2);
+  std::string text = slurp(log);
+  EXPECT_EQ(text.find("stale"), std::string::npos) << text;
+  EXPECT_NE(text.find("unknown plug-in 'mosaic::NoSuchPlugin'"), std::string::npos) << text;
+  EXPECT_NE(text.find("mosaic::RewardModules"), std::string::npos) << text;
+  EXPECT_NE(text.find("mosaic_components.manifest"), std::string::npos) << text;
+  std::ofstream(dir / "mosaic_components.manifest") << "# a user's plug-ins\ncomponent mosaic::Broken\n";
+  EXPECT_EQ(sh(env + MOSAIC_CONTAINER_BIN + " --component mosaic::Broken > " + log + " 2>&1"), 2);
+  text = slurp(log);
+  EXPECT_NE(text.find((dir / "mosaic_components.manifest").string() + ":2: expected 'component|task NAME LIBRARY'"),
+            std::string::npos)
+      << text;
+}

@@ -54,7 +54,7 @@ class AgentNode final : public Component {
     r.module_ids = ids_;
     r.responsibility = to_std(agent_->rl_responsibility());
     r.error = to_std(agent_->td_errors());
-    if (s.trial_end && s.over_rotated) agent_->terminal(obs.x, terminal_.reward_rate, terminal_.steps);
+    if (s.trial_end && s.terminal) agent_->terminal(obs.x, terminal_.reward_rate, terminal_.steps);
     if (!s.trial_end) {
       msg::Action a;
       stamp(a, s);

@@ -169,7 +169,8 @@ class PendulumPlant final : public Component {
         euler_derivative(pendulum_state_space(), o, run_.config.plant.dt, xdot_);
         s.xdot_prev = to_std(xdot_);
         s.trial_end = end;
-        s.over_rotated = over_rotated_;
+        s.terminal = over_rotated_;
+        if (over_rotated_) s.terminal_reason = "over_rotation";
         s.run_end = end && is_last_trial();
         x_ = next;
         publish(std::move(s), !end);

@@ -169,7 +169,8 @@ class WalkerPlant final : public Component {
       s.r_prev = r;
       const Eigen::Vector4d xd = (trial_run_->state().x - x_prev) / c().plant.dt;
       s.xdot_prev = {xd[0], xd[1], xd[2], xd[3]};
-      s.over_rotated = trial_run_->fallen();  // the walker's trial end by a fall
+      s.terminal = trial_run_->fallen();  // the walker's trial end by a fall
+      if (s.terminal) s.terminal_reason = "fall";
       publish(std::move(s));
     }
   }
