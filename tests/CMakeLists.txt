@@ -3,7 +3,7 @@ if(MOSAIC_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB MOSAIC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
   add_executable(mosaic_unit_tests ${MOSAIC_UNIT_TESTS})
-  target_link_libraries(mosaic_unit_tests PRIVATE mosaic_experiment mosaic_bridge mosaic_framework GTest::gtest GTest::gtest_main Threads::Threads)
+  target_link_libraries(mosaic_unit_tests PRIVATE mosaic_experiment mosaic_pendulum_reference mosaic_bridge mosaic_framework GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(mosaic_unit_tests PRIVATE MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MOSAIC_PENDULUM_BIN="$<TARGET_FILE:mosaic_pendulum>"
                              MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>")
