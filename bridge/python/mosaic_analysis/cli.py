@@ -32,6 +32,7 @@ def main(argv=None) -> int:
     p.add_argument("folder", help="a results folder, or a --study folder holding several")
     p.add_argument("--out", help="where to write the PNGs and report.md (default: the folder)")
     p.add_argument("--seed", type=int, default=0, help="the seed shown in Figures 3, 4a and 7a (default 0)")
+    p.add_argument("--reference", help="reference.json of `mosaic reference pendulum` (default: FOLDER/../reference/reference.json if present)")
     args = ap.parse_args(argv)
     if args.command == "monitor":
         from . import monitor

@@ -9,12 +9,16 @@ it writes, into --out (default: the folder itself):
   figure6a.png / 6b    learning curves of flat RL / MMRL
   figure7a.png / 7b    heat map and learning curves at tau = 0.5
   report.md            the images, the comparison table against the paper, the
-                       learning-speed fits and the module assignment
+                       learning-speed fits and the module assignment; with an
+                       optimal reference (`mosaic reference pendulum`: --reference
+                       FILE, else FOLDER/../reference/reference.json) also each
+                       run's comparison-block means as fractions of the optimum
 A walker folder (summary.json "task": "walker") gets Figures 10 and 11
 instead (walker_plot.py).
 A single run gets the figures its data allow, named after its algorithm.
 Every file is written beside its final name and renamed into place.
 """
+import json
 import math
 from pathlib import Path
 
@@ -177,7 +181,43 @@ def _pick(runs, algorithm, tau):
     return None
 
 
-def report(runs, images, folder: Path) -> str:
+def load_reference(folder: Path, path=None):
+    """The optima of `mosaic reference pendulum` (its reference.json): from
+    `path` (--reference), else FOLDER/../reference/reference.json if it exists.
+    None when there is none; FileNotFoundError for a missing --reference,
+    ValueError for a file without sub_environments.<name>.optimum."""
+    p = Path(path) if path else Path(folder).resolve().parent / "reference" / "reference.json"
+    if not p.exists():
+        if path:
+            raise FileNotFoundError("--reference %s: no such file" % path)
+        return None
+    try:
+        data = json.loads(p.read_text())
+        optima = {e: float(v["optimum"]) for e, v in data["sub_environments"].items()}
+    except (ValueError, KeyError, TypeError, AttributeError) as e:
+        raise ValueError("%s: not a reference.json of `mosaic reference pendulum` (%s: %s)" % (p, type(e).__name__, e))
+    if not optima or any(not math.isfinite(v) or v <= 0 for v in optima.values()):
+        raise ValueError("%s: the optima must be positive numbers" % p)
+    return {"path": p, "optima": optima, "converged": data.get("converged") is True}
+
+
+def reference_table(runs, reference) -> list:
+    """Each run's comparison-block means over the optimal reference's optima."""
+    optima = reference["optima"]
+    envs = [e for e in SUB_ENVIRONMENTS if e in optima]
+    out = ["## Comparison-block means as a fraction of the optimum", "",
+           "Optimal expected cumulative reward per trial from `%s` (dynamic programming on the plant's own step%s): %s."
+           % (reference["path"], "" if reference["converged"] else "; NOT converged",
+              ", ".join("%s %.3f" % (e, optima[e]) for e in envs)), "",
+           "| run | " + " | ".join(envs) + " |", "|---|" + "---|" * len(envs)]
+    for r in runs:
+        means = r.summary.get("sub_environments", {})
+        cells = ["%.3f" % (means[e]["mean"] / optima[e]) if e in means else "-" for e in envs]
+        out.append("| %s | %s |" % (_title(r), " | ".join(cells)))
+    return out
+
+
+def report(runs, images, folder: Path, reference=None) -> str:
     out = ["# mosaic-mr pendulum results", "", "Source: `%s`" % folder, ""]
     out += ["## Cumulative reward at the comparison blocks (mean +- std over seeds)", "",
             "| run | seeds | " + " | ".join(SUB_ENVIRONMENTS) + " |", "|---|---|" + "---|" * len(SUB_ENVIRONMENTS)]
@@ -187,6 +227,8 @@ def report(runs, images, folder: Path) -> str:
         out.append("| %s | %s | %s |" % (_title(r), r.summary.get("seeds"), " | ".join(cells)))
     for alg, vals in PAPER.items():
         out.append("| paper: %s, tau = 1 s | 10 | %s |" % (NAMES[alg], " | ".join("%.2f +- %.2f" % vals[e] for e in SUB_ENVIRONMENTS)))
+    if reference:
+        out += [""] + reference_table(runs, reference)
     out += ["", "## Learning speed: fit of the first part's learning curve", "",
             "| run | sub-environment | e1 | e2 | e3 | rmse |", "|---|---|---|---|---|---|"]
     for r in runs:
@@ -219,6 +261,7 @@ def run(args, out) -> int:
         return walker_plot.run(plt, Path(args.folder), dest, args.seed, out)
     try:
         runs = results.find_runs(args.folder)
+        reference = load_reference(Path(args.folder), getattr(args, "reference", None))
     except (FileNotFoundError, ValueError, KeyError) as e:
         print("mosaic_analysis: %s" % e, file=out)
         return 2
@@ -253,6 +296,6 @@ def run(args, out) -> int:
     if main is runs[0] and main.summary.get("algorithm") != "mosaic-mr":  # a lone baseline run
         learning_curves(plt, main, dest / "learning_curves.png", "Learning curves (%s)" % _title(main))
         add("learning_curves.png", "Cumulative reward per block (%s)" % _title(main))
-    write_atomic(dest / "report.md", report(runs, images, Path(args.folder)))
+    write_atomic(dest / "report.md", report(runs, images, Path(args.folder), reference))
     print("plot: wrote %d figures and report.md into %s" % (len(images), dest), file=out)
     return 0

@@ -4,7 +4,7 @@ import subprocess
 
 import pytest
 
-from conftest import BIN, SOURCE, analysis, python_env
+from conftest import BIN, PYTHONPATH, SOURCE, analysis, python_env
 
 FIGURES = ["figure3.png", "figure4a.png", "figure4b.png", "figure5.png", "figure6a.png", "figure6b.png",
            "figure7a.png", "figure7b.png"]
@@ -35,6 +35,43 @@ def test_every_figure_and_the_report(study, tmp_path):
     assert "| paper: MOSAIC-MR, tau = 1 s | 10 | 8.49 +- 0.34 |" in report
     assert "e1 | e2 | e3" in report
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "temporary files left behind"
+
+
+def test_fractions_of_the_optimal_reference(study, tmp_path):
+    """With --reference, report.md gives each run's comparison-block means over the optimum."""
+    optima = {"purple": 9.0, "cyan": 9.5, "blue": 8.5, "green": 8.0}
+    ref = tmp_path / "reference.json"
+    ref.write_text(json.dumps({"converged": True, "sub_environments": {e: {"optimum": v} for e, v in optima.items()}}))
+    out = tmp_path / "figs"
+    r = subprocess.run(analysis("plot", study, "--out", out, "--reference", ref), env=python_env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    report = (out / "report.md").read_text()
+    envs = json.loads((study / "mosaic-mr-tau1" / "summary.json").read_text())["sub_environments"]
+    cells = ["%.3f" % (envs[e]["mean"] / optima[e]) for e in ("purple", "cyan", "blue", "green")]
+    assert "| MOSAIC-MR, tau = 1 s | %s |" % " | ".join(cells) in report
+    assert "purple 9.000, cyan 9.500, blue 8.500, green 8.000" in report
+    # A file that is not a reference: exit 2 with one line, no report.
+    ref.write_text(json.dumps({"sub_environments": {"purple": {}}}))
+    bad = tmp_path / "bad"
+    r = subprocess.run(analysis("plot", study, "--out", bad, "--reference", ref), env=python_env(), capture_output=True, text=True)
+    assert r.returncode == 2 and "not a reference.json" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (bad / "report.md").exists()
+
+
+def test_the_reference_beside_the_results_folder(tmp_path):
+    """Without --reference, FOLDER/../reference/reference.json is used when it exists."""
+    import sys
+
+    sys.path.insert(0, PYTHONPATH)
+    from mosaic_analysis import plot
+
+    run = tmp_path / "study"
+    run.mkdir()
+    assert plot.load_reference(run) is None
+    (tmp_path / "reference").mkdir()
+    (tmp_path / "reference" / "reference.json").write_text(json.dumps({"sub_environments": {"blue": {"optimum": 8.8}}}))
+    ref = plot.load_reference(run)
+    assert ref["optima"] == {"blue": 8.8} and ref["converged"] is False
 
 
 def test_a_single_run_folder(study, tmp_path):
