@@ -6,8 +6,9 @@ if(MOSAIC_BUILD_TESTS)
   target_link_libraries(mosaic_unit_tests PRIVATE mosaic_experiment mosaic_pendulum_reference mosaic_bridge mosaic_framework GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(mosaic_unit_tests PRIVATE MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MOSAIC_PENDULUM_BIN="$<TARGET_FILE:mosaic_pendulum>"
-                             MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>")
-  add_dependencies(mosaic_unit_tests mosaic_pendulum mosaic_walker)
+                             MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>"
+                             MOSAIC_REFERENCE_BIN="$<TARGET_FILE:mosaic_reference>")
+  add_dependencies(mosaic_unit_tests mosaic_pendulum mosaic_walker mosaic_reference)
   gtest_discover_tests(mosaic_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
   # Multi-process tests over DDS on loopback (the shipped loopback profile).

@@ -37,7 +37,7 @@ double Grid::speed(int j) const { return -speed_limit + j * h_speed(); }
 
 Grid::Cell Grid::locate(const Eigen::Vector2d& x) const {
   const double u = (wrap_angle(x[0]) + std::numbers::pi) / h_theta();
-  double iu = std::floor(u);
+  const double iu = std::floor(u);
   const double ft = std::clamp(u - iu, 0.0, 1.0);
   int i0 = static_cast<int>(iu) % n;
   if (i0 < 0) i0 += n;

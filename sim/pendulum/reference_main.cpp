@@ -265,15 +265,17 @@ int main(int argc, char** argv) {
 
   std::printf("Optimal expected cumulative reward of a %g s trial (%d steps), from the start distribution\n",
               config.task.trial_seconds, any.steps());
-  std::printf("%-7s %6s %10s %10s %10s %10s %22s\n", "sub-env", "grid", "optimum", "change", "81 actions", "more nodes",
-              "greedy policy (MC)");
+  const std::string more_actions = std::to_string(2 * actions - 1) + " torques",
+                    more_nodes = std::to_string(config.plant.noise_std > 0 ? 2 * quadrature + 1 : 1) + " nodes";
+  std::printf("%-7s %6s %10s %10s %12s %10s %22s\n", "sub-env", "grid", "optimum", "change", more_actions.c_str(),
+              more_nodes.c_str(), "greedy policy (MC)");
   for (const auto& r : results) {
     const auto& last = r.levels.back();
     const double change = r.levels.size() > 1 ? last.optimum - r.levels[r.levels.size() - 2].optimum : NAN;
     char pol[64] = "-";
     if (r.policy)
       std::snprintf(pol, sizeof pol, "%.4f +- %.4f", r.policy->mean_return, r.policy->std_return / std::sqrt(r.policy->trials));
-    std::printf("%-7s %6d %10.4f %+10.4f %+10.4f %+10.4f %22s\n", sim::name(r.env), last.grid, last.optimum, change,
+    std::printf("%-7s %6d %10.4f %+10.4f %+12.4f %+10.4f %22s\n", sim::name(r.env), last.grid, last.optimum, change,
                 r.action_refinement->optimum - last.optimum,
                 r.quadrature_refinement ? r.quadrature_refinement->optimum - last.optimum : 0.0, pol);
   }

@@ -3,9 +3,15 @@
 #include "sim/pendulum/reference.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <functional>
 #include <numbers>
 #include <random>
@@ -239,6 +245,49 @@ TEST(ReferenceSolve, RejectsBadSettings) {
   s = {};
   p.task.initial_theta_dot_range = 4 * kPi;  // beyond the over-rotation speed
   EXPECT_THROW(ref::solve(p, s), std::invalid_argument);
+}
+
+// The command line: a tiny run writes reference.json with the optimum of
+// each sub-environment asked for; bad input is one line, status 2, no file.
+struct CliRun {
+  int status;
+  std::string err;
+};
+
+CliRun run_reference(const std::string& args, const std::filesystem::path& dir) {
+  const std::string cmd = std::string(MOSAIC_REFERENCE_BIN) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
+                          (dir / "stderr").string() + " </dev/null";
+  const int raw = std::system(cmd.c_str());
+  std::ifstream in(dir / "stderr");
+  std::stringstream err;
+  err << in.rdbuf();
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, err.str()};
+}
+
+TEST(ReferenceCli, WritesTheOptimumAndRejectsBadInput) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("mosaic-reference-cli-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string config = std::string("--config ") + MOSAIC_SOURCE_DIR + "/launch_scripts/pendulum.yaml";
+  const CliRun ok = run_reference(config + " --out " + (dir / "ok").string() +
+                                      " --grid 11 --max-grid 21 --min-grids 2 --actions 5 --quadrature 2"
+                                      " --policy-trials 4 --sub-environment blue --tolerance 100",
+                                  dir);
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  std::ifstream in(dir / "ok" / "reference.json");
+  std::stringstream json;
+  json << in.rdbuf();
+  EXPECT_NE(json.str().find("\"blue\": {\n      \"optimum\": "), std::string::npos) << json.str();
+  EXPECT_EQ(json.str().find("\"purple\""), std::string::npos);
+  EXPECT_NE(json.str().find("\"levels\": [{\"grid\": 11,"), std::string::npos);
+
+  const CliRun bad = run_reference(config + " --out " + (dir / "bad").string() + " --actions 1", dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_NE(bad.err.find("--actions expects an integer >= 2"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "reference.json"));
+  fs::remove_all(dir);
 }
 
 }  // namespace
