@@ -3,11 +3,12 @@ if(MOSAIC_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB MOSAIC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
   add_executable(mosaic_unit_tests ${MOSAIC_UNIT_TESTS})
-  target_link_libraries(mosaic_unit_tests PRIVATE mosaic_task_pendulum mosaic_task_walker mosaic_bridge mosaic_framework GTest::gtest GTest::gtest_main Threads::Threads)
+  target_link_libraries(mosaic_unit_tests PRIVATE mosaic_task_pendulum mosaic_task_walker mosaic_pendulum_reference mosaic_bridge mosaic_framework GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(mosaic_unit_tests PRIVATE MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MOSAIC_PENDULUM_BIN="$<TARGET_FILE:mosaic_pendulum>"
-                             MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>")
-  add_dependencies(mosaic_unit_tests mosaic_pendulum mosaic_walker)
+                             MOSAIC_WALKER_BIN="$<TARGET_FILE:mosaic_walker>"
+                             MOSAIC_REFERENCE_BIN="$<TARGET_FILE:mosaic_reference>")
+  add_dependencies(mosaic_unit_tests mosaic_pendulum mosaic_walker mosaic_reference)
   gtest_discover_tests(mosaic_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
   # Multi-process tests over DDS on loopback (the shipped loopback profile).

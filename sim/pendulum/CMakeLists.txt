@@ -25,3 +25,10 @@ mosaic_component(pendulum
   COMPONENTS mosaic::PendulumPlant mosaic::PendulumAgent mosaic::Recorder
   TASKS pendulum
   LINK mosaic_task_pendulum)
+
+# The optimal reference (issue 13, item 4): the dynamic programme over the
+# plant's own step (no I/O) and its command line, which reads the experiment YAML.
+add_library(mosaic_pendulum_reference STATIC reference.cpp)
+target_link_libraries(mosaic_pendulum_reference PUBLIC mosaic_task_pendulum Threads::Threads)
+add_executable(mosaic_reference reference_main.cpp)
+target_link_libraries(mosaic_reference PRIVATE mosaic_pendulum_reference)
