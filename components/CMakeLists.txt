@@ -15,6 +15,7 @@ add_library(mosaic_core STATIC
   core/src/responsibility.cpp
   core/src/spatial_prior.cpp
   core/src/local_model_bank.cpp
+  core/src/local_model_state.cpp
   core/src/reward_module_bank.cpp
   core/src/forward_module_bank.cpp
   core/src/ngnet.cpp
@@ -29,7 +30,8 @@ target_link_libraries(mosaic_core PUBLIC Eigen3::Eigen)
 add_library(mosaic_task_support STATIC
   task/src/yaml_reader.cpp
   task/src/experiment_io.cpp
-  task/src/pretraining_data.cpp)
+  task/src/pretraining_data.cpp
+  task/src/modules_file.cpp)
 target_include_directories(mosaic_task_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/task/include)
 target_link_libraries(mosaic_task_support PUBLIC mosaic_core yaml-cpp)
 

@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <cstdio>
+#include <filesystem>
+#include <map>
 #include <tuple>
 
 #include "pendulum_agents.hpp"
 #include "framework/seed_cache.hpp"
+#include "mosaic/task/modules_file.hpp"
 
 namespace mosaic {
 
@@ -64,9 +68,53 @@ PretrainKey pretrain_key(const PendulumRun& run, int seed) {
   const auto& p = run.pretraining;
   return std::make_tuple(run.config.source, p.trials, p.trial_seconds, p.em_iterations, p.restarts, seed);
 }
-PretrainedModules pretrain_seed(const PendulumRun& run, int seed) {
+PretrainedModules compute_seed(const PendulumRun& run, int seed) {
   std::mt19937_64 rng = seed_stream(seed, 1);
   return pretrain_pendulum_modules(run.config, run.pretraining, rng);
+}
+Eigen::MatrixXd scalar(double v) { return Eigen::MatrixXd::Constant(1, 1, v); }
+double scalar_of(const std::map<std::string, Eigen::MatrixXd>& extras, const std::string& name, const std::string& file) {
+  const auto it = extras.find(name);
+  if (it == extras.end() || it->second.size() != 1) throw ModulesFileError(file + ": has no scalar '" + name + "'");
+  return it->second(0, 0);
+}
+/// Seed `seed`'s modules from the modules folder (modules_file.hpp) when an
+/// earlier process made them for the same experiment file, pretraining amounts
+/// and seed, else pretrained here and written there for the next process.
+PretrainedModules pretrain_seed(const PendulumRun& run, int seed) {
+  const std::string dir = modules_dir();
+  if (dir.empty()) return compute_seed(run, seed);
+  const PretrainingParams& a = run.pretraining;
+  char amounts[160];
+  std::snprintf(amounts, sizeof amounts, "trials=%d trial_seconds=%a em_iterations=%d restarts=%d", a.trials,
+                a.trial_seconds, a.em_iterations, a.restarts);
+  const ModulesHeader header{"pendulum", modules_key("pendulum", run.config.source, amounts, seed), seed};
+  const std::string path =
+      (std::filesystem::path(dir) / ("pendulum-" + header.key + "-s" + std::to_string(seed) + ".modules")).string();
+  PretrainedModules m{RewardModuleBank(pendulum_state_space(), 1, run.config.reward),
+                      ForwardModuleBank(pendulum_state_space(), 1, run.config.forward), {}, {}, 0.0, 0.0, 0};
+  load_or_make(
+      path,
+      [&] {
+        const auto extras = read_modules_file(path, header, {{"reward", &m.reward.bank_for_test()}, {"forward", &m.forward.bank_for_test()}});
+        for (const char* t : {"reward_responsibility", "forward_responsibility"})
+          if (!extras.count(t)) throw ModulesFileError(path + ": has no matrix '" + t + "'");
+        m.reward_responsibility = extras.at("reward_responsibility");
+        m.forward_responsibility = extras.at("forward_responsibility");
+        m.reward_log_evidence = scalar_of(extras, "reward_log_evidence", path);
+        m.forward_log_evidence = scalar_of(extras, "forward_log_evidence", path);
+        m.samples = static_cast<int>(scalar_of(extras, "samples", path));
+      },
+      [&] { m = compute_seed(run, seed); },
+      [&] {
+        write_modules_file(path, header, {{"reward", &m.reward.bank()}, {"forward", &m.forward.bank()}},
+                           {{"reward_responsibility", m.reward_responsibility},
+                            {"forward_responsibility", m.forward_responsibility},
+                            {"reward_log_evidence", scalar(m.reward_log_evidence)},
+                            {"forward_log_evidence", scalar(m.forward_log_evidence)},
+                            {"samples", scalar(m.samples)}});
+      });
+  return m;
 }
 }  // namespace
 

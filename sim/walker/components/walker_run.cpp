@@ -1,9 +1,12 @@
 #include "walker_run.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 
 #include "framework/seed_cache.hpp"
+#include "mosaic/task/modules_file.hpp"
 
 namespace mosaic {
 
@@ -43,23 +46,67 @@ SeedCache<ModulesKey, WalkerModules>& modules_cache() {
   static SeedCache<ModulesKey, WalkerModules> cache;
   return cache;
 }
-ModulesKey modules_key(const WalkerRun& run, int seed) {
+ModulesKey cache_key(const WalkerRun& run, int seed) {
   const WalkerPretraining& q = run.pretraining;
   return {run.config.source,  q.episodes,        q.em_iterations,       q.restarts,
           q.episode_seconds,  q.action_hold,     q.angle_range,         q.stance_rate_range,
           q.swing_rate_range, run.config.lqr.tau, seed};
 }
+Eigen::MatrixXd scalar(double v) { return Eigen::MatrixXd::Constant(1, 1, v); }
+
+/// Seed `seed`'s modules from the modules folder (modules_file.hpp) when an
+/// earlier process made them for the same experiment file, pretraining amounts
+/// and seed, else pretrained here and written there. The LQR-derived value
+/// modules are derived from the loaded banks with this run's tau.
+WalkerModules load_or_pretrain(const WalkerRun& run, int seed) {
+  const std::string dir = modules_dir();
+  if (dir.empty()) return pretrain_walker(run.config, run.pretraining, seed);
+  const WalkerPretraining& q = run.pretraining;
+  char amounts[320];
+  std::snprintf(amounts, sizeof amounts,
+                "episodes=%d episode_seconds=%a action_hold=%a angle_range=%a stance_rate_range=%a swing_rate_range=%a "
+                "em_iterations=%d restarts=%d",
+                q.episodes, q.episode_seconds, q.action_hold, q.angle_range, q.stance_rate_range, q.swing_rate_range,
+                q.em_iterations, q.restarts);
+  const ModulesHeader header{"walker", modules_key("walker", run.config.source, amounts, seed), seed};
+  const std::string path =
+      (std::filesystem::path(dir) / ("walker-" + header.key + "-s" + std::to_string(seed) + ".modules")).string();
+  WalkerModules m;
+  m.reward = RewardModuleBank(walker_state_space(), 1, run.config.reward);
+  m.forward = ForwardModuleBank(walker_state_space(), 1, run.config.forward);
+  load_or_make(
+      path,
+      [&] {
+        const auto extras =
+            read_modules_file(path, header, {{"reward", &m.reward.bank_for_test()}, {"forward", &m.forward.bank_for_test()}});
+        for (const char* t : {"reward_by_swing", "forward_by_swing", "samples"})
+          if (!extras.count(t)) throw ModulesFileError(path + ": has no matrix '" + t + "'");
+        m.reward_by_swing = extras.at("reward_by_swing");
+        m.forward_by_swing = extras.at("forward_by_swing");
+        m.samples = static_cast<int>(extras.at("samples")(0, 0));
+        m.rl = derive_lqr_modules(m.reward, m.forward, run.config.lqr);
+      },
+      [&] { m = pretrain_walker(run.config, run.pretraining, seed); },
+      [&] {
+        write_modules_file(path, header, {{"reward", &m.reward.bank()}, {"forward", &m.forward.bank()}},
+                           {{"reward_by_swing", m.reward_by_swing},
+                            {"forward_by_swing", m.forward_by_swing},
+                            {"samples", scalar(m.samples)}});
+      });
+  return m;
+}
+
 }  // namespace
 
 const WalkerModules& walker_modules(const WalkerRun& run, int seed) {
-  return modules_cache().get(modules_key(run, seed), [&] { return pretrain_walker(run.config, run.pretraining, seed); });
+  return modules_cache().get(cache_key(run, seed), [&] { return load_or_pretrain(run, seed); });
 }
 
 void pretrain_all(const WalkerRun& run) {
   std::vector<ModulesKey> keys;
-  for (int s = run.config.first_seed; s < run.config.first_seed + run.config.seeds; ++s) keys.push_back(modules_key(run, s));
+  for (int s = run.config.first_seed; s < run.config.first_seed + run.config.seeds; ++s) keys.push_back(cache_key(run, s));
   modules_cache().compute_all(keys, [&](const ModulesKey& k) {
-    return pretrain_walker(run.config, run.pretraining, k.seed);
+    return load_or_pretrain(run, k.seed);
   });
 }
 

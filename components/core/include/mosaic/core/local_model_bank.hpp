@@ -113,6 +113,23 @@ class LocalModelBank {
   Eigen::VectorXd origin(int m) const;
   void set_module(int m, const Eigen::VectorXd& centre, const Eigen::MatrixXd& covariance, const Eigen::MatrixXd& W);
 
+  /// Module m's learned model as a whole, for saving and loading: the spatial
+  /// prior (Eq 6 / 16), the weights (Eq 8) and Eq 10's running statistics
+  /// <z z^T> (lower triangle current) and <y z^T>. The rest of the bank is
+  /// per-run scratch (temporal continuity restarts every trial).
+  struct ModuleState {
+    Eigen::VectorXd centre;       // spatial coordinates (empty without a spatial prior)
+    Eigen::MatrixXd covariance;   // spatial x spatial
+    Eigen::MatrixXd W;            // q x p
+    Eigen::MatrixXd Szz, Syz;     // p x p, q x p
+  };
+  ModuleState module_state(int m) const;
+  /// Restores module m exactly (bit for bit: the prior's precision is
+  /// derived from the covariance as fit() derives it). Throws
+  /// std::invalid_argument naming the part whose shape does not fit the bank.
+  void set_module_state(int m, const ModuleState& s);
+  int feature_dim() const { return feature_dim_; }
+
  private:
   void features_at(int m, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                    Eigen::Ref<Eigen::VectorXd> z) const;
