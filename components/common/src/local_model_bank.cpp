@@ -67,23 +67,48 @@ void LocalModelBank::set_module(int m, const Eigen::VectorXd& centre, const Eige
 void LocalModelBank::features_at(int m, const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> z) const {
   // Deviation from the module origin; coordinates outside the spatial prior are
-  // taken as they are (origin 0), wrapped when periodic.
-  Eigen::VectorXd& d = d_;
-  for (int i = 0; i < space_.dim(); ++i) d[i] = space_.periodic[i] ? wrap_angle(x[i]) : x[i];
+  // taken as they are (origin 0), wrapped when periodic. Only the coordinates z
+  // reads (features.state_dims) are formed; the values are those of
+  // PolynomialFeatures::compute on the full deviation, bit for bit (this runs
+  // for every module at every sample of every EM iteration).
+  const PolynomialFeatures& f = params_.features;
   const auto& dims = spatial_[m].dims();
-  for (size_t i = 0; i < dims.size(); ++i) {
-    const double diff = x[dims[i]] - spatial_[m].centre()[static_cast<Eigen::Index>(i)];
-    d[dims[i]] = space_.periodic[dims[i]] ? wrap_angle(diff) : diff;
+  const Eigen::VectorXd& centre = spatial_[m].centre();
+  const int s = static_cast<int>(f.state_dims.size());
+  // z = [1, d_s, d_s,i d_s,j (i <= j), u]; d_s is written straight into z[1..s].
+  double* __restrict out = z.data();
+  out[0] = 1.0;
+  for (int k = 0; k < s; ++k) {
+    const int dim = f.state_dims[k];
+    int in_prior = -1;  // the last entry wins, as when the deviation is written coordinate by coordinate
+    for (size_t i = 0; i < dims.size(); ++i)
+      if (dims[i] == dim) in_prior = static_cast<int>(i);
+    const double v = in_prior >= 0 ? x[dim] - centre[in_prior] : x[dim];
+    out[1 + k] = space_.periodic[dim] ? wrap_angle(v) : v;
   }
-  params_.features.compute(d, u, z);
+  int k = 1 + s;
+  if (f.degree == 2)
+    for (int i = 0; i < s; ++i)
+      for (int j = i; j < s; ++j) out[k++] = out[1 + i] * out[1 + j];
+  if (f.action)
+    for (Eigen::Index a = 0; a < u.size(); ++a) out[k++] = u[a];
 }
 
 void LocalModelBank::predict(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                              Eigen::Ref<Eigen::MatrixXd> Y) const {
+  // Y_m = W_m z, summed over the features in order from 0 as Eigen's
+  // column-major matrix-vector product does ((0 + W_0 z_0) + W_1 z_1 ...,
+  // then added to the zeroed result), so the values are the same bits.
+  const int p = feature_dim_, q = output_dim_;
   for (int m = 0; m < modules(); ++m) {
     auto z = Z_.col(m);
     features_at(m, x, u, z);
-    Y.col(m).noalias() = W_[m] * z;
+    const Eigen::MatrixXd& W = W_[m];
+    for (int r = 0; r < q; ++r) {
+      double c = 0.0;
+      for (int j = 0; j < p; ++j) c += W(r, j) * z[j];
+      Y(r, m) = c + 0.0;
+    }
   }
 }
 
@@ -184,18 +209,35 @@ double LocalModelBank::e_step(const TransitionData& data, Eigen::MatrixXd& lambd
   return evidence;
 }
 
-void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& lambda) {
+void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& lambda, const Eigen::MatrixXd& sin_x,
+                            const Eigen::MatrixXd& cos_x) {
+  const int p = feature_dim_, q = output_dim_;
   for (int m = 0; m < modules(); ++m) {
     const Eigen::VectorXd w = lambda.row(m).transpose();
-    if (!params_.spatial_dims.empty()) spatial_[m].fit(data.X, w, params_.min_spatial_variance);  // Eq 7
+    if (!params_.spatial_dims.empty())
+      spatial_[m].fit(data.X, w, params_.min_spatial_variance, sin_x, cos_x);  // Eq 7
     // Eqs 8-9: W = <y z^T> <z z^T>^-1 with responsibility-weighted sums.
+    // The sums are written out in the order of Eigen's rank-1 update
+    // (S(j, i) += (w z_i) z_j, lower triangle) and outer product
+    // (Syz(r, j) += z_j (w y_r)), which they replace for the same bits.
     Eigen::MatrixXd Szz = params_.ridge * Eigen::MatrixXd::Identity(feature_dim_, feature_dim_);
     Eigen::MatrixXd Syz = Eigen::MatrixXd::Zero(output_dim_, feature_dim_);
+    double* __restrict S = Szz.data();
+    double* __restrict R = Syz.data();
     for (int t = 0; t < data.size(); ++t) {
-      if (w[t] < 1e-12) continue;
+      const double wt = w[t];
+      if (wt < 1e-12) continue;
       features_at(m, data.X.col(t), data.U.col(t), z_);
-      Szz.selfadjointView<Eigen::Lower>().rankUpdate(z_, w[t]);
-      Syz.noalias() += w[t] * data.Y.col(t) * z_.transpose();
+      const double* z = z_.data();
+      for (int i = 0; i < p; ++i) {
+        const double wz = wt * z[i];
+        for (int j = i; j < p; ++j) S[i * p + j] += wz * z[j];
+      }
+      const double* y = data.Y.col(t).data();
+      double wy[kMaxFeatures];
+      for (int r = 0; r < q; ++r) wy[r] = wt * y[r];
+      for (int j = 0; j < p; ++j)
+        for (int r = 0; r < q; ++r) R[j * q + r] += z[j] * wy[r];
     }
     Szz.triangularView<Eigen::Upper>() = Szz.transpose();
     W_[m] = Szz.ldlt().solve(Syz.transpose()).transpose();
@@ -216,6 +258,17 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
   std::vector<Eigen::MatrixXd> best_W = W_, best_Szz = Szz_, best_Syz = Syz_;
   std::gamma_distribution<double> gamma(1.0, 1.0);
   std::uniform_int_distribution<int> pick(0, data.size() - 1);
+  const int n_spatial = static_cast<int>(params_.spatial_dims.size());
+  Eigen::MatrixXd sin_x(n_spatial, data.size()), cos_x(n_spatial, data.size());
+  for (int i = 0; i < n_spatial; ++i)
+    if (space_.periodic[params_.spatial_dims[i]]) {
+      sin_x.row(i) = data.X.row(params_.spatial_dims[i]).array().sin();
+      cos_x.row(i) = data.X.row(params_.spatial_dims[i]).array().cos();
+    }
+  // The responsibilities of the best E-step: the final E-step on the kept
+  // parameters would compute exactly these (every E-step starts from a reset
+  // signal), so they are kept instead of recomputed.
+  Eigen::MatrixXd best_lambda;
   for (int r = 0; r < std::max(1, restarts); ++r) {
     // Start: each trial gets random module weights (Dirichlet(1)), each module
     // a random data point as its centre; responsibilities are their product
@@ -240,7 +293,7 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
       }
       lambda.col(t) /= std::max(lambda.col(t).sum(), 1e-300);
     }
-    m_step(data, lambda);
+    m_step(data, lambda, sin_x, cos_x);
     // With the temporal-continuity prior the iteration is not a true EM and
     // the evidence need not rise monotonically: keep the best parameters seen.
     double evidence = -std::numeric_limits<double>::infinity();
@@ -253,9 +306,10 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
         best_W = W_;
         best_Szz = Szz_;
         best_Syz = Syz_;
+        if (lambda_out) best_lambda = lambda;
       }
       if (it == iterations || std::abs(evidence - previous) < tolerance * std::abs(evidence)) break;
-      m_step(data, lambda);
+      m_step(data, lambda, sin_x, cos_x);
     }
   }
   spatial_ = best_spatial;
@@ -263,8 +317,15 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
   Szz_ = best_Szz;
   Syz_ = best_Syz;
   if (lambda_out) {
-    lambda_out->resize(M, data.size());
-    e_step(data, *lambda_out);
+    if (best_lambda.cols() == data.size() && !data.trial_start.empty() && data.trial_start.front() == 0) {
+      *lambda_out = std::move(best_lambda);
+      // Leave predictions() and the features as that E-step would: at the last sample.
+      const int last = data.size() - 1;
+      predict(data.X.col(last), data.U.col(last), predictions_);
+    } else {  // no E-step beat -inf
+      lambda_out->resize(M, data.size());
+      e_step(data, *lambda_out);
+    }
   }
   return best;
 }

@@ -22,7 +22,9 @@ double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
   }
   double sum = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double w = std::isnan(log_w[i]) ? 0.0 : std::exp(log_w[i] - top);
+    // The largest entries give exp(0) = 1 exactly: no call for them.
+    const double diff = log_w[i] - top;
+    const double w = std::isnan(diff) ? 0.0 : diff == 0.0 ? 1.0 : std::exp(diff);
     p[i] = w;
     sum += w;
   }

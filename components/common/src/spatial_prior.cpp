@@ -53,25 +53,47 @@ double SpatialPrior::log_density(const Eigen::Ref<const Eigen::VectorXd>& x) con
 
 void SpatialPrior::fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::VectorXd>& w,
                        double min_variance) {
+  Eigen::MatrixXd sin_x(dim(), X.cols()), cos_x(dim(), X.cols());
+  for (int i = 0; i < dim(); ++i)
+    if (periodic_[i]) {
+      sin_x.row(i) = X.row(dims_[i]).array().sin();
+      cos_x.row(i) = X.row(dims_[i]).array().cos();
+    }
+  fit(X, w, min_variance, sin_x, cos_x);
+}
+
+void SpatialPrior::fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::VectorXd>& w,
+                       double min_variance, const Eigen::Ref<const Eigen::MatrixXd>& sin_x,
+                       const Eigen::Ref<const Eigen::MatrixXd>& cos_x) {
   const double total = w.sum();
   if (!(total > 1e-12)) return;  // no data for this module: keep its prior
+  const Eigen::Index N = X.cols();
   Eigen::VectorXd c(dim());
   for (int i = 0; i < dim(); ++i) {
     const auto row = X.row(dims_[i]);
     if (periodic_[i]) {
-      c[i] = std::atan2((row.array().sin() * w.transpose().array()).sum(),
-                        (row.array().cos() * w.transpose().array()).sum());
+      // sum_n sin(x_n) w_n, summed from n = 0 in order (as Eigen sums the
+      // unvectorised sin expression), and the same for cos.
+      double ss = sin_x(i, 0) * w[0], cs = cos_x(i, 0) * w[0];
+      for (Eigen::Index n = 1; n < N; ++n) {
+        ss += sin_x(i, n) * w[n];
+        cs += cos_x(i, n) * w[n];
+      }
+      c[i] = std::atan2(ss, cs);
     } else {
       c[i] = row.dot(w) / total;
     }
   }
   centre_ = c;
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(dim(), dim());
-  Eigen::VectorXd d(dim());
-  for (Eigen::Index n = 0; n < X.cols(); ++n) {
+  Eigen::VectorXd d(dim()), wd(dim());
+  for (Eigen::Index n = 0; n < N; ++n) {
     if (w[n] == 0.0) continue;
     deviation(X.col(n), d);
-    S.noalias() += w[n] * d * d.transpose();
+    // S += w d d^T in the order of Eigen's outer product: S(a, b) += d_b (w d_a).
+    for (int a = 0; a < dim(); ++a) wd[a] = w[n] * d[a];
+    for (int b = 0; b < dim(); ++b)
+      for (int a = 0; a < dim(); ++a) S(a, b) += d[b] * wd[a];
   }
   S /= total;
   for (int i = 0; i < dim(); ++i) S(i, i) = std::max(S(i, i), min_variance);

@@ -118,7 +118,10 @@ class LocalModelBank {
                    Eigen::Ref<Eigen::VectorXd> z) const;
   void spatial_log_prior(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const;
   double e_step(const TransitionData& data, Eigen::MatrixXd& lambda);
-  void m_step(const TransitionData& data, const Eigen::MatrixXd& lambda);
+  /// sin_x, cos_x: sin and cos of data.X's spatial coordinates (rows in the
+  /// order of spatial_dims), formed once per fit_em for the circular means.
+  void m_step(const TransitionData& data, const Eigen::MatrixXd& lambda, const Eigen::MatrixXd& sin_x,
+              const Eigen::MatrixXd& cos_x);
   void online_update(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                      const Eigen::Ref<const Eigen::VectorXd>& y);
   void solve_normal_equations(int m);

@@ -36,6 +36,12 @@ class SpatialPrior {
   /// proper density. X: samples as columns (full state); w: responsibilities.
   void fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::VectorXd>& w,
            double min_variance);
+  /// The same estimate with sin and cos of X's rows dims() given (dim() x N
+  /// each; rows of non-periodic coordinates are not read): for repeated fits
+  /// over the same samples (EM).
+  void fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::VectorXd>& w,
+           double min_variance, const Eigen::Ref<const Eigen::MatrixXd>& sin_x,
+           const Eigen::Ref<const Eigen::MatrixXd>& cos_x);
 
  private:
   std::vector<bool> periodic_;  // per selected coordinate
