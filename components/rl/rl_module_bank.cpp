@@ -10,20 +10,42 @@ namespace {
 /// W [c, c'] in one pass over W (column-major): wc = W c, wdc = W c'.
 /// Hand-written because Eigen routes a 15 x 15 by 15 x 2 product through its
 /// general GEMM kernel, whose packing costs more than the arithmetic here.
-void times_basis(const Eigen::MatrixXd& W, const NGNetBasis& b, Eigen::VectorXd& wc, Eigen::VectorXd& wdc) {
-  const Eigen::Index rows = W.rows(), cols = W.cols();
-  wc.setZero(rows);
-  wdc.setZero(rows);
-  double* __restrict pc = wc.data();
-  double* __restrict pd = wdc.data();
+/// The loops over W are element by element (each entry of W, W c and W c'
+/// sees the same multiplications and additions in the same order at any
+/// vector width), so they are also compiled for AVX2, chosen at load time
+/// where the CPU has it; without FMA, which would round differently.
+[[gnu::target_clones("avx2", "default")]] void times_basis_kernel(const double* __restrict W, Eigen::Index rows,
+                                                                  Eigen::Index cols, const double* __restrict c,
+                                                                  const double* __restrict dc, double* __restrict pc,
+                                                                  double* __restrict pd) {
+  for (Eigen::Index i = 0; i < rows; ++i) pc[i] = pd[i] = 0.0;
   for (Eigen::Index j = 0; j < cols; ++j) {
-    const double* __restrict col = W.data() + j * rows;
-    const double cj = b.c[j], dcj = b.dc[j];
+    const double* __restrict col = W + j * rows;
+    const double cj = c[j], dcj = dc[j];
     for (Eigen::Index i = 0; i < rows; ++i) {
       pc[i] += col[i] * cj;
       pd[i] += col[i] * dcj;
     }
   }
+}
+
+/// W -= left c^T + right c'^T, one pass over W (column-major, rows x cols).
+[[gnu::target_clones("avx2", "default")]] void rank2_update_kernel(double* __restrict W, Eigen::Index rows,
+                                                                   Eigen::Index cols, const double* __restrict left,
+                                                                   const double* __restrict right,
+                                                                   const double* __restrict c,
+                                                                   const double* __restrict dc) {
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    double* __restrict col = W + j * rows;
+    const double cj = c[j], dcj = dc[j];
+    for (Eigen::Index i = 0; i < rows; ++i) col[i] -= left[i] * cj + right[i] * dcj;
+  }
+}
+
+void times_basis(const Eigen::MatrixXd& W, const NGNetBasis& b, Eigen::VectorXd& wc, Eigen::VectorXd& wdc) {
+  wc.resize(W.rows());
+  wdc.resize(W.rows());
+  times_basis_kernel(W.data(), W.rows(), W.cols(), b.c.data(), b.dc.data(), wc.data(), wdc.data());
 }
 
 }  // namespace
@@ -114,12 +136,7 @@ void RLModuleBank::learn(const Eigen::VectorXd& lambda) {
     // W -= step [(-a/tau + xd0 a') c^T + xd1 a c'^T], one pass over W.
     left_ = step * (-inv_tau * b.a + xd[0] * b.da);
     right_ = (step * xd[1]) * b.a;
-    const Eigen::Index rows = W_[k].rows(), cols = W_[k].cols();
-    for (Eigen::Index j = 0; j < cols; ++j) {
-      double* __restrict col = W_[k].data() + j * rows;
-      const double cj = b.c[j], dcj = b.dc[j];
-      for (Eigen::Index i = 0; i < rows; ++i) col[i] -= left_[i] * cj + right_[i] * dcj;
-    }
+    rank2_update_kernel(W_[k].data(), W_[k].rows(), W_[k].cols(), left_.data(), right_.data(), b.c.data(), b.dc.data());
     if (proj_valid_) {
       // (W - L c^T - R c'^T) p = W p - L (c . p) - R (c' . p) for p = proj_c_, proj_dc_.
       const double cc = b.c.dot(proj_c_), dcc = b.dc.dot(proj_c_);

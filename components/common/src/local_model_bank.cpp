@@ -187,7 +187,64 @@ void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
     Eigen::MatrixXd& R = Syz_[m];
     for (int j = 0; j < p; ++j)
       for (int r = 0; r < q; ++r) R(r, j) = keep * R(r, j) + w * y[r] * z[j];
-    solve_normal_equations(m);
+  }
+  // Eq 8 re-solved for every module: the operations of solve_normal_equations,
+  // four modules side by side (lane b is module m0 + b) so that their square
+  // roots and divisions overlap instead of forming one long chain; unused
+  // lanes work on a dummy identity system.
+  constexpr int B = 4;
+  double dummy_S[kMaxFeatures * kMaxFeatures] = {}, dummy_R[kMaxFeatures * kMaxFeatures] = {},
+         dummy_W[kMaxFeatures * kMaxFeatures];
+  for (int i = 0; i < p; ++i) dummy_S[i * p + i] = 1.0;
+  const double ridge = params_.ridge;
+  for (int m0 = 0; m0 < modules(); m0 += B) {
+    const double* S[B];
+    const double* R[B];
+    double* W[B];
+    for (int b = 0; b < B; ++b) {
+      const bool used = m0 + b < modules();
+      S[b] = used ? Szz_[m0 + b].data() : dummy_S;
+      R[b] = used ? Syz_[m0 + b].data() : dummy_R;
+      W[b] = used ? W_[m0 + b].data() : dummy_W;
+    }
+    double L[kMaxFeatures][kMaxFeatures][B], inv_diag[kMaxFeatures][B];
+    for (int j = 0; j < p; ++j) {
+      double d[B];
+      for (int b = 0; b < B; ++b) d[b] = S[b][j * p + j] + ridge;
+      for (int k = 0; k < j; ++k)
+        for (int b = 0; b < B; ++b) d[b] -= L[j][k][b] * L[j][k][b];
+      for (int b = 0; b < B; ++b) {
+        L[j][j][b] = std::sqrt(std::max(d[b], 1e-300));
+        inv_diag[j][b] = 1.0 / L[j][j][b];
+      }
+      for (int i = j + 1; i < p; ++i) {
+        double sum[B];
+        for (int b = 0; b < B; ++b) sum[b] = S[b][j * p + i];
+        for (int k = 0; k < j; ++k)
+          for (int b = 0; b < B; ++b) sum[b] -= L[i][k][b] * L[j][k][b];
+        for (int b = 0; b < B; ++b) L[i][j][b] = sum[b] * inv_diag[j][b];
+      }
+    }
+    double yv[kMaxFeatures][B], wv[kMaxFeatures][B];
+    for (int r = 0; r < q; ++r) {
+      // L y = Syz(r, :)^T, then L^T w = y.
+      for (int i = 0; i < p; ++i) {
+        double sum[B];
+        for (int b = 0; b < B; ++b) sum[b] = R[b][i * q + r];
+        for (int k = 0; k < i; ++k)
+          for (int b = 0; b < B; ++b) sum[b] -= L[i][k][b] * yv[k][b];
+        for (int b = 0; b < B; ++b) yv[i][b] = sum[b] * inv_diag[i][b];
+      }
+      for (int i = p - 1; i >= 0; --i) {
+        double sum[B];
+        for (int b = 0; b < B; ++b) sum[b] = yv[i][b];
+        for (int k = i + 1; k < p; ++k)
+          for (int b = 0; b < B; ++b) sum[b] -= L[k][i][b] * wv[k][b];
+        for (int b = 0; b < B; ++b) wv[i][b] = sum[b] * inv_diag[i][b];
+      }
+      for (int i = 0; i < p; ++i)
+        for (int b = 0; b < B; ++b) W[b][i * q + r] = wv[i][b];
+    }
   }
 }
 
