@@ -16,13 +16,21 @@ Arbiter::Arbiter(const ArbiterParams& p) : params_(p), signal_(p.rl_modules, p.r
 }
 
 const Eigen::VectorXd& Arbiter::selection_frequency(const Eigen::VectorXd& lambda_r, const Eigen::VectorXd& lambda_f) {
-  const int F = params_.forward_modules;
-  frequency_.setZero();
+  // Written out in the order Eigen evaluates the row sums (from column 0 on)
+  // and the scaled row additions, without its per-cell expression set-up.
+  const int F = params_.forward_modules, K = params_.rl_modules;
+  const Eigen::Index cells = counts_.rows();
+  const double* counts = counts_.data();  // column-major: counts(cell, k) = counts[k * cells + cell]
+  double* f = frequency_.data();
+  for (int k = 0; k < K; ++k) f[k] = 0.0;
   for (int j = 0; j < params_.reward_modules; ++j)
     for (int i = 0; i < F; ++i) {
       const int cell = j * F + i;
       pair_[cell] = lambda_r[j] * lambda_f[i];
-      frequency_ += (pair_[cell] / counts_.row(cell).sum()) * counts_.row(cell).transpose();
+      double total = counts[cell];
+      for (int k = 1; k < K; ++k) total += counts[k * cells + cell];
+      const double share = pair_[cell] / total;
+      for (int k = 0; k < K; ++k) f[k] += share * counts[k * cells + cell];
     }
   return frequency_;
 }

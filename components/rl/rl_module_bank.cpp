@@ -129,6 +129,14 @@ void RLModuleBank::learn(const Eigen::VectorXd& lambda) {
   // xdot_hat, which is what is used, so that Eq 26 holds exactly.)
   const double inv_tau = 1.0 / params_.tau;
   const NGNetBasis& b = td_basis_;
+  // The basis products of the projection update are the same for every module.
+  double cc = 0.0, dcc = 0.0, cdc = 0.0, dcdc = 0.0;
+  if (proj_valid_) {
+    cc = b.c.dot(proj_c_);
+    dcc = b.dc.dot(proj_c_);
+    cdc = b.c.dot(proj_dc_);
+    dcdc = b.dc.dot(proj_dc_);
+  }
   for (int k = 0; k < modules(); ++k) {
     const double step = params_.learning_rate * params_.dt * lambda[k] * delta_[k];
     if (step == 0.0) continue;
@@ -139,8 +147,6 @@ void RLModuleBank::learn(const Eigen::VectorXd& lambda) {
     rank2_update_kernel(W_[k].data(), W_[k].rows(), W_[k].cols(), left_.data(), right_.data(), b.c.data(), b.dc.data());
     if (proj_valid_) {
       // (W - L c^T - R c'^T) p = W p - L (c . p) - R (c' . p) for p = proj_c_, proj_dc_.
-      const double cc = b.c.dot(proj_c_), dcc = b.dc.dot(proj_c_);
-      const double cdc = b.c.dot(proj_dc_), dcdc = b.dc.dot(proj_dc_);
       proj_wc_[k] -= left_ * cc + right_ * dcc;
       proj_wdc_[k] -= left_ * cdc + right_ * dcdc;
     }
