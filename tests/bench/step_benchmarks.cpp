@@ -6,14 +6,16 @@
 #include <cmath>
 
 #include "experiment/pendulum_experiment.hpp"
+#include "experiment/walker_experiment.hpp"
 
 using namespace mosaic;
 
 namespace {
 
-void control_step(benchmark::State& state, Algorithm algorithm) {
+void control_step(benchmark::State& state, Algorithm algorithm, int rl_modules = 4) {
   PendulumExperimentConfig c;
   c.agent.algorithm = algorithm;
+  c.agent.rl.modules = rl_modules;
   c.propagate();
   std::mt19937_64 pre_rng = seed_stream(0, 1), agent_rng = seed_stream(0, 2), plant_rng = seed_stream(0, 3);
   const PretrainedModules modules = pretrain_pendulum_modules(c, c.quick_pretraining, pre_rng);
@@ -48,6 +50,44 @@ void BM_MosaicMrControlStep(benchmark::State& s) { control_step(s, Algorithm::mo
 void BM_FlatRlControlStep(benchmark::State& s) { control_step(s, Algorithm::flat); }
 void BM_MmrlControlStep(benchmark::State& s) { control_step(s, Algorithm::mmrl); }
 
+/// MOSAIC-MR's step with K RL modules (4 reward, 4 forward modules): how the
+/// cost grows with the RL bank (the argument is K).
+void BM_MosaicMrControlStepRlModules(benchmark::State& s) {
+  control_step(s, Algorithm::mosaic_mr, static_cast<int>(s.range(0)));
+}
+
+/// The walker's control step (Section 4): 2 reward, 20 forward and 2 x 20 = 40
+/// LQR-derived RL modules, the arbiter and the plant, with quick pretraining.
+void BM_WalkerControlStep(benchmark::State& state) {
+  WalkerExperimentConfig c;
+  c.propagate();
+  const WalkerModules modules = pretrain_walker(c, c.quick_pretraining, 0);
+  WalkerAgent agent(c.plant.dt, c.arbiter, modules.reward, modules.forward, modules.rl);
+  std::mt19937_64 start_rng = seed_stream(0, 2);
+  auto new_trial = [&] {
+    agent.begin_trial();
+    return WalkerTrial(c.plant, c.task, sim::random_walker_state(c.task, c.plant.slope, start_rng));
+  };
+  WalkerTrial run = new_trial();
+  WalkerObservation obs;
+  for (auto _ : state) {
+    obs.x = run.state().x;
+    const double u = agent.step(obs);
+    if (run.done()) {  // a new trial, as in the experiment
+      run = new_trial();
+      obs = WalkerObservation{};
+      continue;
+    }
+    obs.x_prev = run.state().x;
+    obs.r_prev = run.apply(u);
+    obs.u_prev = run.applied_torque();
+    obs.has_transition = true;
+    benchmark::DoNotOptimize(u);
+  }
+  state.counters["rl_modules"] = agent.rl_modules();
+  state.SetItemsProcessed(state.iterations());
+}
+
 /// Section 3.1 pretraining of one seed (1000 one-second random-action trials, batch EM).
 void BM_PretrainModules(benchmark::State& state) {
   PendulumExperimentConfig c;
@@ -62,5 +102,7 @@ void BM_PretrainModules(benchmark::State& state) {
 BENCHMARK(BM_MosaicMrControlStep)->MinTime(2.0);
 BENCHMARK(BM_FlatRlControlStep)->MinTime(2.0);
 BENCHMARK(BM_MmrlControlStep)->MinTime(2.0);
+BENCHMARK(BM_MosaicMrControlStepRlModules)->Arg(4)->Arg(8)->Arg(16)->Arg(40)->MinTime(2.0);
+BENCHMARK(BM_WalkerControlStep)->MinTime(2.0);
 BENCHMARK(BM_PretrainModules)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_MAIN();
