@@ -24,7 +24,16 @@ add_custom_command(OUTPUT ${NEUTRAL_HEADERS}
   COMMAND ${MOSAIC_PYTHON} ${MOSAIC_CODEGEN} neutral --out ${GEN}/neutral ${MOSAIC_IDL_FILES}
   DEPENDS ${MOSAIC_IDL_FILES} ${MOSAIC_CODEGEN}
   COMMENT "Generating neutral message structs from idl/")
-add_custom_target(mosaic_msgs_neutral DEPENDS ${NEUTRAL_HEADERS})
+# The topic table (idl/topics.yaml) as mosaic/topics.hpp: the C++ constants
+# mosaic::topics::<id>; the Python tools and the README read the same file.
+set(MOSAIC_TABLES ${CMAKE_CURRENT_SOURCE_DIR}/codegen/mosaic_tables.py)
+set(MOSAIC_TOPICS_HEADER ${GEN}/neutral/mosaic/topics.hpp)
+add_custom_command(OUTPUT ${MOSAIC_TOPICS_HEADER}
+  COMMAND ${MOSAIC_PYTHON} ${MOSAIC_TABLES} topics ${PROJECT_SOURCE_DIR}/idl/topics.yaml --source idl/topics.yaml
+          --out ${GEN}/neutral --types ${MOSAIC_MSG_NAMES}
+  DEPENDS ${PROJECT_SOURCE_DIR}/idl/topics.yaml ${MOSAIC_TABLES} ${MOSAIC_IDL_FILES}
+  COMMENT "Generating mosaic/topics.hpp from idl/topics.yaml")
+add_custom_target(mosaic_msgs_neutral DEPENDS ${NEUTRAL_HEADERS} ${MOSAIC_TOPICS_HEADER})
 
 add_library(mosaic_bridge SHARED src/node.cpp src/qos.cpp)  # shared: one IntraProcess per process
 add_dependencies(mosaic_bridge mosaic_msgs_neutral)

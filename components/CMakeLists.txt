@@ -26,6 +26,17 @@ add_library(mosaic_experiment
   experiment/pretraining_data.cpp
   experiment/walker_experiment.cpp)
 target_link_libraries(mosaic_experiment PUBLIC mosaic_agent mosaic_sim)
+# The paper's numbers (launch_scripts/paper_numbers.yaml, which the Python
+# report reads too) as mosaic/paper_numbers.hpp.
+set(MOSAIC_PAPER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/mosaic/paper_numbers.hpp)
+add_custom_command(OUTPUT ${MOSAIC_PAPER_HEADER}
+  COMMAND ${MOSAIC_PYTHON} ${PROJECT_SOURCE_DIR}/bridge/codegen/mosaic_tables.py paper
+          ${PROJECT_SOURCE_DIR}/launch_scripts/paper_numbers.yaml --source launch_scripts/paper_numbers.yaml
+          --out ${CMAKE_CURRENT_BINARY_DIR}/generated
+  DEPENDS ${PROJECT_SOURCE_DIR}/launch_scripts/paper_numbers.yaml ${PROJECT_SOURCE_DIR}/bridge/codegen/mosaic_tables.py
+  COMMENT "Generating mosaic/paper_numbers.hpp from launch_scripts/paper_numbers.yaml")
+target_sources(mosaic_experiment PRIVATE ${MOSAIC_PAPER_HEADER})
+target_include_directories(mosaic_experiment PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 add_executable(mosaic_pendulum experiment/mosaic_pendulum_main.cpp)
 target_link_libraries(mosaic_pendulum PRIVATE mosaic_experiment Threads::Threads)

@@ -126,11 +126,11 @@ void print_tables(const std::vector<RunOutcome>& runs) {
   std::printf("%-10s %-5s %-7s %6s %16s %14s %16s %7s %9s\n", "algorithm", "tau", "sub-env", "block", "ours", "best block",
               "paper", "module", "top lambda_c");
   for (const auto& r : runs) {
-    const auto& paper = paper_table(r.summary.algorithm);
+    const auto& paper = paper_table(r.summary.algorithm, r.summary.tau);
     for (const char* e : envs) {
       const auto& es = r.summary.sub_environments.at(e);
       std::string p = "-";
-      if (paper.count(e) && std::abs(r.summary.tau - 1.0) < 1e-9) p = fmt(paper.at(e).mean) + " +- " + fmt(paper.at(e).std);
+      if (paper.count(e)) p = fmt(paper.at(e).mean) + " +- " + fmt(paper.at(e).std);
       std::printf("%-10s %-5g %-7s %6d %16s %8s (%3d) %16s %7s %9s\n", r.summary.algorithm.c_str(), r.summary.tau, e,
                   es.compare_block, (fmt(es.mean) + " +- " + fmt(es.std)).c_str(), fmt(es.best_block_mean).c_str(),
                   es.best_block, p.c_str(), es.rl_module.c_str(), fmt(es.rl_module_lambda).c_str());

@@ -1,6 +1,7 @@
 #include "pendulum_results.hpp"
 
 #include "experiment_io.hpp"
+#include "mosaic/paper_numbers.hpp"  // generated from launch_scripts/paper_numbers.yaml
 
 #include <algorithm>
 #include <cmath>
@@ -401,23 +402,29 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
   summary.commit();
 }
 
-const std::map<std::string, PaperValue>& paper_table(const std::string& algorithm) {
-  static const std::map<std::string, std::map<std::string, PaperValue>> table = {
-      {"mosaic-mr", {{"purple", {8.49, 0.34}}, {"cyan", {8.47, 0.23}}, {"blue", {6.92, 0.47}}, {"green", {7.11, 0.42}}}},
-      {"flat", {{"purple", {5.13, 0.29}}, {"cyan", {6.57, 0.66}}, {"blue", {3.73, 0.19}}, {"green", {4.01, 0.28}}}},
-      {"mmrl", {{"purple", {5.72, 0.78}}, {"cyan", {6.4, 1.11}}, {"blue", {4.73, 1.46}}, {"green", {5.03, 1.55}}}},
-  };
+const std::map<std::string, PaperValue>& paper_table(const std::string& algorithm, double tau) {
+  static const auto table = [] {
+    std::map<std::string, std::map<std::string, PaperValue>> t;
+    for (const auto& c : paper::comparison) t[c.algorithm][c.sub_environment] = {c.mean, c.std};
+    return t;
+  }();
   static const std::map<std::string, PaperValue> none;
   const auto it = table.find(algorithm);
-  return it == table.end() ? none : it->second;
+  return it == table.end() || std::abs(tau - paper::comparison_tau) >= 1e-9 ? none : it->second;
 }
 
 const std::map<std::string, double>& paper_learning_speed(double tau) {
-  static const std::map<std::string, double> tau1 = {{"purple", 0.12}, {"cyan", 0.13}, {"blue", 0.0077}, {"green", 0.0087}};
-  static const std::map<std::string, double> tau05 = {{"purple", 0.65}, {"cyan", 0.57}, {"blue", 0.031}, {"green", 0.02}};
+  static const auto by_tau = [] {
+    std::vector<std::pair<double, std::map<std::string, double>>> t;
+    for (const auto& s : paper::learning_speed) {
+      if (t.empty() || t.back().first != s.tau) t.push_back({s.tau, {}});
+      t.back().second[s.sub_environment] = s.e2;
+    }
+    return t;
+  }();
   static const std::map<std::string, double> none;
-  if (std::abs(tau - 1.0) < 1e-9) return tau1;
-  if (std::abs(tau - 0.5) < 1e-9) return tau05;
+  for (const auto& [t, e2] : by_tau)
+    if (std::abs(tau - t) < 1e-9) return e2;
   return none;
 }
 

@@ -76,7 +76,9 @@ void write_pendulum_outputs(const std::string& dir, const PendulumExperimentConf
 struct PaperValue {
   double mean, std;
 };
-const std::map<std::string, PaperValue>& paper_table(const std::string& algorithm);
+/// Section 3.3's numbers for `algorithm` at time constant tau [s] by sub-environment
+/// (launch_scripts/paper_numbers.yaml); empty where the paper has none.
+const std::map<std::string, PaperValue>& paper_table(const std::string& algorithm, double tau);
 const std::map<std::string, double>& paper_learning_speed(double tau);
 
 }  // namespace mosaic

@@ -10,6 +10,7 @@
 #include "component.hpp"
 #include "experiment/pendulum_experiment.hpp"
 #include "mosaic/msg/State.hpp"
+#include "mosaic/topics.hpp"  // topics::state etc., generated from idl/topics.yaml
 
 namespace mosaic {
 
@@ -55,19 +56,6 @@ void stamp(M& m, const msg::State& s) {
   m.step = s.step;
   m.sim_time = s.sim_time;
 }
-
-/// Topic names (relative to the run's namespace) and their QoS profile.
-namespace topics {
-inline constexpr const char* state = "state";
-inline constexpr const char* action = "action";
-inline constexpr const char* reward_estimate = "reward/estimate";
-inline constexpr const char* reward_responsibility = "reward/responsibility";
-inline constexpr const char* forward_prediction = "forward/prediction";
-inline constexpr const char* forward_responsibility = "forward/responsibility";
-inline constexpr const char* rl_candidates = "rl/candidates";
-inline constexpr const char* rl_responsibility = "rl/responsibility";
-inline constexpr const char* trial_summary = "trial_summary";
-}  // namespace topics
 
 /// The lock-step topics: profile "lockstep" (reliable, volatile, keep-all, no deadline; a QoS file may redefine it).
 bridge::Qos lockstep_qos();
