@@ -43,14 +43,20 @@ if(MOSAIC_BUILD_TESTS)
     gtest_discover_tests(mosaic_interop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS "dds;ros2" RESOURCE_LOCK dds_runs)
   endif()
 
-  # The Python analysis package (bridge/python), with pytest in the analysis
-  # virtualenv that launch_scripts/mosaic makes (-DMOSAIC_VENV=build/venv).
+  # The Python packages, mosaic_analysis (components/analysis) and mosaic_dds
+  # (bridge/python), with pytest in the analysis virtualenv that
+  # launch_scripts/mosaic makes (-DMOSAIC_VENV=build/venv).
   set(MOSAIC_VENV "" CACHE PATH "The analysis virtualenv (made by launch_scripts/mosaic venv); empty: no Python tests")
   if(MOSAIC_VENV)
-    set(PY_ENV "MOSAIC_BIN_DIR=${CMAKE_BINARY_DIR}/bin;MOSAIC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/bridge/python;PYTHONDONTWRITEBYTECODE=1")
+    set(PY_ENV "MOSAIC_BIN_DIR=${CMAKE_BINARY_DIR}/bin;MOSAIC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/components/analysis:${PROJECT_SOURCE_DIR}/bridge/python;PYTHONDONTWRITEBYTECODE=1")
+    set(ANALYSIS_TESTS ${PROJECT_SOURCE_DIR}/components/analysis/tests)
+    foreach(t plot install)
+      add_test(NAME python.${t} COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${ANALYSIS_TESTS}/test_${t}.py)
+      set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS python)
+    endforeach()
     set(PY_TESTS ${PROJECT_SOURCE_DIR}/bridge/python/tests)
-    add_test(NAME python.plot COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PY_TESTS}/test_plot.py)
-    set_tests_properties(python.plot PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS python)
+    add_test(NAME python.topics COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PY_TESTS}/test_topics.py)
+    set_tests_properties(python.topics PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS python)
     foreach(t live cyclonedds_tool)
       add_test(NAME python.${t} COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PY_TESTS}/test_${t}.py)
       set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS "python;dds" RESOURCE_LOCK dds_runs)

@@ -1,4 +1,4 @@
-"""Command line: python3 -m mosaic_analysis {monitor,record,plot} ..."""
+"""Command line: python3 -m mosaic_dds {monitor,record,topics} ..."""
 import argparse
 import sys
 
@@ -18,7 +18,7 @@ def _live_options(p):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python3 -m mosaic_analysis", description="Watch and analyse mosaic-mr runs.")
+    ap = argparse.ArgumentParser(prog="python3 -m mosaic_dds", description="Watch mosaic-mr runs over DDS.")
     sub = ap.add_subparsers(dest="command", required=True)
     m = sub.add_parser("monitor", help="live table of a running experiment")
     _live_options(m)
@@ -28,10 +28,7 @@ def main(argv=None) -> int:
     r = sub.add_parser("record", help="live subscriber writing the recorder's trials.csv")
     _live_options(r)
     r.add_argument("--out", required=True, help="output file, or a folder to put trials.csv in")
-    p = sub.add_parser("plot", help="the paper's figures and report.md from a results folder")
-    p.add_argument("folder", help="a results folder, or a --study folder holding several")
-    p.add_argument("--out", help="where to write the PNGs and report.md (default: the folder)")
-    p.add_argument("--seed", type=int, default=0, help="the seed shown in Figures 3, 4a and 7a (default 0)")
+    sub.add_parser("topics", help="the topic table (idl/topics.yaml) as the README's markdown table")
     args = ap.parse_args(argv)
     if args.command == "monitor":
         from . import monitor
@@ -41,6 +38,7 @@ def main(argv=None) -> int:
         from . import record
 
         return record.run(args, sys.stdout)
-    from . import plot
+    from . import topics
 
-    return plot.run(args, sys.stderr)
+    sys.stdout.write(topics.markdown())
+    return 0

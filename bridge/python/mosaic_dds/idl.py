@@ -3,40 +3,30 @@
 The .idl files are the single source of the message types: the C++ build
 generates its structs from them with bridge/codegen/mosaic_idl.py, and this
 module reads them with the same parser, so a field added there reaches Python
-without another edit. MOSAIC_IDL_DIR overrides where the files are looked for.
+without another edit. MOSAIC_IDL_DIR overrides where the files are looked for
+(an installed package ships its copy, see mosaic_dds.share).
 """
-import importlib.util
 import os
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[3]
+from . import share
 
 
 def idl_dir() -> Path:
-    return Path(os.environ.get("MOSAIC_IDL_DIR", REPO / "idl" / "msg"))
-
-
-def _codegen():
-    path = REPO / "bridge" / "codegen" / "mosaic_idl.py"
-    spec = importlib.util.spec_from_file_location("mosaic_idl", path)
-    if spec is None or not path.exists():
-        raise SystemExit(f"mosaic_analysis: cannot find the IDL parser at {path}")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return Path(os.environ.get("MOSAIC_IDL_DIR", share.path("msg")))
 
 
 def messages() -> dict:
     """{type name: [(kind, field), ...]} in IDL order; kind is one of the
     parser's: boolean, uint32, uint64, int32, double, float64, string,
     seq_double, seq_string."""
-    parser = _codegen()
+    parser = share.module("mosaic_idl")
     out = {}
     for f in sorted(idl_dir().glob("*.idl")):
         name, fields = parser.parse(str(f))
         out[name] = fields
     if not out:
-        raise SystemExit(f"mosaic_analysis: no .idl files in {idl_dir()}")
+        raise SystemExit(f"mosaic_dds: no .idl files in {idl_dir()}")
     return out
 
 

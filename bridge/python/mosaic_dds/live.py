@@ -3,7 +3,7 @@
 Both paths give the same thing: callbacks with message objects whose
 attributes are the IDL fields, and a count of matched writers per topic (a
 run has ended when the writers it had are gone). The cyclonedds path builds
-its types from idl/msg/*.idl at start-up (mosaic_analysis.idl) and, unless
+its types from idl/msg/*.idl at start-up (mosaic_dds.idl) and, unless
 CYCLONEDDS_URI is set, uses the loopback discovery profile every mosaic-mr
 test and example uses (unicast on 127.0.0.1, no multicast), the same settings
 as the C++ Cyclone backend (bridge/cyclonedds/cyclone_backend.cpp).
@@ -125,7 +125,7 @@ class RclpySource:
         self.namespace = namespace
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("mosaic_analysis", context=self.context)
+        self.node = rclpy.create_node("mosaic_dds", context=self.context)
         from rclpy.executors import SingleThreadedExecutor
 
         self.executor = SingleThreadedExecutor(context=self.context)
@@ -239,5 +239,5 @@ class RunWatch:
 
 
 def fail(e: Exception) -> int:
-    print(f"mosaic_analysis: {e}", file=sys.stderr)
+    print(f"mosaic_dds: {e}", file=sys.stderr)
     return 2

@@ -9,7 +9,7 @@ recorder formats them, so a complete recording equals its trials.csv byte for by
 """
 from pathlib import Path
 
-from . import live, results, topics
+from . import live, topics, trials
 
 
 def run(args, out) -> int:
@@ -23,7 +23,7 @@ def run(args, out) -> int:
 
     def on_trial(m):
         watch.heard()
-        rows[(int(m.seed), int(m.block), int(m.trial))] = results.trial_row(m)
+        rows[(int(m.seed), int(m.block), int(m.trial))] = trials.trial_row(m)
         modules[0] = len(m.mean_lambda_c)
 
     sub = source.subscribe(topics.TRIAL_SUMMARY, "TrialSummary", True, on_trial)
@@ -47,11 +47,11 @@ def run(args, out) -> int:
     if not rows:
         print("record: no trials received; nothing written", file=out, flush=True)
         return 1
-    text = ",".join(results.trials_header(modules[0])) + "\n"
+    text = ",".join(trials.trials_header(modules[0])) + "\n"
     text += "".join(",".join(rows[k]) + "\n" for k in sorted(rows))
     path = Path(args.out)
     if path.is_dir() or not path.suffix:
         path = path / "trials.csv"
-    results.write_atomic(path, text)
+    trials.write_atomic(path, text)
     print("record: wrote %s (%d trials)" % (path, len(rows)), file=out, flush=True)
     return 0

@@ -58,6 +58,7 @@ def children():
     c.end_all()
 
 
-def analysis(*args):
-    return [sys.executable, "-m", "mosaic_analysis", *[str(a) for a in args]]
+def dds(*args):
+    """python3 -m mosaic_dds ARGS (monitor, record, topics)."""
+    return [sys.executable, "-m", "mosaic_dds", *[str(a) for a in args]]
 

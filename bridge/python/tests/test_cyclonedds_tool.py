@@ -27,7 +27,7 @@ TOPICS = {
 def tool(*args):
     env = python_env()
     env["COLUMNS"] = "200"  # rich draws its tables to the terminal width
-    from mosaic_analysis.live import loopback_config
+    from mosaic_dds.live import loopback_config
 
     env["CYCLONEDDS_URI"] = loopback_config()
     return subprocess.run([str(TOOL), *[str(a) for a in args], "--suppress-progress-bar", "--color", "none"],

@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from conftest import BIN, SOURCE, analysis, python_env
+from conftest import BIN, SOURCE, dds, python_env
 
 TRIAL = re.compile(r"^trial seed=(\d+) block=(\d+) trial=(\d+) env=(\w+) cumulative_reward=(\S+) over_rotated=(\d) steps=(\d+)")
 
@@ -45,8 +45,8 @@ def longer_quick_run(tmp_path):
 @pytest.mark.parametrize("vendor,domain", [("cyclonedds", 61), ("fastdds", 62)])
 def test_monitor_and_record_follow_a_run(children, tmp_path, vendor, domain):
     common = ["--via", "cyclonedds", "--domain", domain, "--wait", 60]
-    mon = children.start(analysis("monitor", *common, "--interval", 0.2), tmp_path / "monitor.log")
-    rec = children.start(analysis("record", *common, "--out", tmp_path / "recorded"), tmp_path / "record.log")
+    mon = children.start(dds("monitor", *common, "--interval", 0.2), tmp_path / "monitor.log")
+    rec = children.start(dds("record", *common, "--out", tmp_path / "recorded"), tmp_path / "record.log")
     assert wait_for_line(tmp_path / "monitor.log", "monitor: cyclonedds"), (tmp_path / "monitor.log").read_text()
     assert wait_for_line(tmp_path / "record.log", "record: cyclonedds"), (tmp_path / "record.log").read_text()
     run = children.start([BIN / "mosaic_launch", longer_quick_run(tmp_path), "--dds", vendor, "--domain", domain, "--quick",
@@ -84,13 +84,13 @@ def rclpy_missing():
 
 @pytest.mark.skipif(not rclpy_missing(), reason="rclpy is installed here")
 def test_rclpy_path_without_rclpy_says_how_to_get_it():
-    r = subprocess.run(analysis("monitor", "--via", "rclpy", "--wait", 1), env=python_env(), capture_output=True, text=True)
+    r = subprocess.run(dds("monitor", "--via", "rclpy", "--wait", 1), env=python_env(), capture_output=True, text=True)
     assert r.returncode == 2
     assert "rclpy is not importable" in r.stderr and "colcon build" in r.stderr and "--via cyclonedds" in r.stderr
 
 
 @pytest.mark.skipif(not rclpy_missing(), reason="rclpy is installed here")
 def test_auto_picks_cyclonedds_without_rclpy():
-    r = subprocess.run(analysis("monitor", "--domain", 63, "--wait", 1), env=python_env(), capture_output=True, text=True)
+    r = subprocess.run(dds("monitor", "--domain", 63, "--wait", 1), env=python_env(), capture_output=True, text=True)
     assert r.stdout.startswith("monitor: cyclonedds"), r.stdout + r.stderr
     assert r.returncode == 1 and "no run found" in r.stdout

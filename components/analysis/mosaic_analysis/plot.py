@@ -18,15 +18,9 @@ Every file is written beside its final name and renamed into place.
 import math
 from pathlib import Path
 
-from . import results, walker_plot
+from . import paper, results, walker_plot
 from .results import SUB_ENVIRONMENTS, write_atomic
 
-# Section 3.3 and Figures 4b / 6: maxima per sub-environment (mean +- std over 10 runs).
-PAPER = {
-    "mosaic-mr": {"purple": (8.49, 0.34), "cyan": (8.47, 0.23), "blue": (6.92, 0.47), "green": (7.11, 0.42)},
-    "flat": {"purple": (5.13, 0.29), "cyan": (6.57, 0.66), "blue": (3.73, 0.19), "green": (4.01, 0.28)},
-    "mmrl": {"purple": (5.72, 0.78), "cyan": (6.4, 1.11), "blue": (4.73, 1.46), "green": (5.03, 1.55)},
-}
 NAMES = {"mosaic-mr": "MOSAIC-MR", "flat": "flat RL", "mmrl": "MMRL"}
 
 
@@ -185,8 +179,9 @@ def report(runs, images, folder: Path) -> str:
         envs = r.summary.get("sub_environments", {})
         cells = ["%.2f +- %.2f" % (envs[e]["mean"], envs[e]["std"]) if e in envs else "-" for e in SUB_ENVIRONMENTS]
         out.append("| %s | %s | %s |" % (_title(r), r.summary.get("seeds"), " | ".join(cells)))
-    for alg, vals in PAPER.items():
-        out.append("| paper: %s, tau = 1 s | 10 | %s |" % (NAMES[alg], " | ".join("%.2f +- %.2f" % vals[e] for e in SUB_ENVIRONMENTS)))
+    for alg, vals in paper.COMPARISON.items():  # Section 3.3 (launch_scripts/paper_numbers.yaml)
+        out.append("| paper: %s, tau = %g s | %d | %s |" % (NAMES.get(alg, alg), paper.COMPARISON_TAU, paper.COMPARISON_RUNS,
+                                                          " | ".join("%.2f +- %.2f" % vals[e] if e in vals else "-" for e in SUB_ENVIRONMENTS)))
     out += ["", "## Learning speed: fit of the first part's learning curve", "",
             "| run | sub-environment | e1 | e2 | e3 | rmse |", "|---|---|---|---|---|---|"]
     for r in runs:

@@ -1,34 +1,11 @@
-"""Reading and writing results folders (the files mosaic_pendulum and the recorder write)."""
+"""Reading results folders (the files mosaic_pendulum and the recorder write) and writing figures and reports."""
 import csv
 import json
 import os
 import tempfile
 from pathlib import Path
 
-MODULE_LETTERS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 SUB_ENVIRONMENTS = ["purple", "cyan", "blue", "green"]
-
-
-def fmt(v) -> str:
-    """A number as the C++ writers print it (std::ostream, precision 17)."""
-    if isinstance(v, bool):
-        return "1" if v else "0"
-    if isinstance(v, int):
-        return str(v)
-    return "%.17g" % v
-
-
-def trials_header(modules: int) -> list:
-    return (["seed", "block", "trial", "sub_environment", "cumulative_reward", "over_rotated", "steps"]
-            + [f"lambda_c_{MODULE_LETTERS[k]}" for k in range(modules)]
-            + [f"td2_{MODULE_LETTERS[k]}" for k in range(modules)])
-
-
-def trial_row(m) -> list:
-    """A TrialSummary message as a trials.csv row."""
-    return ([fmt(int(m.seed)), fmt(int(m.block)), fmt(int(m.trial)), m.sub_environment, fmt(float(m.cumulative_reward)),
-             fmt(bool(m.over_rotated)), fmt(int(m.steps))]
-            + [fmt(float(v)) for v in m.mean_lambda_c] + [fmt(float(v)) for v in m.mean_td2])
 
 
 def save_png(fig, path: Path):

@@ -1,5 +1,6 @@
 """plot renders every figure and report.md from a quick --study run."""
 import json
+import re
 import subprocess
 
 import pytest
@@ -13,8 +14,9 @@ FIGURES = ["figure3.png", "figure4a.png", "figure4b.png", "figure5.png", "figure
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
     out = tmp_path_factory.mktemp("study")
-    subprocess.run([BIN / "mosaic_pendulum", "--config", SOURCE / "launch_scripts" / "pendulum.yaml", "--study", "--quick",
-                    "--seeds", "2", "--out", out], check=True, capture_output=True)
+    r = subprocess.run([BIN / "mosaic_pendulum", "--config", SOURCE / "launch_scripts" / "pendulum.yaml", "--study", "--quick",
+                        "--seeds", "2", "--out", out], check=True, capture_output=True, text=True)
+    (out / "tables.txt").write_text(r.stdout)  # the comparison tables mosaic_pendulum prints
     return out
 
 
@@ -35,6 +37,37 @@ def test_every_figure_and_the_report(study, tmp_path):
     assert "| paper: MOSAIC-MR, tau = 1 s | 10 | 8.49 +- 0.34 |" in report
     assert "e1 | e2 | e3" in report
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], "temporary files left behind"
+
+
+# A row of mosaic_pendulum's first table: algorithm, tau, sub-environment, block, ours, best block, paper.
+COMPARISON_ROW = re.compile(r"^(\S+)\s+(\S+)\s+(\S+)\s+\d+\s+\S+ \+- \S+\s+\S+ \(\s*\d+\)\s+(\S+ \+- \S+|-)\s")
+# A row of its learning-speed table: algorithm, tau, sub-environment, e1, e2, e3, rmse, paper e2.
+SPEED_ROW = re.compile(r"^(mosaic-mr)\s+(\S+)\s+(\S+)\s+(?:\S+\s+){4}(\S+)$")
+
+
+def test_the_paper_numbers_come_from_one_file(study, tmp_path):
+    """mosaic_pendulum's tables (C++, a header generated from the file) and
+    report.md (Python) both print launch_scripts/paper_numbers.yaml."""
+    from mosaic_analysis import paper
+
+    assert paper.NUMBERS_FILE == SOURCE / "launch_scripts" / "paper_numbers.yaml"
+    tables = (study / "tables.txt").read_text().splitlines()
+    printed = {(m.group(1), float(m.group(2)), m.group(3)): m.group(4) for m in map(COMPARISON_ROW.match, tables) if m}
+    assert len(printed) == 16, tables  # four runs, four sub-environments
+    for (alg, tau, env), cell in printed.items():
+        want = paper.COMPARISON.get(alg, {}).get(env) if tau == paper.COMPARISON_TAU else None
+        assert cell == ("%.2f +- %.2f" % want if want else "-"), (alg, tau, env)
+    speeds = {(float(m.group(2)), m.group(3)): m.group(4) for m in map(SPEED_ROW.match, tables) if m}
+    assert len(speeds) == 8, tables
+    for s in paper.LEARNING_SPEED:
+        for env, e2 in s["e2"].items():
+            assert speeds[(s["tau"], env)] == "%.4f" % e2, (s["tau"], env)
+    r = subprocess.run(analysis("plot", study, "--out", tmp_path), env=python_env(), capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    report = (tmp_path / "report.md").read_text()
+    for alg, name in (("mosaic-mr", "MOSAIC-MR"), ("flat", "flat RL"), ("mmrl", "MMRL")):
+        cells = " | ".join("%.2f +- %.2f" % paper.COMPARISON[alg][e] for e in ("purple", "cyan", "blue", "green"))
+        assert "| paper: %s, tau = %g s | %d | %s |" % (name, paper.COMPARISON_TAU, paper.COMPARISON_RUNS, cells) in report
 
 
 def test_a_single_run_folder(study, tmp_path):
