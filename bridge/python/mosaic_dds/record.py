@@ -37,6 +37,8 @@ def run(args, out) -> int:
                 return 1
             if end:
                 source.spin_once(0.05)
+                why = "the run's writers are gone" if end == "gone" else "nothing for %.0f s" % args.idle
+                print("record: %s; %d trials received" % (why, len(rows)), file=out, flush=True)
                 break
             if args.trials and len(rows) >= args.trials:
                 break
