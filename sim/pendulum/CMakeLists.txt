@@ -32,3 +32,15 @@ add_library(mosaic_pendulum_reference STATIC reference.cpp)
 target_link_libraries(mosaic_pendulum_reference PUBLIC mosaic_task_pendulum Threads::Threads)
 add_executable(mosaic_reference reference_main.cpp)
 target_link_libraries(mosaic_reference PRIVATE mosaic_pendulum_reference)
+
+# The paper's numbers (launch_scripts/paper_numbers.yaml, which the Python
+# report reads too) as mosaic/paper_numbers.hpp, for the results tables.
+set(MOSAIC_PAPER_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/mosaic/paper_numbers.hpp)
+add_custom_command(OUTPUT ${MOSAIC_PAPER_HEADER}
+  COMMAND ${MOSAIC_PYTHON} ${PROJECT_SOURCE_DIR}/bridge/codegen/mosaic_tables.py paper
+          ${PROJECT_SOURCE_DIR}/launch_scripts/paper_numbers.yaml --source launch_scripts/paper_numbers.yaml
+          --out ${CMAKE_CURRENT_BINARY_DIR}/generated
+  DEPENDS ${PROJECT_SOURCE_DIR}/launch_scripts/paper_numbers.yaml ${PROJECT_SOURCE_DIR}/bridge/codegen/mosaic_tables.py
+  COMMENT "Generating mosaic/paper_numbers.hpp from launch_scripts/paper_numbers.yaml")
+target_sources(mosaic_task_pendulum PRIVATE ${MOSAIC_PAPER_HEADER})
+target_include_directories(mosaic_task_pendulum PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
