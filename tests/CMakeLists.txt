@@ -55,6 +55,9 @@ if(MOSAIC_BUILD_TESTS)
       set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS "python;dds" RESOURCE_LOCK dds_runs)
     endforeach()
   endif()
+
+  # A third task in one folder, through the generic components (README "Adding your own plant").
+  add_subdirectory(tasks/point_mass)
 endif()
 if(MOSAIC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
