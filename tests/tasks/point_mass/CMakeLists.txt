@@ -31,7 +31,7 @@ target_compile_definitions(mosaic_point_mass_tests PRIVATE
 add_dependencies(mosaic_point_mass_tests mosaic_point_mass mosaic_launch mosaic_container mosaic_component_point_mass
   mosaic_component_reward mosaic_component_forward mosaic_component_rl mosaic_component_arbiter ${MOSAIC_BACKENDS})
 gtest_discover_tests(mosaic_point_mass_tests TEST_PREFIX point_mass. DISCOVERY_TIMEOUT 60
-  PROPERTIES TIMEOUT 300 LABELS "dds;point_mass" RESOURCE_LOCK dds_runs)
+  PROPERTIES TIMEOUT 300 LABELS dds RESOURCE_LOCK dds_runs)
 
 if(MOSAIC_VENV)
   add_test(NAME point_mass.python_plant

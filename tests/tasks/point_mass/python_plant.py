@@ -208,8 +208,14 @@ class CycloneLink:
 
     def __init__(self, namespace, domain):
         live = _live()
-        if "CYCLONEDDS_URI" not in os.environ:  # loopback only: NetworkInterface 127.0.0.1, no multicast, peer 127.0.0.1
-            os.environ["CYCLONEDDS_URI"] = live.loopback_config()
+        if "CYCLONEDDS_URI" not in os.environ:
+            # Loopback only (NetworkInterface 127.0.0.1, no multicast, peer
+            # 127.0.0.1), with the C++ backend's heartbeat cap of 50 ms
+            # (bridge/cyclonedds/cyclone_backend.cpp): a lost State is repaired
+            # in milliseconds, not after a backed-off heartbeat of seconds.
+            os.environ["CYCLONEDDS_URI"] = live.loopback_config().replace(
+                "</Discovery>", '</Discovery><Internal><HeartbeatInterval min="5ms" minsched="20ms" max="50ms">20ms'
+                "</HeartbeatInterval></Internal>")
         from cyclonedds.core import Policy, Qos, ReadCondition, SampleState, ViewState, InstanceState, WaitSet
         from cyclonedds.domain import DomainParticipant
         from cyclonedds.pub import DataWriter
