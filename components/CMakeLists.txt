@@ -40,6 +40,7 @@ add_library(mosaic_framework SHARED
   framework/pendulum_run.cpp
   framework/launch_file.cpp
   framework/qos_config.cpp
+  framework/start_barrier.cpp
   framework/walker_run.cpp)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_experiment yaml-cpp)

@@ -24,6 +24,7 @@
 
 #include "component.hpp"
 #include "launch_file.hpp"
+#include "start_barrier.hpp"
 
 using namespace mosaic;
 namespace fs = std::filesystem;
@@ -147,6 +148,7 @@ int main(int argc, char** argv) {
   bridge::TransportConfig transport;
   std::string source;
   bool intra_process = true;
+  std::vector<std::string> launch_processes;  // every process of the launch file, for the start barrier
   try {
     if (!launch.empty()) {
       const LaunchFile lf = load_launch_file(launch);
@@ -162,6 +164,7 @@ int main(int argc, char** argv) {
       if (algorithm.empty()) algorithm = lf.algorithm;
       if (tau <= 0.0) tau = lf.tau;
       for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
+      for (const auto& q : lf.processes) launch_processes.push_back(q.name);
     } else {
       YAML::Node params;
       if (!params_file.empty()) params = load_yaml_file(params_file);
@@ -214,6 +217,12 @@ int main(int argc, char** argv) {
     fail(2, e.what());
   }
   auto executor_ptr = std::make_shared<bridge::Executor>(threads);
+  // A run of several processes starts only when every one of them is
+  // matched: see start_barrier.hpp for the race this closes. Made before the
+  // components (whose configure can pretrain for seconds) so its own
+  // discovery is done by then.
+  std::unique_ptr<StartBarrier> barrier;
+  if (launch_processes.size() > 1) barrier = std::make_unique<StartBarrier>(backend, ns, process, launch_processes, executor_ptr);
   std::vector<std::unique_ptr<Component>> components;
   std::vector<std::unique_ptr<bridge::Node>> nodes;
   std::vector<std::string> instance_names;
@@ -254,6 +263,21 @@ int main(int argc, char** argv) {
     if (std::chrono::steady_clock::now() > ready_by)
       fail(1, "not every reader matched within " + std::to_string(static_cast<int>(ready_timeout)) + " s: " + missing);
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (barrier) {
+    barrier->announce();
+    for (;;) {
+      const std::vector<std::string> waiting = barrier->missing();
+      if (waiting.empty()) break;
+      if (g_signal) return 128 + g_signal;
+      if (std::chrono::steady_clock::now() > ready_by) {
+        std::string names;
+        for (const auto& w : waiting) names += (names.empty() ? "" : ", ") + w;
+        fail(1, "not every process of " + launch + " was ready within " + std::to_string(static_cast<int>(ready_timeout)) +
+                    " s: waiting for " + names);
+      }
+      executor_ptr->spin_some(std::chrono::milliseconds(10));  // delivers the barrier's samples
+    }
   }
   std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d\n", components.size(),
                backend->vendor().c_str(), ns.c_str(), domain);
