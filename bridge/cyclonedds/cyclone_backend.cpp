@@ -75,7 +75,16 @@ std::string loopback_config(const TransportConfig& c) {
   // that does not acknowledge the way it expects (seen with Fast DDS 2.9
   // readers), so a lost sample could wait seconds for its repair and miss the
   // plant's deadline. On loopback 50 ms costs nothing.
-  xml += "<Internal><HeartbeatInterval min=\"5ms\" minsched=\"20ms\" max=\"50ms\">20ms</HeartbeatInterval></Internal>";
+  // GenerateKeyhash: key hashes in the samples of keyed topics, discovery's
+  // included. Without them Fast DDS 2.9 cannot tell which endpoint a
+  // disposal from Cyclone is about (it logs "Ignoring Serialized Payload for
+  // too large key-only data (28)" and "Received change with no Key") and keeps
+  // a deleted Cyclone reader or writer matched until the Cyclone
+  // participant's lease (10 s) runs out: the 10 s that DdsPair
+  // fastdds_to_cyclonedds took. Our own topics have no keys, so their samples
+  // do not change.
+  xml += "<Internal><HeartbeatInterval min=\"5ms\" minsched=\"20ms\" max=\"50ms\">20ms</HeartbeatInterval>"
+         "<GenerateKeyhash>true</GenerateKeyhash></Internal>";
   xml += "</Domain></CycloneDDS>";
   return xml;
 }
@@ -173,10 +182,39 @@ class CycloneReader final : public ReaderHandle {
   std::unique_ptr<Callbacks> cb_;
 };
 
+/// The loopback domains this process made (dds_create_domain), by id, with
+/// the number of backends on each. The last backend of a domain deletes it
+/// right after its participant. Why: Cyclone's own threads send a deleted
+/// participant's goodbyes (the disposals of its readers and writers) after
+/// dds_delete() returns. mosaic_dds_probe sub exiting right after that, with
+/// the domain still alive, left its Fast DDS writer waiting 10 s, for the
+/// participant's lease (no disposal and no last acknowledgement arrived), in
+/// 2 of 4 runs; pausing 100 ms before exiting, or deleting the domain (an
+/// orderly shutdown), made it 0 of 6 each.
+struct Domains {
+  std::mutex mutex;
+  std::map<int, std::pair<dds_entity_t, int>> made;  // id -> (domain, backends)
+};
+Domains& domains() {
+  static Domains* d = new Domains;  // never destroyed: backends may outlive static destruction
+  return *d;
+}
+
 class CycloneBackend final : public Backend {
  public:
-  explicit CycloneBackend(dds_entity_t participant) : participant_(participant) {}
-  ~CycloneBackend() override { dds_delete(participant_); }
+  /// domain_id: the loopback domain this backend counts on (-1: none).
+  CycloneBackend(dds_entity_t participant, int domain_id) : participant_(participant), domain_id_(domain_id) {}
+  ~CycloneBackend() override {
+    dds_delete(participant_);
+    if (domain_id_ < 0) return;
+    Domains& d = domains();
+    std::lock_guard<std::mutex> lock(d.mutex);
+    auto it = d.made.find(domain_id_);
+    if (it != d.made.end() && --it->second.second == 0) {
+      dds_delete(it->second.first);
+      d.made.erase(it);
+    }
+  }
   std::string vendor() const override { return "cyclonedds"; }
   std::vector<std::string> types() const override {
     std::vector<std::string> t;
@@ -259,6 +297,7 @@ class CycloneBackend final : public Backend {
   }
 
   dds_entity_t participant_;
+  int domain_id_;
   dds_entity_t publisher_ = 0;
   std::map<std::string, dds_entity_t> topics_;
   std::mutex mutex_;
@@ -279,13 +318,23 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
              "message has sequences or strings; shared_memory works with fastdds only";
     return nullptr;
   }
+  int counted_domain = -1;
   if (!vendor_file && config->unicast()) {
-    const std::string xml = loopback_config(*config);
-    const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(config->domain_id), xml.c_str());
-    if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {  // "already exists" in this process is fine
-      *error = std::string("cannot create the loopback domain: ") + dds_strretcode(d);
-      return nullptr;
+    Domains& ds = domains();
+    std::lock_guard<std::mutex> lock(ds.mutex);
+    auto it = ds.made.find(config->domain_id);
+    if (it != ds.made.end()) {
+      ++it->second.second;
+    } else {
+      const std::string xml = loopback_config(*config);
+      const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(config->domain_id), xml.c_str());
+      if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) {  // "already exists" (made outside the bridge) is fine
+        *error = std::string("cannot create the loopback domain: ") + dds_strretcode(d);
+        return nullptr;
+      }
+      if (d > 0) ds.made[config->domain_id] = {d, 1};
     }
+    if (ds.made.count(config->domain_id)) counted_domain = config->domain_id;
   } else if (!vendor_file && config->profile != "lan") {
     *error = "unknown transport profile '" + config->profile + "' (expected loopback, unicast or lan)";
     return nullptr;
@@ -293,7 +342,16 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
   const dds_entity_t pp = dds_create_participant(static_cast<dds_domainid_t>(config->domain_id), nullptr, nullptr);
   if (pp < 0) {
     *error = std::string("cannot create a participant: ") + dds_strretcode(pp);
+    if (counted_domain >= 0) {
+      Domains& ds = domains();
+      std::lock_guard<std::mutex> lock(ds.mutex);
+      auto it = ds.made.find(counted_domain);
+      if (--it->second.second == 0) {
+        dds_delete(it->second.first);
+        ds.made.erase(it);
+      }
+    }
     return nullptr;
   }
-  return new CycloneBackend(pp);
+  return new CycloneBackend(pp, counted_domain);
 }

@@ -3,7 +3,7 @@
 //   mosaic_dds_probe pub|sub|ping|pong --dds VENDOR [--domain D] [--ns NS]
 //                    [--count N] [--qos PROFILE] [--timeout S]
 // pub waits for a reader, sends N samples of each type and waits until the
-// reader is gone (so reliable samples are not cut off); sub checks every
+// reader has acknowledged them (so reliable samples are not cut off); sub checks every
 // field of every sample and exits 0 once it has all of them. Incompatible QoS
 // is printed as "incompatible qos: TOPIC POLICY" and exits 3.
 // ping/pong: a raw two-process round trip of a State sample (the size the
@@ -164,8 +164,13 @@ int main(int argc, char** argv) {
         ps->publish(make_state(i));
         pr->publish(make_resp(i));
       }
-      // Stay until the reader has left: it leaves once it has everything.
-      while (ps->matched_readers() > 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+      // Stay until every matched reader has acknowledged every sample: then
+      // the samples are in its cache, and it takes them whether we are still
+      // here or not. Not "until the reader has left": when a writer sees a
+      // reader leave depends on the vendor pair (a Fast DDS writer kept a
+      // Cyclone reader until its lease ran out, 10 s, see GenerateKeyhash in
+      // cyclone_backend.cpp).
+      node.backend().flush(std::max(0.0, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count()));
       std::printf("published %d\n", count);
       return 0;
     }
