@@ -25,7 +25,9 @@
 // the launch file. Transient-local readers do get samples written before
 // they matched, on both vendors, so the announcements themselves cannot be
 // lost that way. Every first sample of a run is written after every reader
-// of it has matched its writer.
+// of it has matched its writer. Like every topic of a run, the barrier
+// assumes one run per namespace and domain: two runs there would also count
+// each other's processes.
 #pragma once
 
 #include <memory>

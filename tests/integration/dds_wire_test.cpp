@@ -35,9 +35,14 @@ std::string tmp(const std::string& name) {
 TEST_P(DdsPair, EveryFieldArrivesAcrossProcesses) {
   const Pair p = GetParam();
   const std::string d = std::to_string(p.domain);
-  Proc sub = spawn({MOSAIC_DDS_PROBE, "sub", "--dds", p.sub, "--domain", d, "--count", "50", "--timeout", "30"}, tmp("sub.log"));
+  // This test process's own namespace: the same test of another session on
+  // this machine (same domain) must not add its samples to ours.
+  const std::string ns = "probe_t" + std::to_string(getpid());
+  Proc sub = spawn({MOSAIC_DDS_PROBE, "sub", "--dds", p.sub, "--domain", d, "--ns", ns, "--count", "50", "--timeout", "30"},
+                   tmp("sub.log"));
   ASSERT_GT(sub.pid, 0);
-  Proc pub = spawn({MOSAIC_DDS_PROBE, "pub", "--dds", p.pub, "--domain", d, "--count", "50", "--timeout", "30"}, tmp("pub.log"));
+  Proc pub = spawn({MOSAIC_DDS_PROBE, "pub", "--dds", p.pub, "--domain", d, "--ns", ns, "--count", "50", "--timeout", "30"},
+                   tmp("pub.log"));
   ASSERT_GT(pub.pid, 0);
   const int sub_rc = wait_for(sub, 40), pub_rc = wait_for(pub, 40);
   EXPECT_EQ(sub_rc, 0) << slurp(sub.out_file);

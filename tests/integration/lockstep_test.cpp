@@ -90,9 +90,12 @@ void expect_identical_launch(const std::string& file, const std::string& extra, 
   const fs::path out = temp("launch-" + std::to_string(domain));
   const std::string log = (out / "launch.log").string();
   const std::string path = fs::path(file).is_absolute() ? file : kSource + "/launch_scripts/" + file;
-  const int rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + path +
-                    " --quick --seeds 2 --domain " + std::to_string(domain) + " --out " + out.string() + " " + extra + " > " +
-                    log + " 2>&1");
+  // A namespace of this test process's own: another session running the same
+  // test on the same shared machine (same domain) must not exchange samples
+  // with this run (two runs in one namespace break each other, issue 14).
+  const std::string ns = "pendulum_t" + std::to_string(getpid());
+  const int rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + path + " --quick --seeds 2 --domain " +
+                    std::to_string(domain) + " --ns " + ns + " --out " + out.string() + " " + extra + " > " + log + " 2>&1");
   ASSERT_EQ(rc, 0) << slurp(log);
   const std::string trials = slurp(out / "trials.csv");
   ASSERT_FALSE(reference().empty());
