@@ -45,7 +45,8 @@ add_library(mosaic_framework SHARED
   framework/learner_task.cpp
   framework/plugin_manifest.cpp
   framework/launch_file.cpp
-  framework/qos_config.cpp)
+  framework/qos_config.cpp
+  framework/start_barrier.cpp)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_task_support PRIVATE ${CMAKE_DL_LIBS})
 
