@@ -44,6 +44,7 @@ add_library(mosaic_framework SHARED
   framework/lockstep.cpp
   framework/learner_task.cpp
   framework/plugin_manifest.cpp
+  framework/parameters.cpp
   framework/launch_file.cpp
   framework/qos_config.cpp
   framework/start_barrier.cpp)

@@ -18,23 +18,14 @@
 
 namespace mosaic {
 
+/// What a plug-in receives, as rclcpp_components' NodeOptions: its instance
+/// name and its parameters (framework/parameters.hpp declares and checks
+/// them). The run's options (--seeds, --tau, --out, --pipelines, ...) arrive
+/// as parameter overrides, never as fields here.
 struct ComponentContext {
   std::string name;       // instance name from the launch file
-  YAML::Node parameters;  // its ros__parameters map (may be empty)
+  YAML::Node parameters;  // its ros__parameters with the container's overrides (may be empty)
   std::string source;     // where the parameters came from, for messages
-  bool quick = false;     // --quick
-  int seeds = 0;          // --seeds (0: from the experiment file)
-  int first_seed = -1;    // --first-seed (-1: from the experiment file)
-  std::string out_dir;    // --out
-  /// --pipelines J: the container runs J copies of the run's components, each
-  /// on its own share of the seeds, in namespaces <ns>/p0 .. <ns>/p<J-1>;
-  /// this copy is `pipeline`. A component that aggregates the run (the
-  /// recorder) is made once, with pipeline -1, and reads every copy's topics.
-  int pipeline = 0;
-  int pipelines = 1;
-  std::string config;     // --config: the experiment file for every component ("" : each one's parameter)
-  std::string algorithm;  // --algorithm mosaic-mr|flat|mmrl ("" : the experiment file's)
-  double tau = 0.0;       // --tau [s] (0: the experiment file's)
 };
 
 class Component {

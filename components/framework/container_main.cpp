@@ -24,6 +24,7 @@
 
 #include "component.hpp"
 #include "launch_file.hpp"
+#include "parameters.hpp"
 #include "plugin_manifest.hpp"
 #include "start_barrier.hpp"
 
@@ -229,8 +230,21 @@ int main(int argc, char** argv) {
       });
       components.push_back(j == 0 ? std::move(first) : component_registry().at(s.plugin)());
       instance_names.push_back(name);
-      ComponentContext ctx{name, s.parameters, source, quick, seeds, first_seed, out, replicate ? j : -1, pipelines, config, algorithm, tau};
-      if (pipelines == 1) ctx.pipeline = 0;
+      // The run's options reach the plug-in as parameter overrides (parameters.hpp).
+      RunParameters run;
+      run.config = config;
+      run.seeds = seeds;
+      run.first_seed = first_seed;
+      run.quick = quick;
+      run.out_dir = out;
+      run.algorithm = algorithm;
+      run.tau = tau;
+      run.pipelines = pipelines;
+      run.pipeline = pipelines == 1 ? 0 : replicate ? j : -1;
+      YAML::Node params = s.parameters ? YAML::Clone(s.parameters) : YAML::Node(YAML::NodeType::Map);
+      for (const auto& kv : run_parameter_overrides(run, !config.empty(), !out.empty()))
+        params[kv.first.as<std::string>()] = kv.second;
+      const ComponentContext ctx{name, params, source};
       try {
         components.back()->configure(*nodes.back(), ctx);
       } catch (const std::exception& e) {

@@ -15,20 +15,20 @@ std::map<std::string, LearnerTaskFactory>& learner_task_registry() {
 
 std::unique_ptr<LearnerTask> make_learner_task(const ComponentContext& ctx) {
   const std::string where = ctx.source + ": component '" + ctx.name + "': ";
-  YAML::Node params = ctx.parameters ? YAML::Clone(ctx.parameters) : YAML::Node(YAML::NodeType::Map);
+  const YAML::Node params = ctx.parameters;
   std::string task;
-  if (params["task"]) {
+  if (params && params.IsMap() && params["task"]) {
     if (!params["task"].IsScalar()) throw std::runtime_error(where + "parameter 'task' must be a task name");
     task = params["task"].as<std::string>();
-    params.remove("task");
   } else {
-    const std::string config = !ctx.config.empty() ? ctx.config
-                               : params["config"] && params["config"].IsScalar() ? params["config"].as<std::string>()
-                                                                                  : "";
+    const std::string config =
+        params && params.IsMap() && params["config"] && params["config"].IsScalar() ? params["config"].as<std::string>() : "";
     if (config.empty()) throw std::runtime_error(where + "parameter 'config' (the experiment YAML) is required");
     YAML::Node file;
     try {
       file = YAML::LoadFile(config);
+    } catch (const YAML::BadFile&) {
+      throw std::runtime_error(where + config + ": cannot read the experiment file");
     } catch (const YAML::Exception& e) {
       throw std::runtime_error(config + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }
@@ -46,9 +46,7 @@ std::unique_ptr<LearnerTask> make_learner_task(const ComponentContext& ctx) {
   if (it == reg.end())
     throw std::runtime_error(where + "the library the manifest lists for task '" + task +
                              "' does not register it (its mosaic_component() TASKS list is wrong)");
-  ComponentContext c = ctx;
-  c.parameters.reset(params);  // not `=`: yaml-cpp's assignment would overwrite the shared node itself
-  return it->second(c);
+  return it->second(ctx);  // the task's loader declares `task` as known
 }
 
 }  // namespace mosaic

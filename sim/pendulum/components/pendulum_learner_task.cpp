@@ -12,8 +12,11 @@ namespace {
 
 class PendulumLearnerTask final : public LearnerTask {
  public:
-  explicit PendulumLearnerTask(const ComponentContext& ctx) : run_(load_pendulum_run(ctx)) {
-    require_mosaic_mr(run_, ctx);
+  explicit PendulumLearnerTask(const ComponentContext& ctx) {
+    Parameters p(ctx);
+    run_ = load_pendulum_run(p);
+    p.finish();
+    require_mosaic_mr(run_);
   }
   std::string name() const override { return "pendulum"; }
   StateSpace state_space() const override { return pendulum_state_space(); }

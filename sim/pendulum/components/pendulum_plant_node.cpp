@@ -28,22 +28,13 @@ namespace mosaic {
 class PendulumPlant final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
-    YAML::Node params = YAML::Clone(ctx.parameters);
-    if (params && params["action_deadline"]) {
-      deadline_ = params["action_deadline"].as<double>();
-      if (!(deadline_ > 0)) throw std::runtime_error(ctx.source + ": plant: action_deadline must be > 0");
-      params.remove("action_deadline");
-    }
+    Parameters p(ctx);
+    deadline_ = p.number("action_deadline", deadline_, [](double v) { return v > 0 ? "" : "must be > 0 [s]"; });
     // state_readers: how many learners read the state before the run may
     // start (4: reward, forward, rl and arbiter; 1: a whole agent).
-    if (params && params["state_readers"]) {
-      state_readers_ = params["state_readers"].as<int>();
-      if (state_readers_ < 1) throw std::runtime_error(ctx.source + ": plant: state_readers must be >= 1");
-      params.remove("state_readers");
-    }
-    ComponentContext c = ctx;
-    c.parameters.reset(params);  // not `=`: yaml-cpp's assignment would overwrite the shared node itself
-    run_ = load_pendulum_run(c);
+    state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
+    run_ = load_pendulum_run(p);
+    p.finish();
     plant_.emplace(run_.config.plant);
     steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());

@@ -13,46 +13,33 @@
 
 namespace mosaic {
 
-PendulumRun load_pendulum_run(const ComponentContext& ctx) {
-  const YAML::Node p = ctx.parameters;
-  if (ctx.config.empty() && (!p || !p["config"] || !p["config"].IsScalar()))
-    throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': parameter 'config' (the experiment YAML) is required");
+PendulumRun load_pendulum_run(Parameters& p) {
   PendulumRun run;
-  run.config = load_pendulum_config(ctx.config.empty() ? p["config"].as<std::string>() : ctx.config);
-  // algorithm and tau: the container's --algorithm / --tau, else the
-  // component's parameters, else the experiment file.
-  std::string algorithm = ctx.algorithm;
-  if (algorithm.empty() && p && p["algorithm"]) algorithm = p["algorithm"].as<std::string>();
-  if (!algorithm.empty() && !parse_algorithm(algorithm, run.config.agent.algorithm))
-    throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': algorithm: expected mosaic-mr, flat or mmrl, got '" +
-                             algorithm + "'");
-  if (p && p["tau"] && !(p["tau"].as<double>() > 0.0))
-    throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': tau: must be > 0 [s]");
-  if (ctx.tau > 0.0) run.config.agent.rl.tau = ctx.tau;
-  else if (p && p["tau"]) run.config.agent.rl.tau = p["tau"].as<double>();
-  if (ctx.seeds > 0) run.config.seeds = ctx.seeds;
-  if (ctx.first_seed >= 0) run.config.first_seed = ctx.first_seed;
-  run.schedule = ctx.quick ? run.config.quick_schedule : run.config.schedule;
-  run.pretraining = ctx.quick ? run.config.quick_pretraining : run.config.pretraining;
-  run.run_id = p["run_id"] ? p["run_id"].as<std::string>() : "run";
-  if (ctx.pipelines > 1 && ctx.pipeline >= 0) {
-    if (ctx.pipelines > run.config.seeds)
-      throw std::runtime_error("--pipelines " + std::to_string(ctx.pipelines) + " is more than the " +
+  run.params = declare_run_parameters(p);
+  const RunParameters& r = run.params;
+  run.config = load_pendulum_config(r.config);
+  // algorithm and tau: the container's --algorithm / --tau (overrides), else
+  // the component's parameters, else the experiment file.
+  if (!r.algorithm.empty() && !parse_algorithm(r.algorithm, run.config.agent.algorithm))
+    p.fail("algorithm", "expected mosaic-mr, flat or mmrl, got '" + r.algorithm + "'");
+  if (r.tau > 0.0) run.config.agent.rl.tau = r.tau;
+  if (r.seeds > 0) run.config.seeds = r.seeds;
+  if (r.first_seed >= 0) run.config.first_seed = r.first_seed;
+  run.schedule = r.quick ? run.config.quick_schedule : run.config.schedule;
+  run.pretraining = r.quick ? run.config.quick_pretraining : run.config.pretraining;
+  run.run_id = r.run_id;
+  if (r.pipelines > 1 && r.pipeline >= 0) {
+    if (r.pipelines > run.config.seeds)
+      throw std::runtime_error("--pipelines " + std::to_string(r.pipelines) + " is more than the " +
                                std::to_string(run.config.seeds) + " seeds: every pipeline needs a seed");
-    const auto [first, count] = pipeline_seeds(run.config.first_seed, run.config.seeds, ctx.pipeline, ctx.pipelines);
+    const auto [first, count] = pipeline_seeds(run.config.first_seed, run.config.seeds, r.pipeline, r.pipelines);
     run.config.first_seed = first;
     run.config.seeds = count;
-  }
-  for (const auto& kv : p) {
-    const std::string k = kv.first.as<std::string>();
-    if (k != "config" && k != "run_id" && k != "algorithm" && k != "tau")
-      throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': unknown parameter '" + k +
-                               "' (known: config, run_id, algorithm, tau)");
   }
   return run;
 }
 
-void require_mosaic_mr(const PendulumRun& run, const ComponentContext& ctx) {
+void require_mosaic_mr(const PendulumRun& run) {
   if (run.config.agent.algorithm != Algorithm::mosaic_mr)
     throw std::runtime_error(std::string("this component is part of MOSAIC-MR; algorithm ") + name(run.config.agent.algorithm) +
                              " runs as the mosaic::PendulumAgent component (launch_scripts/pendulum_agent.yaml)");

@@ -9,11 +9,13 @@
 
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
+#include "framework/parameters.hpp"
 #include "pendulum_experiment.hpp"
 
 namespace mosaic {
 
 struct PendulumRun {
+  RunParameters params;  // as given (seeds and first_seed below are this pipeline's share)
   PendulumExperimentConfig config;
   Schedule schedule;
   PretrainingParams pretraining;
@@ -26,11 +28,13 @@ struct PendulumRun {
 /// --pipelines J, a pipeline's copy gets its contiguous share of the seeds
 /// (seeds are dealt in order, the first N mod J pipelines one more); an
 /// aggregating component (pipeline -1) gets them all.
-PendulumRun load_pendulum_run(const ComponentContext& context);
+/// Declares the run parameters on `p` (the caller declares its own and calls
+/// p.finish()).
+PendulumRun load_pendulum_run(Parameters& p);
 
 /// For the components that are MOSAIC-MR's parts (reward, forward, rl,
 /// arbiter): throws, naming the way out, when the run asks for another algorithm.
-void require_mosaic_mr(const PendulumRun& run, const ComponentContext& context);
+void require_mosaic_mr(const PendulumRun& run);
 
 /// Seed `seed`'s reward and forward banks after Section 3.1's pretraining
 /// (seed stream 1): the same modules the library runner builds.

@@ -21,12 +21,14 @@ namespace mosaic {
 class RecorderNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
-    run_ = load_pendulum_run(ctx);
-    misses_.assign(ctx.pipelines, 0);
-    out_ = ctx.out_dir.empty() ? "results/pendulum" : ctx.out_dir;
+    Parameters p(ctx);
+    run_ = load_pendulum_run(p);
+    p.finish();
+    misses_.assign(run_.params.pipelines, 0);
+    out_ = run_.params.out_dir.empty() ? "results/pendulum" : run_.params.out_dir;
     expected_ = static_cast<long long>(run_.config.seeds) * run_.schedule.blocks() * run_.schedule.trials_per_block;
-    for (int j = 0; j < ctx.pipelines; ++j) {
-      subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, ctx.pipelines),
+    for (int j = 0; j < run_.params.pipelines; ++j) {
+      subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, run_.params.pipelines),
                                                                   lockstep_qos(), [this, j](const msg::TrialSummary& t) { on_trial(t, j); }));
       require_writers(subs_.back());
     }

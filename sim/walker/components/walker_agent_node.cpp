@@ -20,7 +20,9 @@ namespace mosaic {
 class WalkerAgentNode final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
-    run_ = load_walker_run(ctx);
+    Parameters p(ctx);
+    run_ = load_walker_run(p);
+    p.finish();
     pretrain_all(run_);  // before the run starts: no deadline covers it
     action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
     rl_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());

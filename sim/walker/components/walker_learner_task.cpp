@@ -11,7 +11,11 @@ namespace {
 
 class WalkerLearnerTask final : public LearnerTask {
  public:
-  explicit WalkerLearnerTask(const ComponentContext& ctx) : run_(load_walker_run(ctx)) {}
+  explicit WalkerLearnerTask(const ComponentContext& ctx) {
+    Parameters p(ctx);
+    run_ = load_walker_run(p);
+    p.finish();
+  }
   std::string name() const override { return "walker"; }
   StateSpace state_space() const override { return walker_state_space(); }
   double dt() const override { return run_.config.plant.dt; }

@@ -37,18 +37,14 @@ namespace mosaic {
 class WalkerPlant final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
-    if (ctx.parameters && ctx.parameters["action_deadline"]) {
-      deadline_ = ctx.parameters["action_deadline"].as<double>();
-      if (!(deadline_ > 0)) throw std::runtime_error(ctx.source + ": walker plant: action_deadline must be > 0");
-    }
+    Parameters p(ctx);
+    deadline_ = p.number("action_deadline", deadline_, [](double v) { return v > 0 ? "" : "must be > 0 [s]"; });
     // state_readers: how many learners read the state before the run may
     // start (4: reward, forward, rl and arbiter; 1: the whole WalkerAgent).
-    if (ctx.parameters && ctx.parameters["state_readers"]) {
-      state_readers_ = ctx.parameters["state_readers"].as<int>();
-      if (state_readers_ < 1) throw std::runtime_error(ctx.source + ": walker plant: state_readers must be >= 1");
-    }
-    run_ = load_walker_run(ctx, {"action_deadline", "state_readers"});
-    out_dir_ = ctx.out_dir;
+    state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
+    run_ = load_walker_run(p);
+    p.finish();
+    out_dir_ = run_.out_dir;
     no_responsibility_ = Eigen::VectorXd::Zero(c().arbiter.rl_modules);
     if (out_dir_.empty()) throw std::runtime_error(ctx.source + ": walker plant: the run needs --out (it writes the results)");
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());

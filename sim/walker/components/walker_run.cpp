@@ -10,24 +10,20 @@
 
 namespace mosaic {
 
-WalkerRun load_walker_run(const ComponentContext& ctx, const std::vector<std::string>& extra) {
-  const YAML::Node p = ctx.parameters;
-  if (ctx.config.empty() && (!p || !p["config"] || !p["config"].IsScalar()))
-    throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': parameter 'config' (the walker YAML) is required");
+WalkerRun load_walker_run(Parameters& p) {
+  const RunParameters r = declare_run_parameters(p);
   WalkerRun run;
-  run.config = load_walker_config(ctx.config.empty() ? p["config"].as<std::string>() : ctx.config);
-  if (ctx.seeds > 0) run.config.seeds = ctx.seeds;
-  if (ctx.first_seed >= 0) run.config.first_seed = ctx.first_seed;
-  if (ctx.tau > 0.0) run.config.lqr.tau = ctx.tau;
+  run.config = load_walker_config(r.config);
+  if (r.seeds > 0) run.config.seeds = r.seeds;
+  if (r.first_seed >= 0) run.config.first_seed = r.first_seed;
+  if (r.tau > 0.0) run.config.lqr.tau = r.tau;
   run.config.propagate();
-  run.pretraining = ctx.quick ? run.config.quick_pretraining : run.config.pretraining;
-  run.run_id = p && p["run_id"] ? p["run_id"].as<std::string>() : "run";
-  if (ctx.pipelines > 1) throw std::runtime_error("the walker components do not run in --pipelines yet");
-  for (const auto& kv : p) {
-    const std::string k = kv.first.as<std::string>();
-    if (k != "config" && k != "run_id" && std::find(extra.begin(), extra.end(), k) == extra.end())
-      throw std::runtime_error(ctx.source + ": component '" + ctx.name + "': unknown parameter '" + k + "'");
-  }
+  run.pretraining = r.quick ? run.config.quick_pretraining : run.config.pretraining;
+  run.run_id = r.run_id;
+  run.out_dir = r.out_dir;
+  if (!r.algorithm.empty() && r.algorithm != "mosaic-mr")
+    p.fail("algorithm", "the walker runs MOSAIC-MR only, not '" + r.algorithm + "'");
+  if (r.pipelines > 1) throw std::runtime_error("the walker components do not run in --pipelines yet");
   return run;
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "framework/component.hpp"
+#include "framework/parameters.hpp"
 #include "walker_experiment.hpp"
 
 namespace mosaic {
@@ -14,12 +15,12 @@ struct WalkerRun {
   WalkerExperimentConfig config;
   WalkerPretraining pretraining;
   std::string run_id;
+  std::string out_dir;
 };
 
-/// Parameters: config (path, required unless the container's --config),
-/// run_id (default "run"), and the component's own keys in `extra` (read by
-/// the caller). Any other key is an error naming it.
-WalkerRun load_walker_run(const ComponentContext& context, const std::vector<std::string>& extra = {});
+/// Declares the run parameters on `p` (framework/parameters.hpp); the caller
+/// declares its own and calls p.finish().
+WalkerRun load_walker_run(Parameters& p);
 
 /// Seed `seed`'s pretrained modules (reward and forward banks, LQR modules),
 /// the same the library runner builds; cached per process, so a component

@@ -21,7 +21,11 @@ SeedCache<ModulesKey, point_mass::Modules>& modules_cache() {
 
 class PointMassLearnerTask final : public LearnerTask {
  public:
-  explicit PointMassLearnerTask(const ComponentContext& ctx) : run_(load_point_mass_run(ctx, {})) {}
+  explicit PointMassLearnerTask(const ComponentContext& ctx) {
+    Parameters p(ctx);
+    run_ = load_point_mass_run(p);
+    p.finish();
+  }
   std::string name() const override { return "point_mass"; }
   StateSpace state_space() const override { return point_mass::state_space(); }
   double dt() const override { return run_.config.dt; }

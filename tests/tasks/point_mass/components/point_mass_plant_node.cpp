@@ -30,17 +30,12 @@ namespace mosaic {
 class PointMassPlant final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
-    const YAML::Node p = ctx.parameters;
-    if (p && p["action_deadline"]) {
-      deadline_ = p["action_deadline"].as<double>();
-      if (!(deadline_ > 0)) throw std::runtime_error(ctx.source + ": point-mass plant: action_deadline must be > 0 [s]");
-    }
-    if (p && p["state_readers"]) {
-      state_readers_ = p["state_readers"].as<int>();
-      if (state_readers_ < 1) throw std::runtime_error(ctx.source + ": point-mass plant: state_readers must be >= 1");
-    }
-    run_ = load_point_mass_run(ctx, {"action_deadline", "state_readers"});
-    out_dir_ = ctx.out_dir;
+    Parameters p(ctx);
+    deadline_ = p.number("action_deadline", deadline_, [](double v) { return v > 0 ? "" : "must be > 0 [s]"; });
+    state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
+    run_ = load_point_mass_run(p);
+    p.finish();
+    out_dir_ = run_.out_dir;
     if (out_dir_.empty()) throw std::runtime_error(ctx.source + ": point-mass plant: the run needs --out (it writes trials.csv)");
     steps_per_trial_ = c().steps_per_trial();
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());

@@ -1,6 +1,6 @@
-// What the point mass's components read from their context: the experiment
-// file (the container's --config, else the `config` parameter), --seeds and
-// --first-seed, and the run's id.
+// What the point mass's components read from their parameters: the run-wide
+// ones (framework/parameters.hpp: the experiment file, seeds, first_seed, the
+// run's id and output folder).
 #pragma once
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <string>
 
 #include "framework/component.hpp"
+#include "framework/parameters.hpp"
 #include "point_mass.hpp"
 
 namespace mosaic {
@@ -16,32 +17,23 @@ namespace mosaic {
 struct PointMassRun {
   point_mass::Config config;
   std::string run_id = "run";
+  std::string out_dir;
 };
 
-/// Parameters: config, run_id, and the names in `extra` (the caller reads
-/// those); anything else is an error naming the component and the parameter.
-inline PointMassRun load_point_mass_run(const ComponentContext& ctx, const std::set<std::string>& extra) {
-  const std::string where = ctx.source + ": component '" + ctx.name + "': ";
-  const YAML::Node p = ctx.parameters;
-  if (ctx.quick) throw std::runtime_error(where + "the point mass has no --quick schedule (its run is short already)");
-  if (ctx.pipelines > 1) throw std::runtime_error(where + "the point mass runs without --pipelines");
-  std::string path = ctx.config;
-  if (path.empty() && p && p["config"] && p["config"].IsScalar()) path = p["config"].as<std::string>();
-  if (path.empty()) throw std::runtime_error(where + "parameter 'config' (the experiment YAML) is required");
+/// Declares the run parameters on `p` (framework/parameters.hpp); the caller
+/// declares its own and calls p.finish().
+inline PointMassRun load_point_mass_run(Parameters& p) {
+  const RunParameters r = declare_run_parameters(p);
+  if (r.quick) p.fail("quick", "the point mass has no --quick schedule (its run is short already)");
+  if (r.pipelines > 1) p.fail("pipelines", "the point mass runs without --pipelines");
+  if (r.tau > 0.0) p.fail("tau", "the point mass takes tau from its experiment file");
+  if (!r.algorithm.empty() && r.algorithm != "mosaic-mr") p.fail("algorithm", "the point mass runs MOSAIC-MR only");
   PointMassRun run;
-  run.config = point_mass::load_config(path);
-  if (ctx.seeds > 0) run.config.seeds = ctx.seeds;
-  if (ctx.first_seed >= 0) run.config.first_seed = ctx.first_seed;
-  if (p && p["run_id"]) run.run_id = p["run_id"].as<std::string>();
-  if (p && p.IsMap())
-    for (const auto& kv : p) {
-      const std::string k = kv.first.as<std::string>();
-      if (k != "config" && k != "run_id" && !extra.count(k)) {
-        std::string known = "config, run_id";
-        for (const auto& e : extra) known += ", " + e;
-        throw std::runtime_error(where + "unknown parameter '" + k + "' (known: " + known + ")");
-      }
-    }
+  run.config = point_mass::load_config(r.config);
+  if (r.seeds > 0) run.config.seeds = r.seeds;
+  if (r.first_seed >= 0) run.config.first_seed = r.first_seed;
+  run.run_id = r.run_id;
+  run.out_dir = r.out_dir;
   return run;
 }
 

@@ -1,0 +1,65 @@
+// A component's parameters, declared as rclcpp's declare_parameter does: each
+// call reads one key with its default and its check; finish() rejects every
+// key no call declared, naming the component, the key and the keys it knows.
+// A plug-in receives only its name and its parameters (ComponentContext): the
+// container turns the run's options (--config, --seeds, --first-seed, --quick,
+// --out, --algorithm, --tau, --pipelines) into overrides of the run-wide
+// parameters below, which override the launch file's values.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+#include <set>
+#include <string>
+
+#include "framework/component.hpp"
+
+namespace mosaic {
+
+class Parameters {
+ public:
+  explicit Parameters(const ComponentContext& ctx);
+
+  bool has(const std::string& key) const { return node_ && node_.IsMap() && node_[key].IsDefined(); }
+  /// Each returns the value of `key` (or `def` when absent) after `check`
+  /// (returns "" or the problem) passes; a wrong type or a failed check throws
+  /// std::runtime_error "<source>: component '<name>': <key>: <problem>".
+  std::string string(const std::string& key, const std::string& def);
+  double number(const std::string& key, double def, const std::function<std::string(double)>& check = {});
+  int integer(const std::string& key, int def, const std::function<std::string(int)>& check = {});
+  bool boolean(const std::string& key, bool def);
+  /// Marks `key` as known without reading it (a parameter a caller reads itself).
+  void known(const std::string& key) { declared_.insert(key); }
+  /// Throws naming the first key nobody declared.
+  void finish() const;
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+  const std::string& where() const { return where_; }
+
+ private:
+  YAML::Node get(const std::string& key);
+  YAML::Node node_;
+  std::string where_;
+  std::set<std::string> declared_;
+};
+
+/// The run-wide parameters every component of a run is given (the container's
+/// overrides), declared by the task's loader; a component uses the ones it needs.
+struct RunParameters {
+  std::string config;     // the experiment YAML (required)
+  std::string run_id = "run";
+  int seeds = 0;          // > 0: overrides the experiment file's seeds
+  int first_seed = -1;    // >= 0: overrides its first_seed
+  bool quick = false;     // the short schedule and pretraining
+  std::string out_dir;    // where the run's files go
+  std::string algorithm;  // "" or mosaic-mr|flat|mmrl (pendulum)
+  double tau = 0.0;       // > 0: overrides the experiment file's tau [s]
+  int pipeline = 0;       // this copy's pipeline; -1: made once, reads every pipeline
+  int pipelines = 1;
+};
+RunParameters declare_run_parameters(Parameters& p);
+
+/// The override map the container adds to every component's parameters.
+YAML::Node run_parameter_overrides(const RunParameters& r, bool has_config, bool has_out);
+
+}  // namespace mosaic

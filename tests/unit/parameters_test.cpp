@@ -1,0 +1,92 @@
+// Component parameters (components/framework/parameters.hpp): declared with a
+// default and a check, unknown keys refused naming the known ones, and the
+// container's run options arriving as overrides of the run-wide parameters.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "framework/parameters.hpp"
+
+using namespace mosaic;
+
+namespace {
+
+ComponentContext context(const std::string& yaml) { return {"plant", YAML::Load(yaml), "run.yaml"}; }
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Parameters, DeclaredKeysGiveTheirValueOrTheDefault) {
+  Parameters p(context("{action_deadline: 2.5, state_readers: 1}"));
+  EXPECT_DOUBLE_EQ(p.number("action_deadline", 5.0), 2.5);
+  EXPECT_EQ(p.integer("state_readers", 4), 1);
+  EXPECT_EQ(p.string("run_id", "run"), "run");
+  EXPECT_TRUE(p.boolean("quick", true));
+  EXPECT_NO_THROW(p.finish());
+}
+
+TEST(Parameters, ABadValueOrAnUnknownKeyIsNamedInOneLine) {
+  std::string e = error_of([] {
+    Parameters p(context("{action_deadline: -1}"));
+    p.number("action_deadline", 5.0, [](double v) { return v > 0 ? "" : "must be > 0 [s]"; });
+  });
+  EXPECT_EQ(e, "run.yaml: component 'plant': action_deadline: must be > 0 [s]");
+  e = error_of([] {
+    Parameters p(context("{state_readers: many}"));
+    p.integer("state_readers", 4);
+  });
+  EXPECT_EQ(e, "run.yaml: component 'plant': state_readers: expected a whole number, got 'many'");
+  e = error_of([] {
+    Parameters p(context("{action_deadlin: 2}"));
+    p.number("action_deadline", 5.0);
+    p.integer("state_readers", 4);
+    p.finish();
+  });
+  EXPECT_EQ(e, "run.yaml: component 'plant': unknown parameter 'action_deadlin' (known: action_deadline, state_readers)");
+  e = error_of([] { Parameters p(context("[1, 2]")); });
+  EXPECT_EQ(e, "run.yaml: component 'plant': its parameters must be a map");
+}
+
+TEST(Parameters, TheContainersOptionsOverrideTheLaunchFilesRunParameters) {
+  RunParameters cli;
+  cli.config = "/x/pendulum.yaml";
+  cli.seeds = 3;
+  cli.quick = true;
+  cli.out_dir = "/tmp/out";
+  cli.tau = 0.5;
+  cli.pipelines = 2;
+  cli.pipeline = 1;
+  YAML::Node params = YAML::Load("{config: other.yaml, seeds: 10, run_id: pendulum}");
+  for (const auto& kv : run_parameter_overrides(cli, true, true)) params[kv.first.as<std::string>()] = kv.second;
+  Parameters p({"rl", params, "run.yaml"});
+  const RunParameters r = declare_run_parameters(p);
+  p.finish();
+  EXPECT_EQ(r.config, "/x/pendulum.yaml");
+  EXPECT_EQ(r.seeds, 3);
+  EXPECT_EQ(r.first_seed, -1) << "not given: the experiment file's";
+  EXPECT_TRUE(r.quick);
+  EXPECT_EQ(r.out_dir, "/tmp/out");
+  EXPECT_DOUBLE_EQ(r.tau, 0.5);
+  EXPECT_EQ(r.pipelines, 2);
+  EXPECT_EQ(r.pipeline, 1);
+  EXPECT_EQ(r.run_id, "pendulum") << "a launch-file value no option overrides stays";
+  const std::string e = error_of([] {
+    Parameters q(context("{seeds: 0}"));
+    declare_run_parameters(q);
+  });
+  EXPECT_NE(e.find("config: the experiment YAML is required"), std::string::npos) << e;
+  EXPECT_EQ(error_of([] {
+              Parameters q(context("{config: a.yaml, seeds: 0}"));
+              declare_run_parameters(q);
+            }),
+            "run.yaml: component 'plant': seeds: must be >= 1");
+}
