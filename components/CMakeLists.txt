@@ -16,6 +16,7 @@ add_library(mosaic_core STATIC
   core/src/spatial_prior.cpp
   core/src/local_model_bank.cpp
   core/src/local_model_state.cpp
+  core/src/learned_state.cpp
   core/src/reward_module_bank.cpp
   core/src/forward_module_bank.cpp
   core/src/ngnet.cpp

@@ -149,3 +149,78 @@ TEST(ControlStep, LqrModulesNeedNoInputJacobian) {
   // Eq 28 with V = -(x^T P x): u = -(2/c) B^T P x = -(2/0.1) * 0.2
   EXPECT_NEAR((*out.actions)(0, 0), -4.0, 1e-12);
 }
+
+TEST(ControlStep, LearnedModelsRestoredAtATrialBoundaryContinueBitForBit) {
+  // Model / data split: the reward and forward modules' states, the RL
+  // weights and the arbiter's counts are the whole learned state; scratch is
+  // re-derived at a trial's first step. Run two trials, copy the models into
+  // fresh banks, and the third trial is the same bits in both.
+  const Pretrained& p = pretrained();
+  const StateSpace space{{true, false}};
+  const double dt = p.c.plant.dt;
+  std::mt19937_64 rng = seed_stream(0, 2), other = seed_stream(5, 2), noise = seed_stream(0, 3);
+  struct Learner {
+    RewardModuleBank reward;
+    ForwardModuleBank forward;
+    NgnetValueModules rl;
+    Arbiter arbiter;
+  };
+  const auto make = [&](std::mt19937_64& r) {
+    return Learner{p.m.reward, p.m.forward, NgnetValueModules(RLModuleBank(p.c.agent.rl, r)), Arbiter(p.c.agent.arbiter)};
+  };
+  const sim::Pendulum plant(p.c.plant);
+  ForwardStage fs;
+  fs.space = space;
+  fs.dt = dt;
+  // One trial of `steps` steps from x0 with fixed noise; returns the actions.
+  const auto trial = [&](Learner& L, Eigen::Vector2d x, std::vector<double> noise_draws) {
+    std::vector<double> us;
+    Observation o;
+    o.u_prev.resize(1);
+    o.x = x;
+    for (size_t k = 0; k <= noise_draws.size(); ++k) {
+      o.wants_action = k < noise_draws.size();
+      const RewardStageOutput r = reward_stage(L.reward, o);
+      forward_stage(L.forward, o, fs);
+      const RlStageOutput c = rl_stage(L.rl, o, r.r_hat, fs.xdot_hat, fs.J);
+      Eigen::VectorXd u;
+      static const Eigen::VectorXd none;
+      const Eigen::VectorXd lambda_c =
+          arbiter_stage(L.arbiter, o, c.td_errors ? *c.td_errors : none, *r.lambda, *fs.lambda, c.actions, u);
+      learn_stage(L.rl, o, lambda_c);
+      if (!o.wants_action) break;
+      const double T = plant.clip(u[0]);
+      us.push_back(T);
+      const Eigen::Vector2d next = plant.step_with_noise(x, T, 0.0, noise_draws[k]);
+      o.has_transition = true;
+      o.x_prev = x;
+      o.u_prev[0] = T;
+      o.r_prev = sim::pendulum_reward(p.c.task, sim::SubEnvironment::cyan, x, T);
+      o.x = next;
+      x = next;
+    }
+    return us;
+  };
+  std::normal_distribution<double> n01(0.0, 0.1);
+  std::vector<std::vector<double>> draws(3, std::vector<double>(80));
+  for (auto& d : draws)
+    for (double& v : d) v = n01(noise);
+  Learner a = make(rng);
+  trial(a, Eigen::Vector2d(3.0, 0.0), draws[0]);
+  trial(a, Eigen::Vector2d(-2.0, 1.0), draws[1]);
+  Learner b = make(other);  // other initial weights: only the restored model can make it equal
+  for (int m = 0; m < b.reward.modules(); ++m) b.reward.bank_for_test().set_module_state(m, a.reward.bank().module_state(m));
+  for (int m = 0; m < b.forward.modules(); ++m) b.forward.bank_for_test().set_module_state(m, a.forward.bank().module_state(m));
+  RLModuleBank restored(p.c.agent.rl, other);
+  restored.set_model(a.rl.bank().model());
+  b.rl = NgnetValueModules(restored);
+  b.arbiter.set_counts(a.arbiter.counts());
+  const std::vector<double> ua = trial(a, Eigen::Vector2d(1.0, -3.0), draws[2]);
+  const std::vector<double> ub = trial(b, Eigen::Vector2d(1.0, -3.0), draws[2]);
+  EXPECT_EQ(ua, ub);
+  EXPECT_EQ(a.rl.bank().model(), b.rl.bank().model());
+  EXPECT_EQ(a.arbiter.counts(), b.arbiter.counts());
+  // Shapes that do not fit are refused.
+  EXPECT_THROW(restored.set_model({}), std::invalid_argument);
+  EXPECT_THROW(b.arbiter.set_counts(Eigen::MatrixXd::Ones(2, 2)), std::invalid_argument);
+}

@@ -60,6 +60,12 @@ class Arbiter {
 
   const ResponsibilitySignal& signal() const { return signal_; }
   const Eigen::MatrixXd& counts() const { return counts_; }
+  /// The learned model: the selection counts N[j, i, k] (Eq 23's prior). E^c
+  /// restarts every trial (reset_each_trial, the default), so the counts
+  /// restored at a trial boundary continue the run bit for bit; with
+  /// reset_each_trial false, E^c (signal().low_passed_error()) carries over too.
+  /// Throws std::invalid_argument when the shape differs or a count is not finite and positive.
+  void set_counts(const Eigen::MatrixXd& counts);
 
  private:
   void log_frequency(const Eigen::VectorXd& lambda_r, const Eigen::VectorXd& lambda_f);

@@ -67,6 +67,13 @@ class RLModuleBank {
   double value(int k, const Eigen::Vector2d& x) const;
   Eigen::Vector2d value_gradient(int k, const Eigen::Vector2d& x) const;
   const Eigen::MatrixXd& weights(int k) const { return W_[k]; }
+  /// The learned model as a whole: every module's NGNet weights W_k. The
+  /// rest (basis caches, the TD error's ingredients, the projections W_k [c, c'])
+  /// is per-step scratch that a trial's first step derives afresh from W, so
+  /// a bank whose model is restored at a trial boundary continues bit for bit.
+  const std::vector<Eigen::MatrixXd>& model() const { return W_; }
+  /// Throws std::invalid_argument when the count or a shape differs from the bank's.
+  void set_model(const std::vector<Eigen::MatrixXd>& W);
   const NGNet2D& net() const { return net_; }
 
  private:
