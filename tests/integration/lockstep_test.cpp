@@ -10,6 +10,8 @@
 // (one process, and two processes on each vendor). All on loopback, each test
 // on its own domain id.
 #include <gtest/gtest.h>
+
+#include "../support/shell.hpp"
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -27,34 +29,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path temp(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("mosaic-lockstep-" + std::to_string(getpid()) + "-" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-int sh(const std::string& cmd) {
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-int count_processes(const std::string& pattern) {
-  FILE* f = ::popen(("pgrep -fc -- '" + pattern + "'").c_str(), "r");
-  int n = 0;
-  if (f) {
-    if (std::fscanf(f, "%d", &n) != 1) n = 0;
-    ::pclose(f);
-  }
-  return n;
-}
+using mosaic::test::count_processes;
+using mosaic::test::sh;
+using mosaic::test::slurp;
+fs::path temp(const std::string& name) { return mosaic::test::temp("mosaic-lockstep", name); }
 
 const std::string kSource = MOSAIC_SOURCE_DIR;
 

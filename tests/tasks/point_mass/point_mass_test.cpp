@@ -6,6 +6,8 @@
 // only, each run on its own domain (86-88; test_python_plant.py uses 89);
 // every process started here has ended when a test returns.
 #include <gtest/gtest.h>
+
+#include "../../support/shell.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,34 +34,10 @@ namespace {
 
 const std::string kDir = POINT_MASS_DIR;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path temp(const std::string& name) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("mosaic-point-mass-" + std::to_string(getpid()) + "-" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-int sh(const std::string& cmd) {
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-int count_processes(const std::string& pattern) {
-  FILE* f = ::popen(("pgrep -fc -- '" + pattern + "'").c_str(), "r");
-  int n = 0;
-  if (f) {
-    if (std::fscanf(f, "%d", &n) != 1) n = 0;
-    ::pclose(f);
-  }
-  return n;
-}
+using mosaic::test::count_processes;
+using mosaic::test::sh;
+using mosaic::test::slurp;
+fs::path temp(const std::string& name) { return mosaic::test::temp("mosaic-point-mass", name); }
 
 /// mosaic_point_mass's trials.csv for point_mass.yaml, computed once.
 const std::string& reference() {

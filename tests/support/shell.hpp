@@ -1,0 +1,51 @@
+// What the tests that drive whole programs share: read a file, make a fresh
+// temporary folder, run a shell command for its exit status, count running
+// processes by pattern (every test checks it leaves none behind).
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace mosaic::test {
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// An empty folder <gtest temp>/<prefix>-<pid>-<name>, made anew.
+inline std::filesystem::path temp(const std::string& prefix, const std::string& name) {
+  const std::filesystem::path p =
+      std::filesystem::path(::testing::TempDir()) / (prefix + "-" + std::to_string(::getpid()) + "-" + name);
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+/// The command's exit status (-1 when a signal ended it).
+inline int sh(const std::string& cmd) {
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+inline int count_processes(const std::string& pattern) {
+  FILE* f = ::popen(("pgrep -fc -- '" + pattern + "'").c_str(), "r");
+  int n = 0;
+  if (f) {
+    if (std::fscanf(f, "%d", &n) != 1) n = 0;
+    ::pclose(f);
+  }
+  return n;
+}
+
+}  // namespace mosaic::test
