@@ -46,6 +46,7 @@ add_library(mosaic_framework SHARED
   framework/learner_task.cpp
   framework/plugin_manifest.cpp
   framework/parameters.cpp
+  framework/run_options.cpp
   framework/launch_file.cpp
   framework/qos_config.cpp
   framework/start_barrier.cpp)

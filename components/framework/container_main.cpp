@@ -25,6 +25,7 @@
 #include "component.hpp"
 #include "launch_file.hpp"
 #include "parameters.hpp"
+#include "run_options.hpp"
 #include "plugin_manifest.hpp"
 #include "start_barrier.hpp"
 
@@ -89,7 +90,9 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
       if (i + 1 >= argc) fail(2, a + " needs a value");
-      return argv[++i];
+      const std::string v = argv[++i];
+      if (const std::string problem = check_run_option(a, v); !problem.empty()) fail(2, problem);
+      return v;
     };
     if (a == "--launch") launch = next();
     else if (a == "--process") process = next();

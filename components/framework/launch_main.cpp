@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "launch_file.hpp"
+#include "run_options.hpp"
 
 extern char** environ;
 using namespace mosaic;
@@ -100,9 +101,7 @@ int main(int argc, char** argv) {
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     // Passed to every container as they are (mosaic_container checks them).
-    const bool takes_value = a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
-                             a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
-                             a == "--executor" || a == "--threads";
+    const bool takes_value = run_option_takes_value(a);
     if (!takes_value && a != "--quick") {
       std::cerr << "mosaic launch: unknown option '" << a << "'\n";
       return 2;
@@ -114,6 +113,11 @@ int main(int argc, char** argv) {
         return 2;
       }
       pass.push_back(argv[++i]);
+      // Checked here too, so a bad value is refused once, before any container starts.
+      if (const std::string problem = check_run_option(a, pass.back()); !problem.empty()) {
+        std::cerr << "mosaic launch: " << problem << '\n';
+        return 2;
+      }
     }
   }
   LaunchFile lf;

@@ -245,3 +245,30 @@ TEST(Container, FindsPlugInsByNameThroughTheManifestAndLoadsNothingElse) {
             std::string::npos)
       << text;
 }
+
+TEST(Launcher, RefusesABadRunOptionOnceBeforeStartingAnyProcess) {
+  // --seeds 0 and -1 used to run the experiment file's 10 seeds, 100000000
+  // ended in bad_alloc, --tau inf was accepted, --domain 500 was not checked,
+  // and the error came once per container.
+  const fs::path dir = temp("options");
+  const std::string log = (dir / "log").string();
+  const std::string ns = "launcher_t" + std::to_string(::getpid());  // this test's processes alone
+  struct Case {
+    const char* option;
+    const char* message;
+  };
+  for (const Case& c : {Case{"--seeds 0", "--seeds: must lie in [1, 10000], got 0"},
+                        Case{"--seeds -1", "--seeds: must lie in [1, 10000], got -1"},
+                        Case{"--seeds 100000000", "--seeds: must lie in [1, 10000], got 100000000"},
+                        Case{"--tau inf", "--tau: must be > 0 and at most 10000 [s], got inf"},
+                        Case{"--domain 500", "--domain: must lie in [0, 232], got 500"},
+                        Case{"--first-seed x", "--first-seed: expected a whole number, got 'x'"}}) {
+    EXPECT_EQ(sh(std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_distributed.yaml --quick --ns " + ns + " " +
+                 c.option + " > " + log + " 2>&1"),
+              2)
+        << c.option;
+    const std::string text = slurp(log);
+    EXPECT_EQ(text, std::string("mosaic launch: ") + c.message + "\n") << c.option;
+  }
+  EXPECT_EQ(count_processes("[m]osaic_container.*" + ns), 0);
+}

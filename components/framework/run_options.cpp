@@ -1,0 +1,55 @@
+#include "run_options.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
+namespace mosaic {
+
+namespace {
+
+/// A whole number in [lo, hi], or a problem.
+std::string whole(const std::string& option, const std::string& v, long lo, long hi, long* out = nullptr) {
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end || errno) return option + ": expected a whole number, got '" + v + "'";
+  if (n < lo || n > hi) return option + ": must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + v;
+  if (out) *out = n;
+  return "";
+}
+
+std::string positive_finite(const std::string& option, const std::string& v, double hi, const char* unit) {
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end) return option + ": expected a number, got '" + v + "'";
+  if (!(d > 0.0) || !std::isfinite(d) || d > hi)
+    return option + ": must be > 0 and at most " + std::to_string(static_cast<long>(hi)) + " " + unit + ", got " + v;
+  return "";
+}
+
+}  // namespace
+
+bool run_option_takes_value(const std::string& a) {
+  return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
+         a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
+         a == "--executor" || a == "--threads";
+}
+
+std::string check_run_option(const std::string& a, const std::string& v) {
+  if (a == "--seeds") return whole(a, v, 1, kMaxSeeds);
+  if (a == "--first-seed") return whole(a, v, 0, 1000000000);
+  if (a == "--domain") return whole(a, v, 0, kMaxDomain);
+  if (a == "--pipelines") return whole(a, v, 1, kMaxPipelines);
+  if (a == "--threads") return whole(a, v, 1, kMaxThreads);
+  if (a == "--tau") return positive_finite(a, v, 1e4, "[s]");
+  if (a == "--ready-timeout") return positive_finite(a, v, 3600, "[s]");
+  if (a == "--dds" && v != "fastdds" && v != "cyclonedds") return a + ": expected fastdds or cyclonedds, got '" + v + "'";
+  if (a == "--executor" && v != "single" && v != "multi") return a + ": expected single or multi, got '" + v + "'";
+  if (a == "--algorithm" && v != "mosaic-mr" && v != "flat" && v != "mmrl")
+    return a + ": expected mosaic-mr, flat or mmrl, got '" + v + "'";
+  if ((a == "--out" || a == "--config" || a == "--ns") && v.empty()) return a + ": must not be empty";
+  return "";
+}
+
+}  // namespace mosaic
