@@ -1,5 +1,6 @@
 #include "learner_task.hpp"
 
+#include "mosaic/task/yaml_reader.hpp"
 #include "plugin_manifest.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -26,11 +27,9 @@ std::unique_ptr<LearnerTask> make_learner_task(const ComponentContext& ctx) {
     if (config.empty()) throw std::runtime_error(where + "parameter 'config' (the experiment YAML) is required");
     YAML::Node file;
     try {
-      file = YAML::LoadFile(config);
-    } catch (const YAML::BadFile&) {
-      throw std::runtime_error(where + config + ": cannot read the experiment file");
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error(config + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+      file = load_yaml_file(config);  // file:line errors, a folder or unreadable file named
+    } catch (const YamlError& e) {
+      throw std::runtime_error(where + e.what());
     }
     task = file.IsMap() && file["task"] && file["task"].IsScalar() ? file["task"].as<std::string>() : "pendulum";
   }

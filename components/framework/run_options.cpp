@@ -2,7 +2,12 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 namespace mosaic {
 
@@ -49,6 +54,20 @@ std::string check_run_option(const std::string& a, const std::string& v) {
   if (a == "--algorithm" && v != "mosaic-mr" && v != "flat" && v != "mmrl")
     return a + ": expected mosaic-mr, flat or mmrl, got '" + v + "'";
   if ((a == "--out" || a == "--config" || a == "--ns") && v.empty()) return a + ": must not be empty";
+  if (a == "--config") {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(v, ec)) return a + ": " + v + " is not a readable file";
+  }
+  if (a == "--out") {
+    // Writable before the run starts, not when the recorder writes at its end.
+    std::error_code ec;
+    std::filesystem::create_directories(v, ec);
+    const std::filesystem::path probe = std::filesystem::path(v) / (".mosaic-write-test-" + std::to_string(::getpid()));
+    std::FILE* f = ec ? nullptr : std::fopen(probe.c_str(), "w");
+    if (!f) return a + ": cannot write into " + v + (ec ? " (" + ec.message() + ")" : "");
+    std::fclose(f);
+    std::filesystem::remove(probe, ec);
+  }
   return "";
 }
 

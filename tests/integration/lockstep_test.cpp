@@ -262,7 +262,9 @@ TEST(Launcher, RefusesABadRunOptionOnceBeforeStartingAnyProcess) {
                         Case{"--seeds 100000000", "--seeds: must lie in [1, 10000], got 100000000"},
                         Case{"--tau inf", "--tau: must be > 0 and at most 10000 [s], got inf"},
                         Case{"--domain 500", "--domain: must lie in [0, 232], got 500"},
-                        Case{"--first-seed x", "--first-seed: expected a whole number, got 'x'"}}) {
+                        Case{"--first-seed x", "--first-seed: expected a whole number, got 'x'"},
+                        Case{"--config /tmp", "--config: /tmp is not a readable file"},
+                        Case{"--out /proc/x", "--out: cannot write into /proc/x (No such file or directory)"}}) {
     EXPECT_EQ(sh(std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_distributed.yaml --quick --ns " + ns + " " +
                  c.option + " > " + log + " 2>&1"),
               2)

@@ -1,5 +1,7 @@
 #include "mosaic/task/yaml_reader.hpp"
 
+#include <filesystem>
+
 #include <cmath>
 #include <fstream>
 
@@ -108,6 +110,8 @@ void YamlMap::finish() const {
 }
 
 YAML::Node load_yaml_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw YamlError(path + ": is a folder, not a YAML file");
   std::ifstream in(path);
   if (!in) throw YamlError(path + ": cannot open the file");
   try {
@@ -116,6 +120,8 @@ YAML::Node load_yaml_file(const std::string& path) {
     return n;
   } catch (const YAML::Exception& e) {
     throw YamlError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const std::ios_base::failure& e) {  // a special file that cannot be read as text
+    throw YamlError(path + ": cannot read the file (" + e.what() + ")");
   }
 }
 
