@@ -106,6 +106,14 @@ TEST_F(Cli, YamlSyntaxErrorNamesTheLine) {
   EXPECT_NE(r.err.find(cfg.string() + ":"), std::string::npos) << r.err;
 }
 
+TEST_F(Cli, AFolderGivenAsTheConfigIsNamedInOneLine) {
+  // It used to abort on an uncaught std::ios_base::failure.
+  const auto r = run("--config " + dir_.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(dir_.string() + ": is a folder, not a YAML file"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1);
+}
+
 TEST_F(Cli, UnwritableOutputFolderIsRejectedBeforeAnyWork) {
   write("plainfile", "x");
   const auto r = run("--quick --seeds 1 --out " + (dir_ / "plainfile" / "sub").string());
