@@ -69,18 +69,18 @@ void PendulumExperimentConfig::propagate() {
 namespace {
 
 void read_schedule(YamlMap m, Schedule& s) {
-  m.integer("part1_blocks", s.part1_blocks, [](int v) { return v >= 4 && v % 4 == 0 ? "" : "must be a positive multiple of 4"; });
-  m.integer("part2_blocks", s.part2_blocks, [](int v) { return v >= 2 && v % 2 == 0 ? "" : "must be a positive multiple of 2"; });
-  m.integer("part3_blocks", s.part3_blocks, [](int v) { return v >= 2 && v % 2 == 0 ? "" : "must be a positive multiple of 2"; });
-  m.integer("trials_per_block", s.trials_per_block, positive_int);
+  m.integer("part1_blocks", s.part1_blocks, [](int v) { return v >= 4 && v % 4 == 0 && v <= kMaxTrials ? "" : "must be a positive multiple of 4, at most " + std::to_string(kMaxTrials); });
+  m.integer("part2_blocks", s.part2_blocks, [](int v) { return v >= 2 && v % 2 == 0 && v <= kMaxTrials ? "" : "must be a positive multiple of 2, at most " + std::to_string(kMaxTrials); });
+  m.integer("part3_blocks", s.part3_blocks, [](int v) { return v >= 2 && v % 2 == 0 && v <= kMaxTrials ? "" : "must be a positive multiple of 2, at most " + std::to_string(kMaxTrials); });
+  m.integer("trials_per_block", s.trials_per_block, positive_up_to(kMaxTrials));
   m.finish();
 }
 
 void read_pretraining(YamlMap m, PretrainingParams& p) {
-  m.integer("trials", p.trials, positive_int);
+  m.integer("trials", p.trials, positive_up_to(kMaxTrials));
   m.number("trial_seconds", p.trial_seconds, positive);
-  m.integer("em_iterations", p.em_iterations, positive_int);
-  m.integer("restarts", p.restarts, positive_int);
+  m.integer("em_iterations", p.em_iterations, positive_up_to(kMaxIterations));
+  m.integer("restarts", p.restarts, positive_up_to(kMaxRestarts));
   m.finish();
 }
 
@@ -129,14 +129,14 @@ PendulumExperimentConfig load_pendulum_config(const std::string& path) {
     if (top.has("forward_modules")) read_bank(top.map("forward_modules"), c.forward.bank);
     if (top.has("rl_modules")) {
       YamlMap r = top.map("rl_modules");
-      r.integer("count", c.agent.rl.modules, positive_int);
+      r.integer("count", c.agent.rl.modules, positive_up_to(kMaxModules));
       r.number("tau", c.agent.rl.tau, positive);
       r.number("learning_rate", c.agent.rl.learning_rate, positive);
       r.number("initial_weight_std", c.agent.rl.initial_weight_std, non_negative);
       if (r.has("ngnet")) {
         YamlMap g = r.map("ngnet");
-        g.integer("theta_centres", c.agent.rl.grid.axis0.centres, [](int v) { return v >= 2 ? "" : "must be >= 2"; });
-        g.integer("theta_dot_centres", c.agent.rl.grid.axis1.centres, [](int v) { return v >= 2 ? "" : "must be >= 2"; });
+        g.integer("theta_centres", c.agent.rl.grid.axis0.centres, [](int v) { return v >= 2 && v <= kMaxGridCentres ? "" : "must lie in [2, " + std::to_string(kMaxGridCentres) + "]"; });
+        g.integer("theta_dot_centres", c.agent.rl.grid.axis1.centres, [](int v) { return v >= 2 && v <= kMaxGridCentres ? "" : "must lie in [2, " + std::to_string(kMaxGridCentres) + "]"; });
         double wmax = c.agent.rl.grid.axis1.high;
         g.number("theta_dot_max", wmax, positive);
         c.agent.rl.grid.axis1.low = -wmax;

@@ -60,14 +60,14 @@ void degrees(YamlMap& m, const std::string& key, double& radians, const std::fun
 }
 
 void read_pretraining(YamlMap m, WalkerPretraining& p) {
-  m.integer("episodes", p.episodes, positive_int);
+  m.integer("episodes", p.episodes, positive_up_to(kMaxTrials));
   m.number("episode_seconds", p.episode_seconds, positive);
   m.number("action_hold", p.action_hold, positive);
   degrees(m, "angle_range_deg", p.angle_range, positive);
   m.number("stance_rate_range", p.stance_rate_range, non_negative);
   m.number("swing_rate_range", p.swing_rate_range, non_negative);
-  m.integer("em_iterations", p.em_iterations, positive_int);
-  m.integer("restarts", p.restarts, positive_int);
+  m.integer("em_iterations", p.em_iterations, positive_up_to(kMaxIterations));
+  m.integer("restarts", p.restarts, positive_up_to(kMaxRestarts));
   m.finish();
 }
 
@@ -78,7 +78,7 @@ WalkerExperimentConfig load_walker_config(const std::string& path) {
   c.source = path;
   YamlMap top(load_yaml_file(path), path, "");
   read_experiment_head(top, "walker", c.seeds, c.first_seed);
-  top.integer("trials", c.trials, positive_int);
+  top.integer("trials", c.trials, positive_up_to(kMaxTrials));
   if (top.has("plant")) {
     YamlMap p = top.map("plant");
     p.number("leg_mass", c.plant.leg_mass, positive);
@@ -91,7 +91,7 @@ WalkerExperimentConfig load_walker_config(const std::string& path) {
     p.number("hip_damping", c.plant.hip_damping, non_negative);
     p.number("torque_limit", c.plant.torque_limit, positive);
     p.number("dt", c.plant.dt, positive);
-    p.integer("substeps", c.plant.substeps, positive_int);
+    p.integer("substeps", c.plant.substeps, positive_up_to(kMaxIterations));
     degrees(p, "min_step_angle_deg", c.plant.min_step_angle, non_negative);
     if (c.plant.com_from_hip > c.plant.leg_length) p.fail("com_from_hip", "must not exceed leg_length");
     p.finish();

@@ -212,3 +212,21 @@ TEST_F(Cli, WalkerOracleWalksOnlyWhereTheDiscountMatchesTheStanceFall) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--oracle-at"), std::string::npos) << r.err;
 }
+
+TEST_F(Cli, CountsInTheConfigHaveStatedUpperBounds) {
+  // rl_modules.count: 2000000000 grew the process to 23.5 GB before the
+  // kernel ended it; ngnet.theta_centres: 100000 ended in bad_alloc.
+  std::ifstream in(std::string(MOSAIC_SOURCE_DIR) + "/launch_scripts/pendulum.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("rl_modules:");
+  ASSERT_NE(at, std::string::npos);
+  const size_t count = text.find("count: 4", at);
+  ASSERT_NE(count, std::string::npos);
+  std::string big = text;
+  big.replace(count, 8, "count: 2000000000");
+  const auto r = run("--quick --seeds 1 --config " + write("big.yaml", big).string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("rl_modules.count: must lie in [1, 256], got 2000000000"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}

@@ -79,7 +79,7 @@ MeanStd mean_and_sample_std(const std::vector<double>& v) {
 }
 
 void read_bank(YamlMap m, LocalModelBankParams& b) {
-  m.integer("count", b.modules, positive_int);
+  m.integer("count", b.modules, positive_up_to(kMaxModules));
   m.number("variance", b.responsibility.variance, positive);
   m.number("alpha", b.responsibility.alpha, open_unit);
   m.number("min_spatial_variance", b.min_spatial_variance, positive);
@@ -92,8 +92,8 @@ void read_experiment_head(YamlMap& top, const std::string& expected, int& seeds,
   std::string task = expected;
   top.string("task", task);
   if (task != expected) top.fail("task", "this file is for the '" + task + "' task, expected '" + expected + "'");
-  top.integer("seeds", seeds, positive_int);
-  top.integer("first_seed", first_seed, [](int v) { return v >= 0 ? "" : "must be >= 0"; });
+  top.integer("seeds", seeds, positive_up_to(kMaxFileSeeds));
+  top.integer("first_seed", first_seed, [](int v) { return v >= 0 && v <= 1000000000 ? "" : "must lie in [0, 1000000000]"; });
 }
 
 void read_arbiter(YamlMap m, ArbiterParams& a) {

@@ -129,5 +129,8 @@ std::string positive(double v) { return v > 0 ? "" : "must be > 0"; }
 std::string positive_int(int v) { return v > 0 ? "" : "must be a positive integer"; }
 std::string non_negative(double v) { return v >= 0 ? "" : "must be >= 0"; }
 std::string open_unit(double v) { return (v > 0 && v < 1) ? "" : "must lie in (0, 1)"; }
+std::function<std::string(int)> positive_up_to(int hi) {
+  return [hi](int v) { return v >= 1 && v <= hi ? "" : "must lie in [1, " + std::to_string(hi) + "]"; };
+}
 
 }  // namespace mosaic

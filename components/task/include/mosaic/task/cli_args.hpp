@@ -26,7 +26,7 @@ inline int parse_int(const std::string& program, const std::string& opt, const s
     if (pos == v.size() && x >= min && x <= 1000000) return static_cast<int>(x);
   } catch (...) {
   }
-  usage_error(program, opt + " expects an integer >= " + std::to_string(min) + ", got '" + v + "'");
+  usage_error(program, opt + " expects an integer >= " + std::to_string(min) + " and <= 1000000, got '" + v + "'");
 }
 
 inline double parse_positive(const std::string& program, const std::string& opt, const std::string& v) {

@@ -55,5 +55,16 @@ std::string positive(double v);
 std::string positive_int(int v);
 std::string non_negative(double v);
 std::string open_unit(double v);  // in (0, 1)
+/// A whole number in [1, hi]: every count a file can size (modules, grid
+/// centres, trials, EM iterations) has a stated upper bound, checked before
+/// anything is allocated.
+std::function<std::string(int)> positive_up_to(int hi);
+/// Upper bounds of the experiment files' counts.
+inline constexpr int kMaxModules = 256;       // reward, forward or RL modules of a bank
+inline constexpr int kMaxGridCentres = 200;   // NGNet centres per axis
+inline constexpr int kMaxTrials = 100000;     // trials per block, pretraining trials / episodes, walking trials
+inline constexpr int kMaxIterations = 10000;  // EM iterations, integration substeps
+inline constexpr int kMaxRestarts = 100;      // EM restarts
+inline constexpr int kMaxFileSeeds = 10000;   // seeds
 
 }  // namespace mosaic
