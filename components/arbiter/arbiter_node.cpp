@@ -21,16 +21,39 @@ class ArbiterNode final : public Component {
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     task_ = make_learner_task(ctx);
     ids_ = task_->rl_module_ids();
+    run_id_ = task_->run_id();
+    n_ = task_->state_space().dim();
+    m_ = task_->action_dim();
+    const ArbiterParams a = task_->arbiter();
+    R_ = a.reward_modules;
+    F_ = a.forward_modules;
     action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
     auto q = lockstep_qos();
-    s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) { states_[m.step] = m; pump(); });
-    s2_ = node.create_subscription<msg::RlCandidates>(topics::rl_candidates, q,
-                                                      [this](const msg::RlCandidates& m) { cands_[m.step] = m; pump(); });
-    s3_ = node.create_subscription<msg::Responsibility>(topics::reward_responsibility, q,
-                                                        [this](const msg::Responsibility& m) { lr_[m.step] = m; pump(); });
-    s4_ = node.create_subscription<msg::Responsibility>(topics::forward_responsibility, q,
-                                                        [this](const msg::Responsibility& m) { lf_[m.step] = m; pump(); });
+    // Every message is input from another process: checked, then held until
+    // its step is taken, within kLockstepWindow steps of it.
+    s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) {
+      if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) states_[m.step] = m;
+      pump();
+    });
+    s2_ = node.create_subscription<msg::RlCandidates>(topics::rl_candidates, q, [this](const msg::RlCandidates& m) {
+      const size_t K = ids_.size();
+      std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.td_error, K, "td_error", true);
+      if (why.empty()) why = size_or_why(m.actions, K * static_cast<size_t>(m_), "actions", true);
+      if (why.empty() && m.action_dim != static_cast<uint32_t>(m_)) why = "action_dim " + std::to_string(m.action_dim);
+      if (why.empty()) why = finite_or_why(m.td_error, "td_error");
+      if (why.empty()) why = finite_or_why(m.actions, "actions");
+      if (accept("rl/candidates", m.step, why)) cands_[m.step] = m;
+      pump();
+    });
+    s3_ = node.create_subscription<msg::Responsibility>(topics::reward_responsibility, q, [this](const msg::Responsibility& m) {
+      if (accept("reward/responsibility", m.step, responsibility_misfit(m, R_))) lr_[m.step] = m;
+      pump();
+    });
+    s4_ = node.create_subscription<msg::Responsibility>(topics::forward_responsibility, q, [this](const msg::Responsibility& m) {
+      if (accept("forward/responsibility", m.step, responsibility_misfit(m, F_))) lf_[m.step] = m;
+      pump();
+    });
     require_readers(action_pub_, 1);
     require_readers(resp_pub_, 2);
     require_writers(s1_);
@@ -39,8 +62,21 @@ class ArbiterNode final : public Component {
     require_writers(s4_);
   }
   bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
 
  private:
+  std::string responsibility_misfit(const msg::Responsibility& m, int modules) const {
+    std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.responsibility, static_cast<size_t>(modules), "responsibility");
+    return why.empty() ? finite_or_why(m.responsibility, "responsibility") : why;
+  }
+  /// Held when it fits and its step is the next one or within the window after it.
+  bool accept(const char* topic, uint64_t step, const std::string& why) {
+    if (!why.empty()) drops_.drop(topic, step, why);
+    else if (step < next_step_ || step >= next_step_ + kLockstepWindow)
+      drops_.drop(topic, step, "outside the steps being worked on (" + std::to_string(next_step_) + " onwards)");
+    else return true;
+    return false;
+  }
   void pump() {
     while (!states_.empty()) {
       const uint64_t k = states_.begin()->first;
@@ -49,6 +85,7 @@ class ArbiterNode final : public Component {
       auto f = lf_.find(k);
       if (c == cands_.end() || r == lr_.end() || f == lf_.end()) return;
       step(states_.begin()->second, c->second, r->second, f->second);
+      next_step_ = k + 1;
       states_.erase(states_.begin());
       cands_.erase(cands_.begin(), std::next(c));
       lr_.erase(lr_.begin(), std::next(r));
@@ -89,8 +126,11 @@ class ArbiterNode final : public Component {
 
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<Arbiter> arbiter_;
-  int seed_ = -1;
+  int seed_ = -1, n_ = 0, m_ = 0, R_ = 0, F_ = 0;
   bool done_ = false;
+  uint64_t next_step_ = 0;
+  std::string run_id_;
+  DropCounter drops_{"arbiter"};
   Eigen::VectorXd lambda_r_, lambda_f_, td_, u_;
   Eigen::MatrixXd actions_;
   std::vector<std::string> ids_;

@@ -26,6 +26,7 @@ class ForwardNode final : public Component {
     stage_.dt = task_->dt();
     stage_.always_next_prior = true;  // published as next_prior on every step
     stage_.input_jacobian = task_->needs_input_jacobian();
+    m_ = task_->action_dim();
     pred_pub_ = node.create_publisher<msg::ForwardPrediction>(topics::forward_prediction, lockstep_qos());
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos());
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
@@ -34,9 +35,16 @@ class ForwardNode final : public Component {
     require_writers(sub_);
   }
   bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
 
  private:
   void on_state(const msg::State& s) {
+    // Input from another process: this run's, the next step, the right sizes.
+    if (std::string why = state_misfit(s, task_->run_id(), stage_.space.dim(), m_); !why.empty())
+      return drops_.drop("state", s.step, why);
+    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
+    started_ = true;
+    last_step_ = s.step;
     if (!bank_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       bank_ = std::make_unique<ForwardModuleBank>(task_->forward_modules(seed_));
@@ -77,8 +85,10 @@ class ForwardNode final : public Component {
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<ForwardModuleBank> bank_;
   ForwardStage stage_;
-  int seed_ = -1;
-  bool done_ = false;
+  int seed_ = -1, m_ = 0;
+  bool done_ = false, started_ = false;
+  uint64_t last_step_ = 0;
+  DropCounter drops_{"forward"};
   std::vector<std::string> ids_;
   std::shared_ptr<bridge::Publisher<msg::ForwardPrediction>> pred_pub_;
   std::shared_ptr<bridge::Publisher<msg::Responsibility>> resp_pub_;

@@ -45,7 +45,10 @@ class LearnerTask {
   /// What the value modules learn when a trial ends in a terminal state
   /// (State.terminal: the pendulum's over-rotation, the walker's fall).
   virtual TerminalReward terminal_reward() const = 0;
-  /// Labels of the RL modules in messages and files (e.g. A, B, ...).
+  /// The run's id: messages with another are not this run's.
+  virtual std::string run_id() const = 0;
+  /// Labels of the RL modules in messages and files (e.g. A, B, ...); their
+  /// count is the number of RL modules.
   virtual std::vector<std::string> rl_module_ids() const = 0;
 };
 

@@ -1,6 +1,7 @@
 #include "lockstep.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace mosaic {
 
@@ -13,6 +14,26 @@ std::pair<int, int> pipeline_seeds(int first_seed, int seeds, int j, int pipelin
   const int count = base + (j < extra ? 1 : 0);
   const int first = first_seed + j * base + std::min(j, extra);
   return {first, count};
+}
+
+std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m) {
+  if (s.run_id != run_id) return "run_id '" + s.run_id + "' is not this run's ('" + run_id + "')";
+  std::string why = size_or_why(s.x, static_cast<size_t>(n), "x");
+  if (why.empty()) why = finite_or_why(s.x, "x");
+  if (why.empty() && !s.trial_start) {
+    why = size_or_why(s.x_prev, static_cast<size_t>(n), "x_prev");
+    if (why.empty()) why = size_or_why(s.u_prev, static_cast<size_t>(m), "u_prev");
+    if (why.empty()) why = finite_or_why(s.x_prev, "x_prev");
+    if (why.empty()) why = finite_or_why(s.u_prev, "u_prev");
+    if (why.empty() && !std::isfinite(s.r_prev)) why = "r_prev is not finite";
+  }
+  return why;
+}
+
+void DropCounter::drop(const char* topic, uint64_t step, const std::string& why) {
+  if (++count_ <= 10)
+    std::fprintf(stderr, "%s: dropped %s(%llu): %s%s\n", component_.c_str(), topic, static_cast<unsigned long long>(step),
+                 why.c_str(), count_ == 10 ? " (further drops counted, not logged)" : "");
 }
 
 std::string pipeline_topic(const std::string& name, int j, int pipelines) {

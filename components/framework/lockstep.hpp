@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +41,38 @@ inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v)
   return {v.data(), static_cast<Eigen::Index>(v.size())};
 }
 inline std::vector<double> to_std(const Eigen::Ref<const Eigen::VectorXd>& v) { return {v.data(), v.data() + v.size()}; }
+
+/// Input checks for messages from other processes: each returns "" when the
+/// message fits the run, else why not (a component drops it and counts it).
+/// How far ahead of the step a component is working on a message may be; a
+/// lock-step peer is never more than one step ahead, so anything beyond this
+/// is not this run's, and holding it would let input grow memory without bound.
+inline constexpr uint64_t kLockstepWindow = 64;
+/// "" when every value is finite.
+inline std::string finite_or_why(const std::vector<double>& v, const char* field) {
+  for (double x : v)
+    if (!std::isfinite(x)) return std::string(field) + " is not finite";
+  return "";
+}
+/// "" when v has `size` entries (or may be empty and is).
+inline std::string size_or_why(const std::vector<double>& v, size_t size, const char* field, bool may_be_empty = false) {
+  if (v.size() == size || (may_be_empty && v.empty())) return "";
+  return std::string(field) + " has " + std::to_string(v.size()) + " entries, expected " + std::to_string(size);
+}
+/// A State of this run for a learner of an n-state, m-action task.
+std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m);
+/// Messages a component dropped, with the first few reasons logged to stderr.
+class DropCounter {
+ public:
+  explicit DropCounter(std::string component) : component_(std::move(component)) {}
+  void drop(const char* topic, uint64_t step, const std::string& why);
+  uint64_t count() const { return count_; }
+  std::string status() const { return count_ ? "dropped " + std::to_string(count_) + " messages that did not fit the run" : ""; }
+
+ private:
+  std::string component_;
+  uint64_t count_ = 0;
+};
 
 /// A learner's view of a State message (core Observation): x(k) and, after a
 /// trial's first state, the transition k-1 -> k: x(k-1), u(k-1) as applied, r(k-1);

@@ -20,6 +20,8 @@ class RewardNode final : public Component {
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     task_ = make_learner_task(ctx);
     task_->pretrain_all();  // before the run starts: no deadline covers it
+    n_ = task_->state_space().dim();
+    m_ = task_->action_dim();
     estimate_pub_ = node.create_publisher<msg::RewardEstimate>(topics::reward_estimate, lockstep_qos());
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos());
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
@@ -28,9 +30,15 @@ class RewardNode final : public Component {
     require_writers(sub_);
   }
   bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
 
  private:
   void on_state(const msg::State& s) {
+    // Input from another process: this run's, the next step, the right sizes.
+    if (std::string why = state_misfit(s, task_->run_id(), n_, m_); !why.empty()) return drops_.drop("state", s.step, why);
+    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
+    started_ = true;
+    last_step_ = s.step;
     if (!bank_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       bank_ = std::make_unique<RewardModuleBank>(task_->reward_modules(seed_));
@@ -63,8 +71,10 @@ class RewardNode final : public Component {
 
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<RewardModuleBank> bank_;
-  int seed_ = -1;
-  bool done_ = false;
+  int seed_ = -1, n_ = 0, m_ = 0;
+  bool done_ = false, started_ = false;
+  uint64_t last_step_ = 0;
+  DropCounter drops_{"reward"};
   std::vector<std::string> ids_;
   std::shared_ptr<bridge::Publisher<msg::RewardEstimate>> estimate_pub_;
   std::shared_ptr<bridge::Publisher<msg::Responsibility>> resp_pub_;

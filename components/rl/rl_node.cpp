@@ -11,6 +11,7 @@
 // are here and step k-1's learning (learn_stage with lambda_c(k-1)) is done:
 // the core's rl_stage, then learn_stage, in the order the library learner
 // runs them.
+#include <cmath>
 #include <map>
 
 #include "framework/component.hpp"
@@ -25,15 +26,41 @@ class RlNode final : public Component {
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     task_ = make_learner_task(ctx);
     terminal_ = task_->terminal_reward();
+    n_ = task_->state_space().dim();
+    m_ = task_->action_dim();
+    K_ = static_cast<int>(task_->rl_module_ids().size());
+    run_id_ = task_->run_id();
     pub_ = node.create_publisher<msg::RlCandidates>(topics::rl_candidates, lockstep_qos());
     auto q = lockstep_qos();
-    s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) { states_[m.step] = m; pump(); });
-    s2_ = node.create_subscription<msg::RewardEstimate>(topics::reward_estimate, q,
-                                                        [this](const msg::RewardEstimate& m) { rewards_[m.step] = m; pump(); });
-    s3_ = node.create_subscription<msg::ForwardPrediction>(
-        topics::forward_prediction, q, [this](const msg::ForwardPrediction& m) { preds_[m.step] = m; pump(); });
-    s4_ = node.create_subscription<msg::Responsibility>(topics::rl_responsibility, q,
-                                                        [this](const msg::Responsibility& m) { resps_[m.step] = m; pump(); });
+    // Every message is input from another process: checked (misfit), then held
+    // until its step is taken, within kLockstepWindow steps of it.
+    s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) {
+      if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) states_[m.step] = m;
+      pump();
+    });
+    s2_ = node.create_subscription<msg::RewardEstimate>(topics::reward_estimate, q, [this](const msg::RewardEstimate& m) {
+      std::string why = m.run_id != run_id_ ? "another run's" : std::isfinite(m.r_hat) ? "" : "r_hat is not finite";
+      if (accept("reward/estimate", m.step, why)) rewards_[m.step] = m;
+      pump();
+    });
+    s3_ = node.create_subscription<msg::ForwardPrediction>(topics::forward_prediction, q, [this](const msg::ForwardPrediction& m) {
+      std::string why = m.run_id != run_id_ ? "another run's" : "";
+      if (why.empty()) why = size_or_why(m.xdot_hat, static_cast<size_t>(n_), "xdot_hat", true);
+      if (why.empty()) why = size_or_why(m.input_jacobian, static_cast<size_t>(n_ * m_), "input_jacobian", true);
+      if (why.empty() && (m.state_dim != static_cast<uint32_t>(n_) || m.action_dim != static_cast<uint32_t>(m_)))
+        why = "state_dim x action_dim " + std::to_string(m.state_dim) + " x " + std::to_string(m.action_dim) + ", expected " +
+              std::to_string(n_) + " x " + std::to_string(m_);
+      if (why.empty()) why = finite_or_why(m.xdot_hat, "xdot_hat");
+      if (why.empty()) why = finite_or_why(m.input_jacobian, "input_jacobian");
+      if (accept("forward/prediction", m.step, why)) preds_[m.step] = m;
+      pump();
+    });
+    s4_ = node.create_subscription<msg::Responsibility>(topics::rl_responsibility, q, [this](const msg::Responsibility& m) {
+      std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.responsibility, static_cast<size_t>(K_), "responsibility");
+      if (why.empty()) why = finite_or_why(m.responsibility, "responsibility");
+      if (accept("rl/responsibility", m.step, why)) resps_[m.step] = m;
+      pump();
+    });
     require_readers(pub_, 1);
     require_writers(s1_);
     require_writers(s2_);
@@ -41,8 +68,18 @@ class RlNode final : public Component {
     require_writers(s4_);
   }
   bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
 
  private:
+  /// Held when it fits and its step is the one being taken or within the window after it.
+  bool accept(const char* topic, uint64_t step, const std::string& why) {
+    const uint64_t first = learning_pending_ ? pending_.step : next_step_;
+    if (!why.empty()) drops_.drop(topic, step, why);
+    else if (step < first || step >= first + kLockstepWindow)
+      drops_.drop(topic, step, "outside the steps being worked on (" + std::to_string(first) + " onwards)");
+    else return true;
+    return false;
+  }
   void pump() {
     for (;;) {
       if (learning_pending_) {
@@ -61,6 +98,7 @@ class RlNode final : public Component {
       auto p = preds_.find(k);
       if (r == rewards_.end() || p == preds_.end()) return;
       step(states_.begin()->second, r->second, p->second);
+      next_step_ = k + 1;
       states_.erase(states_.begin());
       rewards_.erase(rewards_.begin(), std::next(r));
       preds_.erase(preds_.begin(), std::next(p));
@@ -94,8 +132,11 @@ class RlNode final : public Component {
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<ValueModules> rl_;
   TerminalReward terminal_;
-  int seed_ = -1;
+  int seed_ = -1, n_ = 0, m_ = 0, K_ = 0;
   bool done_ = false, learning_pending_ = false;
+  uint64_t next_step_ = 0;
+  std::string run_id_;
+  DropCounter drops_{"rl"};
   msg::State pending_;
   Observation pending_obs_;
   Eigen::VectorXd xdot_hat_;

@@ -3,9 +3,11 @@
 // container's run options arriving as overrides of the run-wide parameters.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "framework/lockstep.hpp"
 #include "framework/parameters.hpp"
 
 using namespace mosaic;
@@ -89,4 +91,30 @@ TEST(Parameters, TheContainersOptionsOverrideTheLaunchFilesRunParameters) {
               declare_run_parameters(q);
             }),
             "run.yaml: component 'plant': seeds: must be >= 1");
+}
+
+TEST(LockstepInput, AStateThatDoesNotFitTheRunIsNamed) {
+  // A message from another process is input: its run, sizes and values are
+  // checked before it touches a bank (components/framework/lockstep.hpp).
+  msg::State s;
+  s.run_id = "pendulum";
+  s.x = {0.1, 0.2};
+  s.trial_start = true;
+  EXPECT_EQ(state_misfit(s, "pendulum", 2, 1), "");
+  EXPECT_EQ(state_misfit(s, "other", 2, 1), "run_id 'pendulum' is not this run's ('other')");
+  EXPECT_EQ(state_misfit(s, "pendulum", 4, 1), "x has 2 entries, expected 4");
+  s.trial_start = false;
+  s.x_prev = {0.0, 0.0};
+  s.u_prev = {};
+  EXPECT_EQ(state_misfit(s, "pendulum", 2, 1), "u_prev has 0 entries, expected 1");
+  s.u_prev = {1e308 * 10};
+  EXPECT_EQ(state_misfit(s, "pendulum", 2, 1), "u_prev is not finite");
+  s.u_prev = {1.0};
+  s.r_prev = std::nan("");
+  EXPECT_EQ(state_misfit(s, "pendulum", 2, 1), "r_prev is not finite");
+  DropCounter drops("rl");
+  EXPECT_EQ(drops.status(), "");
+  for (int i = 0; i < 12; ++i) drops.drop("state", static_cast<uint64_t>(i), "test");
+  EXPECT_EQ(drops.count(), 12u);
+  EXPECT_EQ(drops.status(), "dropped 12 messages that did not fit the run");
 }

@@ -43,6 +43,7 @@ class PointMassLearnerTask final : public LearnerTask {
   }
   ArbiterParams arbiter() const override { return run_.config.arbiter; }
   TerminalReward terminal_reward() const override { return {}; }  // terminal rule: none
+  std::string run_id() const override { return run_.run_id; }
   std::vector<std::string> rl_module_ids() const override { return point_mass::rl_module_ids(run_.config); }
 
  private:
