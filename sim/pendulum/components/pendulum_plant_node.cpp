@@ -35,14 +35,32 @@ class PendulumPlant final : public Component {
     state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
     run_ = load_pendulum_run(p);
     p.finish();
+    // How many RL modules the learner reports (Responsibility sizes): flat RL one, MMRL one per forward module.
+    const Algorithm alg = run_.config.agent.algorithm;
+    rl_modules_ = static_cast<size_t>(alg == Algorithm::flat ? 1
+                                      : alg == Algorithm::mmrl ? run_.config.forward.bank.modules
+                                                               : run_.config.agent.rl.modules);
     plant_.emplace(run_.config.plant);
     steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
     summary_pub_ = node.create_publisher<msg::TrialSummary>(topics::trial_summary, trial_summary_qos());
     action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(),
-                                                        [this](const msg::Action& a) { actions_[a.step] = a; advance(); });
+                                                        [this](const msg::Action& a) {
+                                                          // input: this run's, one finite torque, a step being waited for
+                                                          std::string why = a.run_id != run_.run_id ? "another run's" : size_or_why(a.u, 1, "u");
+                                                          if (why.empty()) why = finite_or_why(a.u, "u");
+                                                          if (accept("action", a.step, why)) actions_[a.step] = a;
+                                                          advance();
+                                                        });
     resp_sub_ = node.create_subscription<msg::Responsibility>(
-        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) { rl_[r.step] = r; advance(); });
+        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) {
+          std::string why = r.run_id != run_.run_id ? "another run's" : size_or_why(r.responsibility, rl_modules_, "responsibility");
+          if (why.empty()) why = size_or_why(r.error, rl_modules_, "error", true);
+          if (why.empty()) why = finite_or_why(r.responsibility, "responsibility");
+          if (why.empty()) why = finite_or_why(r.error, "error");
+          if (accept("rl/responsibility", r.step, why)) rl_[r.step] = r;
+          advance();
+        });
     require_readers(state_pub_, state_readers_);
     require_readers(summary_pub_, 1);
     require_writers(action_sub_);
@@ -65,10 +83,20 @@ class PendulumPlant final : public Component {
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
   std::string status() const override {
-    return error_.empty() ? "deadline misses: " + std::to_string(misses_) : error_;
+    if (!error_.empty()) return error_;
+    return "deadline misses: " + std::to_string(misses_) + (drops_.count() ? ", " + drops_.status() : "");
   }
 
  private:
+  /// Held when it fits and its step is the one waited for or within the window after it.
+  bool accept(const char* topic, uint64_t step, const std::string& why) {
+    if (!why.empty()) drops_.drop(topic, step, why);
+    else if (step < step_ || step >= step_ + kLockstepWindow)
+      drops_.drop(topic, step, "outside the steps being worked on (" + std::to_string(step_) + " onwards)");
+    else return true;
+    return false;
+  }
+
   void begin_seed() {
     seed_ = run_.config.first_seed + seed_index_;
     rng_ = seed_stream(seed_, 3);
@@ -226,6 +254,8 @@ class PendulumPlant final : public Component {
   sim::SubEnvironment env_ = sim::SubEnvironment::purple;
   int seed_index_ = 0, seed_ = 0, block_ = 1, trial_ = 1, trial_steps_ = 0, steps_per_trial_ = 200;
   uint64_t step_ = 0, next_step_ = 0;
+  size_t rl_modules_ = 0;
+  DropCounter drops_{"plant"};
   bool waiting_action_ = false, forced_zero_ = false, over_rotated_ = false, done_ = false;
   std::chrono::steady_clock::time_point wait_started_;
   double deadline_ = 5.0, cumulative_ = 0.0;
