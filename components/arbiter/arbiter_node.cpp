@@ -70,13 +70,7 @@ class ArbiterNode final : public Component {
     return why.empty() ? finite_or_why(m.responsibility, "responsibility") : why;
   }
   /// Held when it fits and its step is the next one or within the window after it.
-  bool accept(const char* topic, uint64_t step, const std::string& why) {
-    if (!why.empty()) drops_.drop(topic, step, why);
-    else if (step < next_step_ || step >= next_step_ + kLockstepWindow)
-      drops_.drop(topic, step, "outside the steps being worked on (" + std::to_string(next_step_) + " onwards)");
-    else return true;
-    return false;
-  }
+  bool accept(const char* topic, uint64_t step, const std::string& why) { return drops_.admit(topic, step, next_step_, why); }
   void pump() {
     while (!states_.empty()) {
       const uint64_t k = states_.begin()->first;

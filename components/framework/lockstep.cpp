@@ -36,6 +36,14 @@ void DropCounter::drop(const char* topic, uint64_t step, const std::string& why)
                  why.c_str(), count_ == 10 ? " (further drops counted, not logged)" : "");
 }
 
+bool DropCounter::admit(const char* topic, uint64_t step, uint64_t first, const std::string& why) {
+  if (!why.empty()) drop(topic, step, why);
+  else if (step < first || step >= first + kLockstepWindow)
+    drop(topic, step, "outside the steps being worked on (" + std::to_string(first) + " onwards)");
+  else return true;
+  return false;
+}
+
 std::string pipeline_topic(const std::string& name, int j, int pipelines) {
   return pipelines > 1 ? "p" + std::to_string(j) + "/" + name : name;
 }

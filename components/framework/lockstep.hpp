@@ -66,6 +66,9 @@ class DropCounter {
  public:
   explicit DropCounter(std::string component) : component_(std::move(component)) {}
   void drop(const char* topic, uint64_t step, const std::string& why);
+  /// True when the message fits (`why` empty) and its step lies in
+  /// [first, first + kLockstepWindow): the steps being worked on; else drops it.
+  bool admit(const char* topic, uint64_t step, uint64_t first, const std::string& why);
   uint64_t count() const { return count_; }
   std::string status() const { return count_ ? "dropped " + std::to_string(count_) + " messages that did not fit the run" : ""; }
 

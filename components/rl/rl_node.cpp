@@ -73,12 +73,7 @@ class RlNode final : public Component {
  private:
   /// Held when it fits and its step is the one being taken or within the window after it.
   bool accept(const char* topic, uint64_t step, const std::string& why) {
-    const uint64_t first = learning_pending_ ? pending_.step : next_step_;
-    if (!why.empty()) drops_.drop(topic, step, why);
-    else if (step < first || step >= first + kLockstepWindow)
-      drops_.drop(topic, step, "outside the steps being worked on (" + std::to_string(first) + " onwards)");
-    else return true;
-    return false;
+    return drops_.admit(topic, step, learning_pending_ ? pending_.step : next_step_, why);
   }
   void pump() {
     for (;;) {

@@ -89,13 +89,7 @@ class PendulumPlant final : public Component {
 
  private:
   /// Held when it fits and its step is the one waited for or within the window after it.
-  bool accept(const char* topic, uint64_t step, const std::string& why) {
-    if (!why.empty()) drops_.drop(topic, step, why);
-    else if (step < step_ || step >= step_ + kLockstepWindow)
-      drops_.drop(topic, step, "outside the steps being worked on (" + std::to_string(step_) + " onwards)");
-    else return true;
-    return false;
-  }
+  bool accept(const char* topic, uint64_t step, const std::string& why) { return drops_.admit(topic, step, step_, why); }
 
   void begin_seed() {
     seed_ = run_.config.first_seed + seed_index_;
