@@ -31,7 +31,7 @@ class ForwardNode final : public Component {
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos());
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
     require_readers(pred_pub_, 1);
-    require_readers(resp_pub_, 1);
+    require_readers(resp_pub_, task_->responsibility_readers());
     require_writers(sub_);
   }
   bool done() const override { return done_; }

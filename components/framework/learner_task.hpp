@@ -45,6 +45,13 @@ class LearnerTask {
   /// What the value modules learn when a trial ends in a terminal state
   /// (State.terminal: the pendulum's over-rotation, the walker's fall).
   virtual TerminalReward terminal_reward() const = 0;
+  /// How many components read reward/responsibility and forward/responsibility:
+  /// the arbiter, and the task's plant if it reads them too (the walker's
+  /// keeps its trial books from them). The reward and forward components wait
+  /// for that many matched readers before the run starts: a writer that has
+  /// matched fewer sends a volatile reader nothing of the steps before its
+  /// match, and the lock-step chain stalls at the first lost step.
+  virtual int responsibility_readers() const { return 1; }
   /// The run's id: messages with another are not this run's.
   virtual std::string run_id() const = 0;
   /// Labels of the RL modules in messages and files (e.g. A, B, ...); their

@@ -26,7 +26,7 @@ class RewardNode final : public Component {
     resp_pub_ = node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos());
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
     require_readers(estimate_pub_, 1);
-    require_readers(resp_pub_, 1);
+    require_readers(resp_pub_, task_->responsibility_readers());
     require_writers(sub_);
   }
   bool done() const override { return done_; }

@@ -29,6 +29,7 @@ class WalkerLearnerTask final : public LearnerTask {
   }
   ArbiterParams arbiter() const override { return run_.config.arbiter; }
   TerminalReward terminal_reward() const override { return {}; }
+  int responsibility_readers() const override { return 2; }  // the arbiter and the walker plant
   std::string run_id() const override { return run_.run_id; }
   std::vector<std::string> rl_module_ids() const override {
     std::vector<std::string> ids;
