@@ -78,3 +78,17 @@ topics:
     to: [recorder]
     rate: one per trial
     description: one finished trial (cumulative reward, steps, mean lambda_c and squared TD error per RL module); a row of trials.csv
+  - name: walker_trial
+    type: WalkerTrial
+    qos: lockstep_log
+    from: plant
+    to: [recorder]
+    rate: one per trial (walker)
+    description: one finished walker trial (steps, fall, strides, cumulative reward, summed lambda_c per RL module); a row of the walker's trials.csv
+  - name: walker_sample
+    type: WalkerSample
+    qos: lockstep
+    from: plant
+    to: [recorder]
+    rate: one per control step of a seed's first trial (walker)
+    description: x, stance leg, torque [N m], heel strike and lambda_c of one step; a row of the walker's trajectory.csv

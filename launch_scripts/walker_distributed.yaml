@@ -1,6 +1,6 @@
 # The walker of Section 4 in four processes talking DDS on loopback, laid out
-# as the pendulum's: plant (and the run's files) | reward + forward | rl |
-# arbiter, the same generic components (the task comes from walker.yaml's
+# as the pendulum's: plant | reward + forward | rl | arbiter + recorder (the
+# run's files), the same generic components (the task comes from walker.yaml's
 # `task: walker`). Same numbers as the library runner (tested, both vendors).
 #   mosaic launch walker_distributed.yaml --quick --seeds 1 --out results/walker-dist
 run:
@@ -24,3 +24,4 @@ processes:
   - name: arbiter
     components:
       - {plugin: mosaic::Arbiter, name: arbiter}
+      - {plugin: mosaic::WalkerRecorder, name: recorder}

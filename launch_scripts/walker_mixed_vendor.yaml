@@ -23,3 +23,4 @@ processes:
   - name: arbiter
     components:
       - {plugin: mosaic::Arbiter, name: arbiter}
+      - {plugin: mosaic::WalkerRecorder, name: recorder}

@@ -1,7 +1,8 @@
 # The walker of Section 4 as components in one process: the walker plant
-# (which also writes the run's files: the strides are plant-internal) and
-# MOSAIC-MR as the same generic reward, forward, rl and arbiter components
-# the pendulum uses (the task comes from walker.yaml's `task: walker`).
+# (which publishes each finished trial with its strides: they are
+# plant-internal), MOSAIC-MR as the same generic reward, forward, rl and
+# arbiter components the pendulum uses (the task comes from walker.yaml's
+# `task: walker`), and the walker recorder, which writes the run's files.
 # trials.csv, trajectory.csv and modules.json equal the library runner's
 # (`mosaic run walker`) byte for byte (tested).
 #   mosaic launch walker_single_process.yaml --quick --seeds 2 --out results/walker-components
@@ -20,3 +21,4 @@ processes:
       - {plugin: mosaic::ForwardModules, name: forward}
       - {plugin: mosaic::RlModules, name: rl}
       - {plugin: mosaic::Arbiter, name: arbiter}
+      - {plugin: mosaic::WalkerRecorder, name: recorder}

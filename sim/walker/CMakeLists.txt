@@ -15,6 +15,7 @@ mosaic_component(walker
   components/walker_learner_task.cpp
   components/walker_plant_node.cpp
   components/walker_agent_node.cpp
-  COMPONENTS mosaic::WalkerPlant mosaic::WalkerAgent
+  components/walker_recorder_node.cpp
+  COMPONENTS mosaic::WalkerPlant mosaic::WalkerAgent mosaic::WalkerRecorder
   TASKS walker
   LINK mosaic_task_walker)

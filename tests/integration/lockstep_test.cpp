@@ -187,9 +187,11 @@ TEST(LockStep, MosaicRunPendulumStudyThroughTheContainerMatchesTheLibraryRunner)
   EXPECT_EQ(count_processes("[m]osaic_container.*mosaic_run_"), 0);
 }
 
-// The walker of Section 4 as components: the walker plant (which writes the
-// run's files) and the walker agent, in one process and in two processes on
-// each vendor, give the library runner's trials.csv, trajectory.csv and
+// The walker of Section 4 as components: the walker plant (which publishes
+// each trial with its strides), the walker recorder (which writes the run's
+// files) and the generic learners or the walker agent, in one process, in
+// four on each vendor and on both, and in two pipelines on a multi-threaded
+// executor, give the library runner's trials.csv, trajectory.csv and
 // modules.json byte for byte.
 TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
   const fs::path ref = temp("walker-reference");
@@ -202,10 +204,12 @@ TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
     int domain;
   };
   // The generic reward, forward, rl and arbiter components in one process, in
-  // four on each vendor and on both; and the whole learner as one component.
+  // four on each vendor and on both; the whole learner as one component; and
+  // the two seeds over two pipelines (1 + 1) on two executor lanes.
   for (const Case& c : {Case{"walker_single_process.yaml", "", 51}, Case{"walker_distributed.yaml", "", 52},
                         Case{"walker_distributed.yaml", "--dds fastdds", 53}, Case{"walker_mixed_vendor.yaml", "", 54},
-                        Case{"walker_agent.yaml", "", 55}}) {
+                        Case{"walker_agent.yaml", "", 55},
+                        Case{"walker_single_process.yaml", "--pipelines 2 --executor multi --threads 2", 56}}) {
     const fs::path out = temp("walker-" + std::to_string(c.domain));
     const std::string log = (out / "launch.log").string();
     ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/" + c.file +

@@ -28,12 +28,16 @@
 #include <mosaic_msgs/msg/detail/rl_candidates__rosidl_typesupport_introspection_cpp.hpp>
 #include <mosaic_msgs/msg/detail/state__rosidl_typesupport_introspection_cpp.hpp>
 #include <mosaic_msgs/msg/detail/trial_summary__rosidl_typesupport_introspection_cpp.hpp>
+#include <mosaic_msgs/msg/detail/walker_sample__rosidl_typesupport_introspection_cpp.hpp>
+#include <mosaic_msgs/msg/detail/walker_trial__rosidl_typesupport_introspection_cpp.hpp>
 #include <mosaic_msgs/msg/forward_prediction.hpp>
 #include <mosaic_msgs/msg/responsibility.hpp>
 #include <mosaic_msgs/msg/reward_estimate.hpp>
 #include <mosaic_msgs/msg/rl_candidates.hpp>
 #include <mosaic_msgs/msg/state.hpp>
 #include <mosaic_msgs/msg/trial_summary.hpp>
+#include <mosaic_msgs/msg/walker_sample.hpp>
+#include <mosaic_msgs/msg/walker_trial.hpp>
 #include <rosidl_typesupport_introspection_cpp/field_types.hpp>
 
 #include "../support/child_process.hpp"
@@ -58,6 +62,8 @@ void for_each_type(F&& f) {
   f.template operator()<mosaic::msg::ForwardPrediction, mosaic_msgs::msg::ForwardPrediction>(&MOSAIC_INTROSPECTION(ForwardPrediction));
   f.template operator()<mosaic::msg::RlCandidates, mosaic_msgs::msg::RlCandidates>(&MOSAIC_INTROSPECTION(RlCandidates));
   f.template operator()<mosaic::msg::TrialSummary, mosaic_msgs::msg::TrialSummary>(&MOSAIC_INTROSPECTION(TrialSummary));
+  f.template operator()<mosaic::msg::WalkerTrial, mosaic_msgs::msg::WalkerTrial>(&MOSAIC_INTROSPECTION(WalkerTrial));
+  f.template operator()<mosaic::msg::WalkerSample, mosaic_msgs::msg::WalkerSample>(&MOSAIC_INTROSPECTION(WalkerSample));
 }
 
 // ---- the samples: variant 0 sets everything, variant 1 empties every string and sequence.
@@ -234,7 +240,7 @@ TEST_P(WireCompat, EveryTypeDecodesWithRosidlIntrospection) {
       ++checked;
     }
   });
-  EXPECT_EQ(checked, 14);
+  EXPECT_EQ(checked, 18);  // 9 types x 2 variants
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, WireCompat,

@@ -1,5 +1,5 @@
 // Walker plant component: the two-link walker of Section 4 through its trials,
-// in lock-step with a learner over DDS or in-process, and the run's recorder.
+// in lock-step with a learner over DDS or in-process.
 //
 // Ports (namespace-relative topics, lock-step QoS):
 //   publishes  state                  mosaic_msgs/State           every step k; sub_environment is the
@@ -9,23 +9,26 @@
 //              rl/responsibility      mosaic_msgs/Responsibility  lambda_c(k)
 //              reward/responsibility  mosaic_msgs/Responsibility  lambda_r(k)
 //              forward/responsibility mosaic_msgs/Responsibility  lambda_f(k)
+//   publishes  walker_trial           mosaic_msgs/WalkerTrial     at every trial's end (lock-step log QoS)
+//              walker_sample          mosaic_msgs/WalkerSample    every control step of a seed's first
+//                                                                 trial (lock-step QoS: reliable keep-all)
 // Parameters: config, run_id, action_deadline (seconds, default 5),
 // state_readers (learners reading state before the start: 4, or 1 for mosaic::WalkerAgent).
 //
 // It publishes State(k) and waits for Action(k) and the three responsibilities
 // of step k; when Action(k) misses the deadline it applies zero torque, counts
 // and logs the miss, and goes on. Initial states come from seed stream 2, as in
-// the library runner. The walker's record needs the strides, which only the
-// plant sees (the strike time and step length inside a control step), so this
-// component also keeps each trial's book (the library runner's WalkerTrialBook)
-// and writes trials.csv, trajectory.csv, modules.json and summary.json into
-// --out at the end: the library runner's files.
+// the library runner (with --pipelines J, of this pipeline's seed share). The
+// walker's record needs the strides, which only the plant sees (the strike
+// time and step length inside a control step), so this component keeps each
+// trial's book (the library runner's WalkerTrialBook) and publishes the
+// finished record with its strides on walker_trial, and the first trial's
+// samples on walker_sample; mosaic::WalkerRecorder writes the files.
 #include <chrono>
 #include <cstdio>
 #include <map>
 #include <optional>
 
-#include "mosaic/task/experiment_io.hpp"
 #include "mosaic/task/seed_stream.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
@@ -44,9 +47,9 @@ class WalkerPlant final : public Component {
     state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
     run_ = load_walker_run(p);
     p.finish();
-    out_dir_ = run_.out_dir;
     no_responsibility_ = Eigen::VectorXd::Zero(c().arbiter.rl_modules);
-    if (out_dir_.empty()) throw std::runtime_error(ctx.source + ": walker plant: the run needs --out (it writes the results)");
+    trial_pub_ = node.create_publisher<msg::WalkerTrial>(topics::walker_trial, trial_summary_qos());
+    sample_pub_ = node.create_publisher<msg::WalkerSample>(topics::walker_sample, lockstep_qos());
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
     action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a) {
       actions_[a.step] = a;
@@ -59,11 +62,12 @@ class WalkerPlant final : public Component {
         advance();
       });
     require_readers(state_pub_, state_readers_);
+    require_readers(trial_pub_, 1);   // the recorder: walker_sample is volatile, so it must be matched before step 0
+    require_readers(sample_pub_, 1);
     require_writers(action_sub_);
     for (auto& s : resp_sub_) require_writers(s);
   }
   void start() override {
-    t0_ = std::chrono::steady_clock::now();
     seed_index_ = 0;
     begin_seed();
   }
@@ -84,16 +88,13 @@ class WalkerPlant final : public Component {
     }
   }
   bool done() const override { return done_; }
-  int exit_code() const override { return error_.empty() ? 0 : 1; }
-  std::string status() const override { return error_.empty() ? "deadline misses: " + std::to_string(misses_) : error_; }
+  std::string status() const override { return "deadline misses: " + std::to_string(misses_); }
 
  private:
   const WalkerExperimentConfig& c() const { return run_.config; }
   void begin_seed() {
     seed_ = c().first_seed + seed_index_;
     start_rng_ = seed_stream(seed_, 2);
-    results_.emplace_back();
-    results_.back().seed = seed_;
     trial_ = 0;
     begin_trial();
   }
@@ -158,7 +159,8 @@ class WalkerPlant final : public Component {
       const double r = trial_run_->apply(u);
       const double u_applied = trial_run_->applied_torque();
       book_->after(*trial_run_, r);
-      ++results_.back().control_steps;
+      ++control_steps_;
+      if (trial_ == 0) publish_sample(book_->trajectory().back());
       msg::State s = base_state();
       s.x_prev = {x_prev[0], x_prev[1], x_prev[2], x_prev[3]};
       s.u_prev = {u_applied};
@@ -175,10 +177,53 @@ class WalkerPlant final : public Component {
     for (auto& q : resp_) q.erase(q.begin(), q.upper_bound(step));
     actions_.erase(actions_.begin(), actions_.upper_bound(step));
   }
+  void publish_sample(const WalkerSample& w) {
+    msg::WalkerSample m;
+    m.run_id = run_.run_id;
+    m.seed = static_cast<uint32_t>(seed_);
+    m.trial = static_cast<uint32_t>(trial_);
+    m.sample_index = static_cast<uint32_t>(book_->trajectory().size() - 1);
+    m.trial_time = w.time;
+    m.x = {w.x[0], w.x[1], w.x[2], w.x[3]};
+    m.stance = sim::name(w.stance);
+    m.u = w.u;
+    m.heel_strike = w.heel_strike;
+    m.lambda_c = as_std(w.lambda_c);
+    m.top_reward = w.top_reward;
+    m.top_forward = w.top_forward;
+    sample_pub_->publish(std::move(m));
+  }
+  static std::vector<double> as_std(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
   void finish_trial() {
-    WalkerSeedResult& res = results_.back();
-    res.trials.push_back(book_->finish(*trial_run_));
-    if (trial_ == 0) res.trajectory = std::move(book_->trajectory());
+    const WalkerTrialRecord rec = book_->finish(*trial_run_);
+    msg::WalkerTrial t;
+    t.run_id = run_.run_id;
+    t.step = step_;
+    t.sim_time = static_cast<double>(step_) * c().plant.dt;
+    t.seed = static_cast<uint32_t>(rec.seed);
+    t.trial = static_cast<uint32_t>(rec.trial);
+    t.steps = static_cast<uint32_t>(rec.steps);
+    t.seconds = rec.seconds;
+    t.fell = rec.fell;
+    t.stride_mean = rec.stride_mean;
+    t.stride_cv = rec.stride_cv;
+    t.strides_after_first_second = static_cast<uint32_t>(rec.strides_after_first_second);
+    t.cumulative_reward = rec.cumulative_reward;
+    t.sum_lambda_c = rec.sum_lambda_c;
+    t.sum_lambda_c_left_swing = rec.sum_lambda_c_left_swing;
+    t.sum_lambda_c_right_swing = rec.sum_lambda_c_right_swing;
+    t.top_switches = static_cast<uint32_t>(rec.top_switches);
+    t.top_switches_near_contact = static_cast<uint32_t>(rec.top_switches_near_contact);
+    for (const auto& st : trial_run_->strides()) {
+      t.stride_time.push_back(st.time);
+      t.stride_length.push_back(st.length);
+      t.stride_landed.push_back(sim::name(st.landed));
+    }
+    t.control_steps = static_cast<uint32_t>(control_steps_);
+    t.trajectory_samples = static_cast<uint32_t>(book_->trajectory().size());
+    t.deadline_misses = static_cast<uint32_t>(misses_);
+    trial_pub_->publish(std::move(t));
+    control_steps_ = 0;
     if (++trial_ < c().trials) {
       begin_trial();
       return;
@@ -187,28 +232,13 @@ class WalkerPlant final : public Component {
       begin_seed();
       return;
     }
-    write_results();
     done_ = true;
-  }
-  void write_results() {
-    try {
-      pretrain_all(run_);  // every seed at once (a no-op when this process's agent has them)
-      for (auto& r : results_) r.modules = walker_modules(run_, r.seed);
-      WalkerSummary s = summarize_walker(results_);
-      s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-      s.peak_rss_mb = peak_rss_mb();
-      s.deadline_misses = misses_;
-      write_walker_outputs(out_dir_, c(), results_, s);
-      std::fprintf(stderr, "walker plant: wrote %s (%d trials, %d deadline misses)\n", out_dir_.c_str(), s.trials, misses_);
-    } catch (const std::exception& e) {
-      error_ = std::string("writing the results failed: ") + e.what();
-      std::fprintf(stderr, "walker plant: %s\n", error_.c_str());
-    }
   }
 
   WalkerRun run_;
-  std::string out_dir_;
   std::shared_ptr<bridge::Publisher<msg::State>> state_pub_;
+  std::shared_ptr<bridge::Publisher<msg::WalkerTrial>> trial_pub_;
+  std::shared_ptr<bridge::Publisher<msg::WalkerSample>> sample_pub_;
   std::shared_ptr<bridge::Subscription<msg::Action>> action_sub_;
   std::shared_ptr<bridge::Subscription<msg::Responsibility>> resp_sub_[3];
   std::map<uint64_t, msg::Action> actions_;
@@ -216,15 +246,14 @@ class WalkerPlant final : public Component {
   std::mt19937_64 start_rng_;
   std::optional<WalkerTrial> trial_run_;
   std::optional<WalkerTrialBook> book_;
-  std::vector<WalkerSeedResult> results_;
   Eigen::VectorXd no_responsibility_;  // lambda_c of a step whose responsibility never came (zeros)
   int seed_index_ = 0, seed_ = 0, trial_ = 0, misses_ = 0;
+  long long control_steps_ = 0;  // applied in the current trial
   uint64_t step_ = 0, next_step_ = 0;
   bool waiting_ = false, forced_ = false, done_ = false;
   double deadline_ = 5.0;
   int state_readers_ = 4;
-  std::chrono::steady_clock::time_point wait_started_, t0_;
-  std::string error_;
+  std::chrono::steady_clock::time_point wait_started_;
 };
 
 }  // namespace mosaic

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "framework/lockstep.hpp"
 #include "framework/seed_cache.hpp"
 #include "mosaic/task/modules_file.hpp"
 
@@ -23,7 +24,16 @@ WalkerRun load_walker_run(Parameters& p) {
   run.out_dir = r.out_dir;
   if (!r.algorithm.empty() && r.algorithm != "mosaic-mr")
     p.fail("algorithm", "the walker runs MOSAIC-MR only, not '" + r.algorithm + "'");
-  if (r.pipelines > 1) throw std::runtime_error("the walker components do not run in --pipelines yet");
+  run.pipeline = r.pipeline;
+  run.pipelines = r.pipelines;
+  if (r.pipelines > 1 && r.pipeline >= 0) {
+    if (r.pipelines > run.config.seeds)
+      throw std::runtime_error("--pipelines " + std::to_string(r.pipelines) + " is more than the " +
+                               std::to_string(run.config.seeds) + " seeds: every pipeline needs a seed");
+    const auto [first, count] = pipeline_seeds(run.config.first_seed, run.config.seeds, r.pipeline, r.pipelines);
+    run.config.first_seed = first;
+    run.config.seeds = count;
+  }
   return run;
 }
 

@@ -16,10 +16,14 @@ struct WalkerRun {
   WalkerPretraining pretraining;
   std::string run_id;
   std::string out_dir;
+  int pipeline = 0;   // this copy's pipeline; -1: made once, reads every pipeline (the recorder)
+  int pipelines = 1;
 };
 
 /// Declares the run parameters on `p` (framework/parameters.hpp); the caller
-/// declares its own and calls p.finish().
+/// declares its own and calls p.finish(). With --pipelines J, pipeline j's
+/// copy gets its seed share (pipeline_seeds); a component made once
+/// (pipeline -1) keeps every seed.
 WalkerRun load_walker_run(Parameters& p);
 
 /// Seed `seed`'s pretrained modules (reward and forward banks, LQR modules),
