@@ -52,6 +52,9 @@ using TypeSupportFn = const rosidl_message_type_support_t* (*)();
 
 #define MOSAIC_INTROSPECTION(Type) ROSIDL_TYPESUPPORT_INTERFACE__MESSAGE_SYMBOL_NAME(rosidl_typesupport_introspection_cpp, mosaic_msgs, msg, Type)
 
+/// The message types for_each_type visits (the test checks it visited them all).
+constexpr size_t kTypes = 9;
+
 /// Calls f.template operator()<Neutral, Ros>(introspection) for every message type.
 template <class F>
 void for_each_type(F&& f) {
@@ -209,7 +212,7 @@ TEST_P(WireCompat, EveryTypeDecodesWithRosidlIntrospection) {
   ASSERT_GT(child.pid, 0);
   const auto complete = [&] {
     std::lock_guard<std::mutex> lock(mutex);
-    if (received.size() < 7) return false;
+    if (received.size() < kTypes) return false;
     for (const auto& [name, samples] : received)
       if (samples.size() < 2) return false;
     return true;
@@ -240,7 +243,7 @@ TEST_P(WireCompat, EveryTypeDecodesWithRosidlIntrospection) {
       ++checked;
     }
   });
-  EXPECT_EQ(checked, 18);  // 9 types x 2 variants
+  EXPECT_EQ(checked, static_cast<int>(2 * kTypes));
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, WireCompat,
