@@ -28,12 +28,16 @@
 #include <mosaic_msgs/msg/detail/rl_candidates__rosidl_typesupport_introspection_cpp.hpp>
 #include <mosaic_msgs/msg/detail/state__rosidl_typesupport_introspection_cpp.hpp>
 #include <mosaic_msgs/msg/detail/trial_summary__rosidl_typesupport_introspection_cpp.hpp>
+#include <mosaic_msgs/msg/detail/walker_sample__rosidl_typesupport_introspection_cpp.hpp>
+#include <mosaic_msgs/msg/detail/walker_trial__rosidl_typesupport_introspection_cpp.hpp>
 #include <mosaic_msgs/msg/forward_prediction.hpp>
 #include <mosaic_msgs/msg/responsibility.hpp>
 #include <mosaic_msgs/msg/reward_estimate.hpp>
 #include <mosaic_msgs/msg/rl_candidates.hpp>
 #include <mosaic_msgs/msg/state.hpp>
 #include <mosaic_msgs/msg/trial_summary.hpp>
+#include <mosaic_msgs/msg/walker_sample.hpp>
+#include <mosaic_msgs/msg/walker_trial.hpp>
 #include <rosidl_typesupport_introspection_cpp/field_types.hpp>
 
 #include "../support/child_process.hpp"
@@ -48,6 +52,9 @@ using TypeSupportFn = const rosidl_message_type_support_t* (*)();
 
 #define MOSAIC_INTROSPECTION(Type) ROSIDL_TYPESUPPORT_INTERFACE__MESSAGE_SYMBOL_NAME(rosidl_typesupport_introspection_cpp, mosaic_msgs, msg, Type)
 
+/// The message types for_each_type visits (the test checks it visited them all).
+constexpr size_t kTypes = 9;
+
 /// Calls f.template operator()<Neutral, Ros>(introspection) for every message type.
 template <class F>
 void for_each_type(F&& f) {
@@ -58,6 +65,8 @@ void for_each_type(F&& f) {
   f.template operator()<mosaic::msg::ForwardPrediction, mosaic_msgs::msg::ForwardPrediction>(&MOSAIC_INTROSPECTION(ForwardPrediction));
   f.template operator()<mosaic::msg::RlCandidates, mosaic_msgs::msg::RlCandidates>(&MOSAIC_INTROSPECTION(RlCandidates));
   f.template operator()<mosaic::msg::TrialSummary, mosaic_msgs::msg::TrialSummary>(&MOSAIC_INTROSPECTION(TrialSummary));
+  f.template operator()<mosaic::msg::WalkerTrial, mosaic_msgs::msg::WalkerTrial>(&MOSAIC_INTROSPECTION(WalkerTrial));
+  f.template operator()<mosaic::msg::WalkerSample, mosaic_msgs::msg::WalkerSample>(&MOSAIC_INTROSPECTION(WalkerSample));
 }
 
 // ---- the samples: variant 0 sets everything, variant 1 empties every string and sequence.
@@ -203,7 +212,7 @@ TEST_P(WireCompat, EveryTypeDecodesWithRosidlIntrospection) {
   ASSERT_GT(child.pid, 0);
   const auto complete = [&] {
     std::lock_guard<std::mutex> lock(mutex);
-    if (received.size() < 7) return false;
+    if (received.size() < kTypes) return false;
     for (const auto& [name, samples] : received)
       if (samples.size() < 2) return false;
     return true;
@@ -234,7 +243,7 @@ TEST_P(WireCompat, EveryTypeDecodesWithRosidlIntrospection) {
       ++checked;
     }
   });
-  EXPECT_EQ(checked, 14);
+  EXPECT_EQ(checked, static_cast<int>(2 * kTypes));
 }
 
 INSTANTIATE_TEST_SUITE_P(Vendors, WireCompat,
