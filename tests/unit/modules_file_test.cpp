@@ -126,3 +126,24 @@ TEST(ModulesFile, ContentKeyFollowsTheFileBytesTheAmountsAndTheSeed) {
   EXPECT_NE(modules_key("pendulum", a, "x", 1), modules_key("pendulum", a, "x", 2));
   EXPECT_THROW(modules_key("pendulum", temp_file("none.yaml"), "x", 1), ModulesFileError);
 }
+
+TEST(ModulesFile, WhenRequiredAMissingFileIsAnErrorNamingIt) {
+  const std::string path = temp_file("required.modules").string();
+  std::filesystem::remove(path);
+  bool made = false;
+  ::setenv("MOSAIC_MODULES", "require", 1);
+  std::string e;
+  try {
+    load_or_make(path, [] {}, [&] { made = true; }, [] {});
+  } catch (const ModulesFileError& err) {
+    e = err.what();
+  }
+  EXPECT_FALSE(made) << "no EM when the file is required";
+  EXPECT_NE(e.find(path + ": no such pretrained-modules file"), std::string::npos) << e;
+  ::setenv("MOSAIC_MODULES", "sometimes", 1);
+  EXPECT_THROW(modules_required(), ModulesFileError);
+  ::unsetenv("MOSAIC_MODULES");
+  EXPECT_FALSE(load_or_make(path, [] {}, [&] { made = true; }, [&] { std::ofstream(path) << "x"; }));
+  EXPECT_TRUE(made) << "by default the first process makes it";
+  EXPECT_TRUE(load_or_make(path, [] {}, [] { ADD_FAILURE() << "made twice"; }, [] {}));
+}

@@ -259,6 +259,13 @@ std::string modules_dir() {
   return "";
 }
 
+bool modules_required() {
+  const char* v = std::getenv("MOSAIC_MODULES");
+  if (!v || !*v || std::string(v) == "make") return false;
+  if (std::string(v) == "require") return true;
+  throw ModulesFileError(std::string("MOSAIC_MODULES: expected make or require, got '") + v + "'");
+}
+
 bool load_or_make(const std::string& path, const std::function<void()>& load, const std::function<void()>& make,
                   const std::function<void()>& save) {
   std::error_code ec;
@@ -280,6 +287,9 @@ bool load_or_make(const std::string& path, const std::function<void()>& load, co
     load();
     return true;
   }
+  if (modules_required())
+    throw ModulesFileError(path + ": no such pretrained-modules file (MOSAIC_MODULES=require: this run's experiment file, "
+                                  "pretraining amounts and seed have not been pretrained on this host)");
   make();
   save();
   return false;

@@ -69,9 +69,16 @@ std::map<std::string, Eigen::MatrixXd> read_modules_file(const std::string& path
 /// else $HOME/.cache/mosaic-mr/modules; "" when none can be had.
 std::string modules_dir();
 
+/// $MOSAIC_MODULES=require: every process must find its modules' file (made
+/// by an earlier run, or copied onto this host); a missing one is an error
+/// naming the file. Unset or "make": a missing file is made by the first
+/// process that needs it. Anything else is an error.
+bool modules_required();
+
 /// Runs `make` at most once per path across the processes of this host: under
 /// an exclusive lock on `path`.lock, loads the file with `load` when it exists,
-/// else calls `make` and then `save`. Returns true when the file was loaded.
+/// else (unless modules_required(): then ModulesFileError naming the file)
+/// calls `make` and then `save`. Returns true when the file was loaded.
 bool load_or_make(const std::string& path, const std::function<void()>& load, const std::function<void()>& make,
                   const std::function<void()>& save);
 
