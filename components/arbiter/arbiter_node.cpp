@@ -47,11 +47,11 @@ class ArbiterNode final : public Component {
       pump();
     });
     s3_ = node.create_subscription<msg::Responsibility>(topics::reward_responsibility, q, [this](const msg::Responsibility& m) {
-      if (accept("reward/responsibility", m.step, responsibility_misfit(m, R_))) lr_[m.step] = m;
+      if (accept("reward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(R_)))) lr_[m.step] = m;
       pump();
     });
     s4_ = node.create_subscription<msg::Responsibility>(topics::forward_responsibility, q, [this](const msg::Responsibility& m) {
-      if (accept("forward/responsibility", m.step, responsibility_misfit(m, F_))) lf_[m.step] = m;
+      if (accept("forward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(F_)))) lf_[m.step] = m;
       pump();
     });
     require_readers(action_pub_, 1);
@@ -65,10 +65,6 @@ class ArbiterNode final : public Component {
   std::string status() const override { return drops_.status(); }
 
  private:
-  std::string responsibility_misfit(const msg::Responsibility& m, int modules) const {
-    std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.responsibility, static_cast<size_t>(modules), "responsibility");
-    return why.empty() ? finite_or_why(m.responsibility, "responsibility") : why;
-  }
   /// Held when it fits and its step is the next one or within the window after it.
   bool accept(const char* topic, uint64_t step, const std::string& why) { return drops_.admit(topic, step, next_step_, why); }
   void pump() {

@@ -30,6 +30,12 @@ std::string state_misfit(const msg::State& s, const std::string& run_id, int n, 
   return why;
 }
 
+std::string responsibility_misfit(const msg::Responsibility& r, const std::string& run_id, size_t modules) {
+  if (r.run_id != run_id) return "another run's";
+  const std::string why = size_or_why(r.responsibility, modules, "responsibility");
+  return why.empty() ? finite_or_why(r.responsibility, "responsibility") : why;
+}
+
 void DropCounter::drop(const char* topic, uint64_t step, const std::string& why) {
   if (++count_ <= 10)
     std::fprintf(stderr, "%s: dropped %s(%llu): %s%s\n", component_.c_str(), topic, static_cast<unsigned long long>(step),

@@ -13,6 +13,7 @@
 
 #include "mosaic/bridge/qos.hpp"
 #include "mosaic/core/control_step.hpp"
+#include "mosaic/msg/Responsibility.hpp"
 #include "mosaic/msg/State.hpp"
 #include "mosaic/topics.hpp"  // topics::state etc., generated from idl/topics.yaml
 
@@ -61,6 +62,8 @@ inline std::string size_or_why(const std::vector<double>& v, size_t size, const 
 }
 /// A State of this run for a learner of an n-state, m-action task.
 std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m);
+/// A Responsibility of this run over `modules` modules, every value finite.
+std::string responsibility_misfit(const msg::Responsibility& r, const std::string& run_id, size_t modules);
 /// Messages a component dropped, with the first few reasons logged to stderr.
 class DropCounter {
  public:

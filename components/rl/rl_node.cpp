@@ -56,8 +56,7 @@ class RlNode final : public Component {
       pump();
     });
     s4_ = node.create_subscription<msg::Responsibility>(topics::rl_responsibility, q, [this](const msg::Responsibility& m) {
-      std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.responsibility, static_cast<size_t>(K_), "responsibility");
-      if (why.empty()) why = finite_or_why(m.responsibility, "responsibility");
+      const std::string why = responsibility_misfit(m, run_id_, static_cast<size_t>(K_));
       if (accept("rl/responsibility", m.step, why)) resps_[m.step] = m;
       pump();
     });

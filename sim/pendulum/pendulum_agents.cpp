@@ -55,7 +55,7 @@ class FlatAgent final : public PendulumAgent {
   void begin_trial() override {}
   double step(const AgentObservation& o) override {
     if (o.has_transition) {
-      euler_derivative(space_, o, dt_, xdot_);
+      euler_derivative(space_, o.x, o.x_prev, dt_, xdot_);
       rl_.td_errors(o.x_prev, o.r_prev, xdot_);  // Eq 18
     }
     double u = 0.0;
@@ -97,7 +97,7 @@ class MmrlAgent final : public PendulumAgent {
   void begin_trial() override { forward_.reset(); }
   double step(const AgentObservation& o) override {
     if (o.has_transition) {
-      euler_derivative(space_, o, dt_, xdot_);
+      euler_derivative(space_, o.x, o.x_prev, dt_, xdot_);
       lambda_ = forward_.observe(o.x_prev, o.u_prev, xdot_);
       rl_.td_errors(o.x_prev, o.r_prev, forward_.module_predictions());
     } else {

@@ -40,7 +40,7 @@ TEST(ControlStep, EulerDerivativeWrapsPeriodicCoordinates) {
   o.x = Eigen::Vector2d(-std::numbers::pi + 0.01, 2.0);
   o.x_prev = Eigen::Vector2d(std::numbers::pi - 0.01, 1.0);
   Eigen::VectorXd xdot;
-  euler_derivative(space, o, 0.05, xdot);
+  euler_derivative(space, o.x, o.x_prev, 0.05, xdot);
   EXPECT_NEAR(xdot[0], 0.02 / 0.05, 1e-9);  // across the wrap, not -2 pi / dt
   EXPECT_DOUBLE_EQ(xdot[1], 1.0 / 0.05);
 }

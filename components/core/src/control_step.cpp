@@ -2,9 +2,10 @@
 
 namespace mosaic {
 
-void euler_derivative(const StateSpace& space, const Observation& o, double dt, Eigen::VectorXd& xdot) {
-  xdot.resize(o.x.size());
-  space.difference(o.x, o.x_prev, xdot);
+void euler_derivative(const StateSpace& space, const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& x_prev, double dt, Eigen::VectorXd& xdot) {
+  xdot.resize(x.size());
+  space.difference(x, x_prev, xdot);
   xdot /= dt;
 }
 
@@ -23,7 +24,7 @@ RewardStageOutput reward_stage(RewardModuleBank& bank, const Observation& o) {
 void forward_stage(ForwardModuleBank& bank, const Observation& o, ForwardStage& s) {
   s.next_prior = nullptr;
   if (o.has_transition) {
-    euler_derivative(s.space, o, s.dt, s.xdot);
+    euler_derivative(s.space, o.x, o.x_prev, s.dt, s.xdot);
     s.lambda = &bank.observe(o.x_prev, o.u_prev, s.xdot);  // Eqs 11-15
     bank.prediction(s.xdot_hat);                            // Eq 22
   } else {

@@ -54,9 +54,8 @@ class PendulumPlant final : public Component {
                                                         });
     resp_sub_ = node.create_subscription<msg::Responsibility>(
         topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) {
-          std::string why = r.run_id != run_.run_id ? "another run's" : size_or_why(r.responsibility, rl_modules_, "responsibility");
+          std::string why = responsibility_misfit(r, run_.run_id, rl_modules_);
           if (why.empty()) why = size_or_why(r.error, rl_modules_, "error", true);
-          if (why.empty()) why = finite_or_why(r.responsibility, "responsibility");
           if (why.empty()) why = finite_or_why(r.error, "error");
           if (accept("rl/responsibility", r.step, why)) rl_[r.step] = r;
           advance();
@@ -176,10 +175,7 @@ class PendulumPlant final : public Component {
         s.x_prev = {x_[0], x_[1]};
         s.u_prev = {T};
         s.r_prev = r;
-        Observation o;
-        o.x = next;
-        o.x_prev = x_;
-        euler_derivative(pendulum_state_space(), o, run_.config.plant.dt, xdot_);
+        euler_derivative(space_, next, x_, run_.config.plant.dt, xdot_);
         s.xdot_prev = to_std(xdot_);
         s.trial_end = end;
         s.terminal = over_rotated_;
@@ -245,6 +241,7 @@ class PendulumPlant final : public Component {
   std::mt19937_64 rng_;
   Eigen::Vector2d x_;
   Eigen::VectorXd xdot_;
+  const StateSpace space_ = pendulum_state_space();
   sim::SubEnvironment env_ = sim::SubEnvironment::purple;
   int seed_index_ = 0, seed_ = 0, block_ = 1, trial_ = 1, trial_steps_ = 0, steps_per_trial_ = 200;
   uint64_t step_ = 0, next_step_ = 0;

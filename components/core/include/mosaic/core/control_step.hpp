@@ -43,7 +43,8 @@ struct Observation {
 
 /// xdot(k-1) = (x(k) ⊖ x(k-1)) / dt, the Euler derivative (Figure 2 caption),
 /// wrapped on the space's periodic coordinates.
-void euler_derivative(const StateSpace& space, const Observation& o, double dt, Eigen::VectorXd& xdot);
+void euler_derivative(const StateSpace& space, const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& x_prev, double dt, Eigen::VectorXd& xdot);
 
 struct RewardStageOutput {
   const Eigen::VectorXd* lambda = nullptr;  // lambda^r (posterior), or the prior at a trial start
