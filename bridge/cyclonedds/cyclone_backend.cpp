@@ -44,8 +44,15 @@ dds_duration_t seconds(double s) { return s > 0.0 ? static_cast<dds_duration_t>(
 /// Maps the neutral QoS; every field, the same way the Fast DDS backend does.
 dds_qos_t* make_qos(const Qos& q) {
   dds_qos_t* qos = dds_create_qos();
+  // max_blocking_time: how long a write may wait for room in the writer's
+  // history. A reader that vanished without saying so (its process killed or
+  // stopped) holds unacknowledged samples until its participant's lease
+  // expires (10 s Cyclone, 20 s Fast DDS); at the 100 ms default the write
+  // failed meanwhile and ended a healthy run (found with a second run that was
+  // refused in the same namespace, issue 14). Longer than both leases: a dead
+  // reader costs a pause, not the run.
   dds_qset_reliability(qos, q.reliability == Qos::Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
-                       DDS_MSECS(100));
+                       DDS_SECS(kMaxBlockingSeconds));
   dds_qset_durability(qos, q.durability == Qos::Durability::transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   const dds_history_kind_t history = q.history == Qos::History::keep_all ? DDS_HISTORY_KEEP_ALL : DDS_HISTORY_KEEP_LAST;
   dds_qset_history(qos, history, q.depth);

@@ -63,6 +63,8 @@ eprosima::fastrtps::Duration_t seconds(double s) {
 template <class EntityQos>
 void apply(const Qos& q, EntityQos& e) {
   e.reliability().kind = q.reliability == Qos::Reliability::reliable ? dds::RELIABLE_RELIABILITY_QOS : dds::BEST_EFFORT_RELIABILITY_QOS;
+  // Outlives a vanished reader's lease (see kMaxBlockingSeconds).
+  e.reliability().max_blocking_time = seconds(kMaxBlockingSeconds);
   e.durability().kind = q.durability == Qos::Durability::transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   e.history().kind = q.history == Qos::History::keep_all ? dds::KEEP_ALL_HISTORY_QOS : dds::KEEP_LAST_HISTORY_QOS;
   e.history().depth = q.depth;

@@ -127,7 +127,17 @@ bool Executor::Strand::run(int max, int& ran) {
       w = std::move(queue_.front());
       queue_.pop_front();
     }
-    w();
+    if (!failed_.load(std::memory_order_relaxed)) {
+      // A throwing callback must not take the process down with an abort and
+      // no word of what happened: it is recorded and reported by the owner.
+      try {
+        w();
+      } catch (const std::exception& e) {
+        fail(e.what());
+      } catch (...) {
+        fail("an exception that is not a std::exception");
+      }
+    }
     ++ran;
   }
   std::lock_guard<std::mutex> lock(mutex_);
@@ -136,6 +146,13 @@ bool Executor::Strand::run(int max, int& ran) {
     return false;
   }
   return true;
+}
+
+void Executor::Strand::fail(const std::string& what) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (failed_.load(std::memory_order_relaxed)) return;
+  failure_ = what;
+  failed_.store(true, std::memory_order_release);
 }
 
 void Executor::schedule(std::shared_ptr<Strand> s) {

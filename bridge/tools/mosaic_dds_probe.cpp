@@ -9,6 +9,10 @@
 // ping/pong: a raw two-process round trip of a State sample (the size the
 // plant sends) over the bridge; ping prints the median round trip, the floor
 // of one lock-step hop (one way = half of it).
+// stranger: a participant that is not part of a run: for every State(k) it
+// sees on <ns>/state it publishes Action(k) with u = +10 and the State's own
+// run_id on <ns>/action, until --timeout (issue 14: it must never change a
+// run's numbers silently). Use --qos lockstep.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -91,7 +95,8 @@ int main(int argc, char** argv) {
     else if (a == "--timeout") timeout = std::stod(next());
     else usage("unknown option '" + a + "'");
   }
-  if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong") usage("say pub, sub, ping or pong");
+  if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong" && mode != "stranger")
+    usage("say pub, sub, ping, pong or stranger");
   try {
     const auto qos = bridge::qos_profile(qos_name);
     if (!qos) usage("unknown QoS profile '" + qos_name + "'");
@@ -106,6 +111,23 @@ int main(int argc, char** argv) {
       incompatible = true;
     });
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    if (mode == "stranger") {
+      auto action = node.create_publisher<msg::Action>("action", *qos);
+      std::atomic<int> sent{0};
+      auto state = node.create_subscription<msg::State>("state", *qos, [&](const msg::State& s) {
+        if (s.trial_end) return;
+        msg::Action a;
+        a.run_id = s.run_id;
+        a.step = s.step;
+        a.sim_time = s.sim_time;
+        a.u = {10.0};
+        action->publish(a);
+        ++sent;
+      });
+      while (std::chrono::steady_clock::now() < deadline) node.executor().spin_some(50ms);
+      std::printf("stranger: sent %d actions\n", sent.load());
+      return 0;
+    }
     if (mode == "ping" || mode == "pong") {
       const bool ping = mode == "ping";
       auto out = node.create_publisher<msg::State>(ping ? "ping" : "pong", *qos);

@@ -7,6 +7,7 @@
 //              rl/responsibility  mosaic_msgs/Responsibility  lambda_c, prior, log-likelihood, delta
 // Parameters: config, run_id, task (else the experiment file's). Runs the
 // core's arbiter_stage (control_step.hpp), the one the library learner runs.
+#include <algorithm>
 #include <map>
 
 #include "framework/component.hpp"
@@ -27,13 +28,22 @@ class ArbiterNode final : public Component {
     const ArbiterParams a = task_->arbiter();
     R_ = a.reward_modules;
     F_ = a.forward_modules;
-    action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
-    resp_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
+    action_pub_ = Replayable<msg::Action>(node.create_publisher<msg::Action>(topics::action, lockstep_qos()));
+    resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos()));
     auto q = lockstep_qos();
     // Every message is input from another process: checked, then held until
     // its step is taken, within kLockstepWindow steps of it.
     s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) {
-      if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) states_[m.step] = m;
+      // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
+      if (m.step < next_state_ && m.run_id == run_id_) {
+        action_pub_.replay();
+        resp_pub_.replay();
+        return;
+      }
+      if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) {
+        states_[m.step] = m;
+        next_state_ = std::max(next_state_, m.step + 1);
+      }
       pump();
     });
     s2_ = node.create_subscription<msg::RlCandidates>(topics::rl_candidates, q, [this](const msg::RlCandidates& m) {
@@ -54,8 +64,8 @@ class ArbiterNode final : public Component {
       if (accept("forward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(F_)))) lf_[m.step] = m;
       pump();
     });
-    require_readers(action_pub_, 1);
-    require_readers(resp_pub_, 2);
+    require_readers(action_pub_.publisher(), 1);
+    require_readers(resp_pub_.publisher(), 2);
     require_writers(s1_);
     require_writers(s2_);
     require_writers(s3_);
@@ -108,9 +118,9 @@ class ArbiterNode final : public Component {
       msg::Action a;
       stamp(a, s);
       a.u = to_std(u_);  // Eq 29
-      action_pub_->publish(std::move(a));
+      action_pub_.publish(std::move(a));
     }
-    resp_pub_->publish(std::move(out));
+    resp_pub_.publish(std::move(out));
     done_ = s.run_end;
   }
 
@@ -118,7 +128,7 @@ class ArbiterNode final : public Component {
   std::unique_ptr<Arbiter> arbiter_;
   int seed_ = -1, n_ = 0, m_ = 0, R_ = 0, F_ = 0;
   bool done_ = false;
-  uint64_t next_step_ = 0;
+  uint64_t next_step_ = 0, next_state_ = 0;  // the step to take; one past the newest State held or taken
   std::string run_id_;
   DropCounter drops_{"arbiter"};
   Eigen::VectorXd lambda_r_, lambda_f_, td_, u_;
@@ -127,8 +137,8 @@ class ArbiterNode final : public Component {
   std::map<uint64_t, msg::State> states_;
   std::map<uint64_t, msg::RlCandidates> cands_;
   std::map<uint64_t, msg::Responsibility> lr_, lf_;
-  std::shared_ptr<bridge::Publisher<msg::Action>> action_pub_;
-  std::shared_ptr<bridge::Publisher<msg::Responsibility>> resp_pub_;
+  Replayable<msg::Action> action_pub_;
+  Replayable<msg::Responsibility> resp_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> s1_;
   std::shared_ptr<bridge::Subscription<msg::RlCandidates>> s2_;
   std::shared_ptr<bridge::Subscription<msg::Responsibility>> s3_, s4_;

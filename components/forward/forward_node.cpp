@@ -27,11 +27,11 @@ class ForwardNode final : public Component {
     stage_.always_next_prior = true;  // published as next_prior on every step
     stage_.input_jacobian = task_->needs_input_jacobian();
     m_ = task_->action_dim();
-    pred_pub_ = node.create_publisher<msg::ForwardPrediction>(topics::forward_prediction, lockstep_qos());
-    resp_pub_ = node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos());
+    pred_pub_ = Replayable<msg::ForwardPrediction>(node.create_publisher<msg::ForwardPrediction>(topics::forward_prediction, lockstep_qos()));
+    resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos()));
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
-    require_readers(pred_pub_, 1);
-    require_readers(resp_pub_, task_->responsibility_readers());
+    require_readers(pred_pub_.publisher(), 1);
+    require_readers(resp_pub_.publisher(), task_->responsibility_readers());
     require_writers(sub_);
   }
   bool done() const override { return done_; }
@@ -42,6 +42,8 @@ class ForwardNode final : public Component {
     // Input from another process: this run's, the next step, the right sizes.
     if (std::string why = state_misfit(s, task_->run_id(), stage_.space.dim(), m_); !why.empty())
       return drops_.drop("state", s.step, why);
+    // State(k) again: the plant lost an answer of this step (lockstep.hpp Replayable).
+    if (started_ && s.step == last_step_) return replay();
     if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
     started_ = true;
     last_step_ = s.step;
@@ -77,9 +79,14 @@ class ForwardNode final : public Component {
       for (Eigen::Index i = 0; i < stage_.J.rows(); ++i)
         for (Eigen::Index j = 0; j < stage_.J.cols(); ++j) p.input_jacobian.push_back(stage_.J(i, j));
     }
-    pred_pub_->publish(std::move(p));
-    resp_pub_->publish(std::move(r));
+    pred_pub_.publish(std::move(p));
+    resp_pub_.publish(std::move(r));
     done_ = s.run_end;
+  }
+
+  void replay() {
+    pred_pub_.replay();
+    resp_pub_.replay();
   }
 
   std::unique_ptr<LearnerTask> task_;
@@ -90,8 +97,8 @@ class ForwardNode final : public Component {
   uint64_t last_step_ = 0;
   DropCounter drops_{"forward"};
   std::vector<std::string> ids_;
-  std::shared_ptr<bridge::Publisher<msg::ForwardPrediction>> pred_pub_;
-  std::shared_ptr<bridge::Publisher<msg::Responsibility>> resp_pub_;
+  Replayable<msg::ForwardPrediction> pred_pub_;
+  Replayable<msg::Responsibility> resp_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> sub_;
 };
 

@@ -9,6 +9,7 @@
 // stderr), 2 for bad input (unknown plug-in, missing library, duplicate
 // name, bad parameter), 130/143 after SIGINT/SIGTERM (stopped within 2 s).
 #include <dlfcn.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -71,6 +72,15 @@ T number_arg(const std::string& option, const std::string& text) {
 int int_arg(const std::string& option, const std::string& text) { return number_arg<int>(option, text); }
 double double_arg(const std::string& option, const std::string& text) { return number_arg<double>(option, text); }
 
+/// Two runs in one namespace and domain break each other (issue 14): "" or
+/// why this one must not start, naming the other.
+std::string other_run(const StartBarrier& barrier, const std::string& ns, int domain) {
+  const std::string c = barrier.conflict();
+  return c.empty() ? c
+                   : "another run is using namespace '" + ns + "' on domain " + std::to_string(domain) + ": " + c +
+                         "; give each run its own --ns or --domain";
+}
+
 struct Spec {
   std::string plugin, name;
   YAML::Node parameters;
@@ -80,6 +90,15 @@ struct Spec {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  // Started by mosaic_launch (which sets MOSAIC_LAUNCHER_PID): end with it, so
+  // a launcher killed with -9 leaves no container running unsupervised. A
+  // container started by hand on another host does not have the variable.
+  if (const char* launcher = std::getenv("MOSAIC_LAUNCHER_PID")) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (std::to_string(::getppid()) != launcher) fail(1, "its launcher (pid " + std::string(launcher) + ") has already ended");
+  }
   std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single", config, algorithm;
   double tau = 0.0;
   int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 1;
@@ -152,7 +171,18 @@ int main(int argc, char** argv) {
       install_qos_profiles(lf.qos);
       if (algorithm.empty()) algorithm = lf.algorithm;
       if (tau <= 0.0) tau = lf.tau;
-      for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
+      // Started by mosaic_launch: the launch's own run id (MOSAIC_RUN_ID,
+      // "<ns>-<random hex>") replaces the launch file's default one (the
+      // namespace), so every message of another run, even one in the same
+      // namespace, is dropped and counted. A run_id set in the file stays.
+      const char* run_id = std::getenv("MOSAIC_RUN_ID");
+      for (const auto& c : p->components) {
+        specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
+        if (run_id && specs.back().parameters["run_id"].as<std::string>("") == lf.ns) {
+          specs.back().parameters = YAML::Clone(c.parameters);
+          specs.back().parameters["run_id"] = run_id;
+        }
+      }
       for (const auto& q : lf.processes) launch_processes.push_back(q.name);
     } else {
       YAML::Node params;
@@ -198,8 +228,6 @@ int main(int argc, char** argv) {
     if (!names.insert(s.name).second) fail(2, "duplicate component name '" + s.name + "'");
   }
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   std::shared_ptr<bridge::Backend> backend;
   try {
     bridge::TransportConfig tc = transport;
@@ -257,6 +285,18 @@ int main(int argc, char** argv) {
   }
   g_configured = true;
   if (g_signal) return 128 + g_signal;
+  // Refusing to start: leave the domain in order (the vendors tell the other
+  // run's writers that this process's readers are gone; a reader that just
+  // vanished would hold their unacknowledged samples until its lease ends).
+  const auto refuse = [&](const std::string& why) {
+    std::cerr << "mosaic_container: " << why << '\n';
+    executor_ptr->shutdown();
+    components.clear();
+    nodes.clear();
+    barrier.reset();
+    backend.reset();
+    return 1;
+  };
   // Lock-step start: every expected reader matched, or a named error.
   const auto ready_by = std::chrono::steady_clock::now() + std::chrono::duration<double>(ready_timeout);
   for (;;) {
@@ -265,6 +305,8 @@ int main(int argc, char** argv) {
       for (const auto& m : components[i]->missing_readers()) missing += (missing.empty() ? "" : ", ") + instance_names[i] + ": " + m;
     if (missing.empty()) break;
     if (g_signal) return 128 + g_signal;
+    if (barrier)
+      if (const std::string why = other_run(*barrier, ns, domain); !why.empty()) return refuse(why);
     if (std::chrono::steady_clock::now() > ready_by)
       fail(1, "not every reader matched within " + std::to_string(static_cast<int>(ready_timeout)) + " s: " + missing);
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -272,6 +314,7 @@ int main(int argc, char** argv) {
   if (barrier) {
     barrier->announce();
     for (;;) {
+      if (const std::string why = other_run(*barrier, ns, domain); !why.empty()) return refuse(why);
       const std::vector<std::string> waiting = barrier->missing();
       if (waiting.empty()) break;
       if (g_signal) return 128 + g_signal;
@@ -326,6 +369,11 @@ int main(int argc, char** argv) {
     last_tick = now;
     bool all_done = true;
     for (size_t i = 0; i < components.size(); ++i) {
+      if (const std::string threw = nodes[i]->failure(); !threw.empty()) {
+        std::fprintf(stderr, "mosaic_container: component '%s' failed: a callback threw: %s\n", instance_names[i].c_str(), threw.c_str());
+        code = 1;
+        continue;
+      }
       tick(i, now);
       if (flags[i]->failed) {
         std::lock_guard<std::mutex> lock(flags[i]->mutex);

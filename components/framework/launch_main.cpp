@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -130,6 +131,15 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const std::string container = exe_dir() + "/mosaic_container";
+  // The containers end when this process does, even by kill -9 (container_main: PR_SET_PDEATHSIG).
+  ::setenv("MOSAIC_LAUNCHER_PID", std::to_string(::getpid()).c_str(), 1);
+  // This launch's own run id, in every message (container_main: MOSAIC_RUN_ID).
+  {
+    std::random_device rd;
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%08x%08x", rd(), rd());
+    ::setenv("MOSAIC_RUN_ID", (lf.ns + "-" + hex).c_str(), 1);
+  }
   std::vector<Child> children;
   for (const auto& p : lf.processes) {
     int pipefd[2];

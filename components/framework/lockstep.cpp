@@ -50,6 +50,13 @@ bool DropCounter::admit(const char* topic, uint64_t step, uint64_t first, const 
   return false;
 }
 
+std::string StepDeadline::describe(uint64_t step, const std::string& missing) const {
+  char head[160];
+  std::snprintf(head, sizeof head, "step %llu: %s missed the %.3g s deadline (%d in a row of at most %d, %d misses)",
+                static_cast<unsigned long long>(step), missing.c_str(), seconds_, in_a_row_, limit_, misses_);
+  return head;
+}
+
 std::string pipeline_topic(const std::string& name, int j, int pipelines) {
   return pipelines > 1 ? "p" + std::to_string(j) + "/" + name : name;
 }

@@ -5,14 +5,18 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
+#include <memory>
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "mosaic/bridge/node.hpp"
 #include "mosaic/bridge/qos.hpp"
 #include "mosaic/core/control_step.hpp"
+#include "mosaic/msg/Action.hpp"
 #include "mosaic/msg/Responsibility.hpp"
 #include "mosaic/msg/State.hpp"
 #include "mosaic/topics.hpp"  // topics::state etc., generated from idl/topics.yaml
@@ -78,6 +82,109 @@ class DropCounter {
  private:
   std::string component_;
   uint64_t count_ = 0;
+};
+
+/// Recovery of a stalled step (README "Faults"). DDS discards what is sent to
+/// or from a participant whose lease has expired (a process stopped for longer
+/// than the lease: 10 s on Cyclone, 20 s on Fast DDS), and rediscovery does not
+/// bring it back (the lock-step topics are volatile). So a plant whose inputs
+/// for step k miss their deadline publishes State(k) again instead of stepping
+/// on (StepDeadline), and every learner that has seen State(k) before answers
+/// by publishing its last messages again (Replayable::replay): those of step k,
+/// or of step k-1 when it has not taken k yet, which is what a peer stuck
+/// before k waits for (the rl component learns step k-1 with lambda_c(k-1)
+/// before it takes k). A learner that had lost State(k) takes it. Receivers
+/// drop what they have already used; each resend moves every stuck learner on
+/// by at least one message, so the step completes and a run that recovers
+/// writes the bytes of one that never stalled.
+template <class M>
+class Replayable {
+ public:
+  Replayable() = default;
+  explicit Replayable(std::shared_ptr<bridge::Publisher<M>> publisher) : pub_(std::move(publisher)) {}
+  /// Publishes m and keeps it as the last message (one per publisher: only the
+  /// step being waited for is ever asked again).
+  void publish(M&& m) {
+    pub_->publish(static_cast<const M&>(m));
+    last_ = std::move(m);
+    has_ = true;
+  }
+  /// Publishes the last message again (if there was one).
+  void replay() {
+    if (has_) pub_->publish(static_cast<const M&>(last_));
+  }
+  const std::shared_ptr<bridge::Publisher<M>>& publisher() const { return pub_; }
+
+ private:
+  std::shared_ptr<bridge::Publisher<M>> pub_;
+  M last_{};
+  bool has_ = false;
+};
+
+/// A plant's wait for the inputs of the step it published: after `seconds` it
+/// counts a miss and publishes the state again (see Replayable); after
+/// `limit` misses in a row the run has failed, and the plant ends it naming
+/// the inputs it lacks. Simulated time does not advance while it waits (a
+/// plant on a robot would hold a safe action, zero torque, meanwhile).
+class StepDeadline {
+ public:
+  enum class Verdict { wait, resend, fail };
+  StepDeadline(double seconds = 5.0, int limit = 12) : seconds_(seconds), limit_(limit) {}
+  void set(double seconds, int limit) {
+    seconds_ = seconds;
+    limit_ = limit;
+  }
+  /// A new step is waited for from `now`.
+  void begin(std::chrono::steady_clock::time_point now) {
+    started_ = now;
+    in_a_row_ = 0;
+  }
+  Verdict check(std::chrono::steady_clock::time_point now) {
+    if (now <= started_ + std::chrono::duration<double>(seconds_)) return Verdict::wait;
+    ++misses_;
+    started_ = now;
+    return ++in_a_row_ >= limit_ ? Verdict::fail : Verdict::resend;
+  }
+  int misses() const { return misses_; }
+  int in_a_row() const { return in_a_row_; }
+  double seconds() const { return seconds_; }
+  int limit() const { return limit_; }
+  /// "Action(k) missed its 5 s deadline (3 in a row of at most 12, 7 misses)" for the plant's log.
+  std::string describe(uint64_t step, const std::string& missing) const;
+
+ private:
+  double seconds_;
+  int limit_;
+  std::chrono::steady_clock::time_point started_{};
+  int misses_ = 0, in_a_row_ = 0;
+};
+
+/// A plant's check that each step has one answer. It takes the first Action(k)
+/// that fits; a second Action(k) with other values (a replay is equal) means a
+/// participant outside the run publishes on its action topic with its run_id
+/// (copied from the State it sees). The plant then ends the run naming the
+/// topic rather than let its numbers change silently (DDS Security, which
+/// authenticates the publisher, keeps such a participant out altogether).
+class AnswerCheck {
+ public:
+  /// "" or the conflict, for an Action that fits, given the one held for its step (null if none).
+  std::string check(const msg::Action& a, const msg::Action* held) const {
+    const std::vector<double>* first = held ? &held->u : (has_ && a.step == step_ ? &u_ : nullptr);
+    if (!first || *first == a.u) return "";
+    return "two different Action(" + std::to_string(a.step) +
+           ") with this run's id: a participant outside the run publishes on its action topic; ending the run";
+  }
+  /// The Action step k was taken with.
+  void used(const msg::Action& a) {
+    step_ = a.step;
+    u_ = a.u;
+    has_ = true;
+  }
+
+ private:
+  uint64_t step_ = 0;
+  std::vector<double> u_;
+  bool has_ = false;
 };
 
 /// A learner's view of a State message (core Observation): x(k) and, after a

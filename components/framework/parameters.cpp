@@ -110,4 +110,14 @@ YAML::Node run_parameter_overrides(const RunParameters& r, bool has_config, bool
   return o;
 }
 
+StepDeadline declare_step_deadline(Parameters& p) {
+  StepDeadline d;
+  const double seconds = p.number("action_deadline", d.seconds(), [](double v) {
+    return v > 0 && v <= 3600 ? "" : "must be in (0, 3600] [s]";
+  });
+  const int limit = p.integer("deadline_misses_to_fail", d.limit(), [](int v) { return v >= 1 && v <= 1000000 ? "" : "must be in [1, 1000000]"; });
+  d.set(seconds, limit);
+  return d;
+}
+
 }  // namespace mosaic

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "framework/component.hpp"
+#include "framework/lockstep.hpp"
 
 namespace mosaic {
 
@@ -58,6 +59,11 @@ struct RunParameters {
   int pipelines = 1;
 };
 RunParameters declare_run_parameters(Parameters& p);
+
+/// A plant's lock-step wait (StepDeadline): `action_deadline` [s, default 5]
+/// per wait, and `deadline_misses_to_fail` misses in a row [default 12, so a
+/// minute] after which the run has failed.
+StepDeadline declare_step_deadline(Parameters& p);
 
 /// The override map the container adds to every component's parameters.
 YAML::Node run_parameter_overrides(const RunParameters& r, bool has_config, bool has_out);

@@ -1,6 +1,9 @@
 #include "start_barrier.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <random>
 #include <utility>
 
 namespace mosaic {
@@ -25,23 +28,35 @@ StartBarrier::StartBarrier(std::shared_ptr<bridge::Backend> backend, const std::
                            std::vector<std::string> processes, std::shared_ptr<bridge::Executor> executor)
     : process_(std::move(process)), processes_(std::move(processes)),
       node_(std::move(backend), ns, "start_barrier_" + process_, std::move(executor), /*intra_process=*/false) {
+  char host[256] = "?";
+  ::gethostname(host, sizeof host - 1);
+  instance_ = process_ + "@" + host + ":" + std::to_string(::getpid());
+  std::random_device rd;
+  number_ = (static_cast<uint64_t>(rd()) << 32) ^ rd();
   const bridge::Qos q = barrier_qos(processes_.size());
-  // Ready is an Action whose run_id is the process's name: the smallest
-  // message with a string, so no new type on the wire.
+  // Ready is an Action whose run_id is "process@host:pid" and whose step is the
+  // instance's number: the smallest message with a string, so no new type on the wire.
   sub_ = node_.create_subscription<msg::Action>("start_barrier", q, [this](const msg::Action& a) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ready_.insert(a.run_id);
+    const auto at = a.run_id.find('@');
+    heard(a.run_id.substr(0, at), a.run_id, a.step);
   });
   pub_ = node_.create_publisher<msg::Action>("start_barrier", q);
 }
 
+void StartBarrier::heard(const std::string& process, const std::string& instance, uint64_t number) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto [it, fresh] = ready_.emplace(process, std::make_pair(number, instance));
+  if (process == process_ && number != number_ && conflict_.empty())
+    conflict_ = "process '" + process + "' is already running as " + instance + " (this is " + instance_ + ")";
+  else if (!fresh && it->second.first != number && conflict_.empty())
+    conflict_ = "process '" + process + "' announced by two instances, " + it->second.second + " and " + instance;
+}
+
 void StartBarrier::announce() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    ready_.insert(process_);
-  }
+  heard(process_, instance_, number_);
   msg::Action ready;
-  ready.run_id = process_;
+  ready.run_id = instance_;
+  ready.step = number_;
   pub_->publish(ready);
 }
 
@@ -51,6 +66,11 @@ std::vector<std::string> StartBarrier::missing() const {
   for (const auto& p : processes_)
     if (!ready_.count(p)) out.push_back(p);
   return out;
+}
+
+std::string StartBarrier::conflict() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return conflict_;
 }
 
 }  // namespace mosaic

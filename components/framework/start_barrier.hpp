@@ -25,11 +25,18 @@
 // the launch file. Transient-local readers do get samples written before
 // they matched, on both vendors, so the announcements themselves cannot be
 // lost that way. Every first sample of a run is written after every reader
-// of it has matched its writer. Like every topic of a run, the barrier
-// assumes one run per namespace and domain: two runs there would also count
-// each other's processes.
+// of it has matched its writer.
+//
+// A second run on the same domain and namespace (issue 14: both stalled from
+// step 0, nothing named the other) is found here: each Ready carries the
+// announcing instance (process@host:pid, and a random 64-bit instance number
+// in `step`), and a Ready for a process name from a second instance, or for
+// this process's own name from another instance, is a conflict that the
+// container reports naming both before any lock-step sample is written.
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -51,12 +58,18 @@ class StartBarrier {
   void announce();
   /// The processes not heard from yet, in launch-file order; empty: start.
   std::vector<std::string> missing() const;
+  /// "" or, when another run's processes share this namespace and domain,
+  /// which instances announced the same process name.
+  std::string conflict() const;
 
  private:
-  std::string process_;
+  void heard(const std::string& process, const std::string& instance, uint64_t number);
+  std::string process_, instance_;
+  uint64_t number_;
   std::vector<std::string> processes_;
   mutable std::mutex mutex_;
-  std::set<std::string> ready_;  // written on the executor's thread, read on the container's
+  std::map<std::string, std::pair<uint64_t, std::string>> ready_;  // process -> (number, instance); executor thread writes
+  std::string conflict_;
   bridge::Node node_;
   std::shared_ptr<bridge::Publisher<msg::Action>> pub_;
   std::shared_ptr<bridge::Subscription<msg::Action>> sub_;

@@ -22,11 +22,11 @@ class RewardNode final : public Component {
     task_->pretrain_all();  // before the run starts: no deadline covers it
     n_ = task_->state_space().dim();
     m_ = task_->action_dim();
-    estimate_pub_ = node.create_publisher<msg::RewardEstimate>(topics::reward_estimate, lockstep_qos());
-    resp_pub_ = node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos());
+    estimate_pub_ = Replayable<msg::RewardEstimate>(node.create_publisher<msg::RewardEstimate>(topics::reward_estimate, lockstep_qos()));
+    resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos()));
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
-    require_readers(estimate_pub_, 1);
-    require_readers(resp_pub_, task_->responsibility_readers());
+    require_readers(estimate_pub_.publisher(), 1);
+    require_readers(resp_pub_.publisher(), task_->responsibility_readers());
     require_writers(sub_);
   }
   bool done() const override { return done_; }
@@ -36,6 +36,8 @@ class RewardNode final : public Component {
   void on_state(const msg::State& s) {
     // Input from another process: this run's, the next step, the right sizes.
     if (std::string why = state_misfit(s, task_->run_id(), n_, m_); !why.empty()) return drops_.drop("state", s.step, why);
+    // State(k) again: the plant lost an answer of this step (lockstep.hpp Replayable).
+    if (started_ && s.step == last_step_) return replay();
     if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
     started_ = true;
     last_step_ = s.step;
@@ -64,9 +66,14 @@ class RewardNode final : public Component {
     } else {
       r.prior = r.responsibility;
     }
-    estimate_pub_->publish(std::move(e));
-    resp_pub_->publish(std::move(r));
+    estimate_pub_.publish(std::move(e));
+    resp_pub_.publish(std::move(r));
     done_ = s.run_end;
+  }
+
+  void replay() {
+    estimate_pub_.replay();
+    resp_pub_.replay();
   }
 
   std::unique_ptr<LearnerTask> task_;
@@ -76,8 +83,8 @@ class RewardNode final : public Component {
   uint64_t last_step_ = 0;
   DropCounter drops_{"reward"};
   std::vector<std::string> ids_;
-  std::shared_ptr<bridge::Publisher<msg::RewardEstimate>> estimate_pub_;
-  std::shared_ptr<bridge::Publisher<msg::Responsibility>> resp_pub_;
+  Replayable<msg::RewardEstimate> estimate_pub_;
+  Replayable<msg::Responsibility> resp_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> sub_;
 };
 

@@ -11,6 +11,7 @@
 // are here and step k-1's learning (learn_stage with lambda_c(k-1)) is done:
 // the core's rl_stage, then learn_stage, in the order the library learner
 // runs them.
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -30,12 +31,17 @@ class RlNode final : public Component {
     m_ = task_->action_dim();
     K_ = static_cast<int>(task_->rl_module_ids().size());
     run_id_ = task_->run_id();
-    pub_ = node.create_publisher<msg::RlCandidates>(topics::rl_candidates, lockstep_qos());
+    pub_ = Replayable<msg::RlCandidates>(node.create_publisher<msg::RlCandidates>(topics::rl_candidates, lockstep_qos()));
     auto q = lockstep_qos();
     // Every message is input from another process: checked (misfit), then held
     // until its step is taken, within kLockstepWindow steps of it.
     s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) {
-      if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) states_[m.step] = m;
+      // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
+      if (m.step < next_state_ && m.run_id == run_id_) return pub_.replay();
+      if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) {
+        states_[m.step] = m;
+        next_state_ = std::max(next_state_, m.step + 1);
+      }
       pump();
     });
     s2_ = node.create_subscription<msg::RewardEstimate>(topics::reward_estimate, q, [this](const msg::RewardEstimate& m) {
@@ -60,7 +66,7 @@ class RlNode final : public Component {
       if (accept("rl/responsibility", m.step, why)) resps_[m.step] = m;
       pump();
     });
-    require_readers(pub_, 1);
+    require_readers(pub_.publisher(), 1);
     require_writers(s1_);
     require_writers(s2_);
     require_writers(s3_);
@@ -117,7 +123,7 @@ class RlNode final : public Component {
     c.action_dim = static_cast<uint32_t>(task_->action_dim());
     if (out.td_errors) c.td_error = to_std(*out.td_errors);
     if (out.actions) c.actions.assign(out.actions->data(), out.actions->data() + out.actions->size());  // module-major
-    pub_->publish(std::move(c));
+    pub_.publish(std::move(c));
     pending_ = s;
     pending_obs_ = o;
     learning_pending_ = true;
@@ -128,7 +134,7 @@ class RlNode final : public Component {
   TerminalReward terminal_;
   int seed_ = -1, n_ = 0, m_ = 0, K_ = 0;
   bool done_ = false, learning_pending_ = false;
-  uint64_t next_step_ = 0;
+  uint64_t next_step_ = 0, next_state_ = 0;  // the step to take; one past the newest State held or taken
   std::string run_id_;
   DropCounter drops_{"rl"};
   msg::State pending_;
@@ -139,7 +145,7 @@ class RlNode final : public Component {
   std::map<uint64_t, msg::RewardEstimate> rewards_;
   std::map<uint64_t, msg::ForwardPrediction> preds_;
   std::map<uint64_t, msg::Responsibility> resps_;
-  std::shared_ptr<bridge::Publisher<msg::RlCandidates>> pub_;
+  Replayable<msg::RlCandidates> pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> s1_;
   std::shared_ptr<bridge::Subscription<msg::RewardEstimate>> s2_;
   std::shared_ptr<bridge::Subscription<msg::ForwardPrediction>> s3_;

@@ -114,7 +114,7 @@ TEST(LockStep, KillingTheArbiterEndsTheRunNamingIt) {
   launcher.join();
   const std::string text = slurp(log);
   EXPECT_NE(text.find("process 'arbiter' was killed by signal 9"), std::string::npos) << text;
-  EXPECT_NE(text.find("missed its 0.2 s deadline"), std::string::npos) << text;
+  EXPECT_NE(text.find("missed the 0.2 s deadline"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain 45"), 0);
 }

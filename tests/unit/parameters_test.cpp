@@ -3,6 +3,7 @@
 // container's run options arriving as overrides of the run-wide parameters.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -117,4 +118,55 @@ TEST(LockstepInput, AStateThatDoesNotFitTheRunIsNamed) {
   for (int i = 0; i < 12; ++i) drops.drop("state", static_cast<uint64_t>(i), "test");
   EXPECT_EQ(drops.count(), 12u);
   EXPECT_EQ(drops.status(), "dropped 12 messages that did not fit the run");
+}
+
+TEST(LockstepRecovery, AStepDeadlineResendsAfterEachMissAndFailsAfterKInARow) {
+  using clock = std::chrono::steady_clock;
+  StepDeadline d(2.0, 3);  // 2 s per wait, the run fails at the third miss in a row
+  const clock::time_point t0{};
+  d.begin(t0);
+  EXPECT_EQ(d.check(t0 + std::chrono::milliseconds(1999)), StepDeadline::Verdict::wait);
+  EXPECT_EQ(d.check(t0 + std::chrono::milliseconds(2001)), StepDeadline::Verdict::resend);  // miss 1; the wait starts again
+  EXPECT_EQ(d.check(t0 + std::chrono::milliseconds(4000)), StepDeadline::Verdict::wait);
+  EXPECT_EQ(d.check(t0 + std::chrono::milliseconds(4002)), StepDeadline::Verdict::resend);  // miss 2
+  d.begin(t0 + std::chrono::seconds(5));  // the step completed: a new one is waited for, the row starts over
+  EXPECT_EQ(d.in_a_row(), 0);
+  EXPECT_EQ(d.check(t0 + std::chrono::milliseconds(7001)), StepDeadline::Verdict::resend);
+  EXPECT_EQ(d.check(t0 + std::chrono::milliseconds(9002)), StepDeadline::Verdict::resend);
+  EXPECT_EQ(d.check(t0 + std::chrono::milliseconds(11003)), StepDeadline::Verdict::fail);
+  EXPECT_EQ(d.misses(), 5);
+  EXPECT_EQ(d.describe(17, "action"), "step 17: action missed the 2 s deadline (3 in a row of at most 3, 5 misses)");
+}
+
+TEST(LockstepRecovery, TheDeadlineParametersAreCheckedAndDefaultToAMinute) {
+  const auto context = [](const std::string& yaml) { return ComponentContext{"plant", YAML::Load(yaml), "run.yaml"}; };
+  {
+    Parameters p(context("{}"));
+    const StepDeadline d = declare_step_deadline(p);
+    EXPECT_EQ(d.seconds() * d.limit(), 60.0);
+  }
+  std::string e;
+  try {
+    Parameters p(context("{deadline_misses_to_fail: 0}"));
+    declare_step_deadline(p);
+  } catch (const std::runtime_error& x) {
+    e = x.what();
+  }
+  EXPECT_EQ(e, "run.yaml: component 'plant': deadline_misses_to_fail: must be in [1, 1000000]");
+}
+
+TEST(LockstepRecovery, ASecondDifferentAnswerForAStepIsAConflictAndAReplayIsNot) {
+  AnswerCheck answers;
+  msg::Action first, replay, other;
+  first.step = replay.step = other.step = 7;
+  first.u = replay.u = {0.5};
+  other.u = {10.0};
+  EXPECT_EQ(answers.check(first, nullptr), "");       // nothing held, nothing used: the first answer
+  EXPECT_EQ(answers.check(replay, &first), "");       // held, equal: a replay
+  EXPECT_NE(answers.check(other, &first), "");        // held, different
+  answers.used(first);
+  EXPECT_EQ(answers.check(replay, nullptr), "");      // late replay of the step taken
+  EXPECT_NE(answers.check(other, nullptr).find("two different Action(7) with this run's id"), std::string::npos);
+  other.step = 8;
+  EXPECT_EQ(answers.check(other, nullptr), "");       // another step: nothing to compare with
 }

@@ -15,6 +15,7 @@
 #include "pendulum_agents.hpp"
 #include "pendulum_results.hpp"
 #include "framework/component.hpp"
+#include "framework/lockstep.hpp"
 #include "pendulum_run.hpp"
 #include "mosaic/msg/all.hpp"
 
@@ -27,18 +28,29 @@ class AgentNode final : public Component {
     run_ = load_pendulum_run(p);
     p.finish();
     pretrain_all(run_);  // before the run starts: no deadline covers it
-    action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
-    resp_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
+    action_pub_ = Replayable<msg::Action>(node.create_publisher<msg::Action>(topics::action, lockstep_qos()));
+    resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos()));
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
     terminal_ = over_rotation_terminal(run_.config.task, run_.config.plant.dt);
-    require_readers(action_pub_, 1);
-    require_readers(resp_pub_, 1);
+    require_readers(action_pub_.publisher(), 1);
+    require_readers(resp_pub_.publisher(), 1);
     require_writers(sub_);
   }
   bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
 
  private:
   void on_state(const msg::State& s) {
+    // Input from another process: this run's, the next step, the pendulum's sizes.
+    if (std::string why = state_misfit(s, run_.run_id, 2, 1); !why.empty()) return drops_.drop("state", s.step, why);
+    if (started_ && s.step == last_step_) {  // State(k) again: the plant lost an answer (lockstep.hpp Replayable)
+      action_pub_.replay();
+      resp_pub_.replay();
+      return;
+    }
+    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
+    started_ = true;
+    last_step_ = s.step;
     if (!agent_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       modules_ = pretrained_modules(run_, seed_);
@@ -61,9 +73,9 @@ class AgentNode final : public Component {
       msg::Action a;
       stamp(a, s);
       a.u = {u};
-      action_pub_->publish(std::move(a));
+      action_pub_.publish(std::move(a));
     }
-    resp_pub_->publish(std::move(r));
+    resp_pub_.publish(std::move(r));
     done_ = s.run_end;
   }
 
@@ -74,9 +86,11 @@ class AgentNode final : public Component {
   OverRotationTerminal terminal_;
   std::vector<std::string> ids_;
   int seed_ = -1;
-  bool done_ = false;
-  std::shared_ptr<bridge::Publisher<msg::Action>> action_pub_;
-  std::shared_ptr<bridge::Publisher<msg::Responsibility>> resp_pub_;
+  bool done_ = false, started_ = false;
+  uint64_t last_step_ = 0;
+  DropCounter drops_{"agent"};
+  Replayable<msg::Action> action_pub_;
+  Replayable<msg::Responsibility> resp_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> sub_;
 };
 

@@ -6,12 +6,17 @@
 //   subscribes action             mosaic_msgs/Action          u(k)
 //              rl/responsibility  mosaic_msgs/Responsibility  lambda_c(k), delta(k) (for the trial's means)
 // Parameters: config (experiment YAML), run_id, action_deadline (seconds, default 5),
-// state_readers (learners reading state before the start: 4, or 1 for mosaic::PendulumAgent).
+// deadline_misses_to_fail (default 12), state_readers (learners reading state
+// before the start: 4, or 1 for mosaic::PendulumAgent).
 //
 // It publishes State(k) and waits for Action(k) and the RL responsibility of
-// step k; when Action(k) misses the deadline it applies zero torque, counts
-// and logs the miss, and goes on. It draws initial states and noise from
-// seed stream 3, as the library runner does, so the numbers are the same.
+// step k. When they miss the deadline it counts and logs the miss and
+// publishes State(k) again (lockstep.hpp StepDeadline: the learners answer
+// with what they published for k, so a step lost while a process was away is
+// recovered and the run's numbers do not change); after deadline_misses_to_fail
+// misses in a row it ends the run naming the inputs it lacks. It draws initial
+// states and noise from seed stream 3, as the library runner does, so the
+// numbers are the same.
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -29,7 +34,7 @@ class PendulumPlant final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     Parameters p(ctx);
-    deadline_ = p.number("action_deadline", deadline_, [](double v) { return v > 0 ? "" : "must be > 0 [s]"; });
+    deadline_ = declare_step_deadline(p);
     // state_readers: how many learners read the state before the run may
     // start (4: reward, forward, rl and arbiter; 1: a whole agent).
     state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
@@ -49,6 +54,11 @@ class PendulumPlant final : public Component {
                                                           // input: this run's, one finite torque, a step being waited for
                                                           std::string why = a.run_id != run_.run_id ? "another run's" : size_or_why(a.u, 1, "u");
                                                           if (why.empty()) why = finite_or_why(a.u, "u");
+                                                          if (why.empty() && !done_) {
+                                                            const auto held = actions_.find(a.step);
+                                                            const std::string c = answers_.check(a, held == actions_.end() ? nullptr : &held->second);
+                                                            if (!c.empty()) return fail(c);
+                                                          }
                                                           if (accept("action", a.step, why)) actions_[a.step] = a;
                                                           advance();
                                                         });
@@ -70,23 +80,30 @@ class PendulumPlant final : public Component {
     begin_seed();
   }
   void tick(std::chrono::steady_clock::time_point now) override {
-    if (done_ || !waiting_action_) return;
-    if (now > wait_started_ + std::chrono::duration<double>(deadline_)) {
-      ++misses_;
-      std::fprintf(stderr, "plant: Action(%llu) missed its %.3g s deadline; applying zero torque (%d misses)\n",
-                   static_cast<unsigned long long>(step_), deadline_, misses_);
-      forced_zero_ = true;
-      advance();
-    }
+    if (done_ || !waiting_) return;
+    const StepDeadline::Verdict v = deadline_.check(now);
+    if (v == StepDeadline::Verdict::wait) return;
+    std::string missing;
+    if (waiting_action_ && !actions_.count(step_)) missing = "action";
+    if (!rl_.count(step_)) missing += missing.empty() ? "rl/responsibility" : " and rl/responsibility";
+    const std::string what = deadline_.describe(step_, missing);
+    if (v == StepDeadline::Verdict::fail) return fail(what + "; ending the run (their publishers are gone or frozen)");
+    std::fprintf(stderr, "plant: %s; publishing State(%llu) again\n", what.c_str(), static_cast<unsigned long long>(step_));
+    state_pub_->publish(static_cast<const msg::State&>(last_state_));
   }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
   std::string status() const override {
     if (!error_.empty()) return error_;
-    return "deadline misses: " + std::to_string(misses_) + (drops_.count() ? ", " + drops_.status() : "");
+    return "deadline misses: " + std::to_string(deadline_.misses()) + (drops_.count() ? ", " + drops_.status() : "");
   }
 
  private:
+  void fail(const std::string& why) {
+    error_ = why;
+    std::fprintf(stderr, "plant: %s\n", error_.c_str());
+    done_ = true;
+  }
   /// Held when it fits and its step is the one waited for or within the window after it.
   bool accept(const char* topic, uint64_t step, const std::string& why) { return drops_.admit(topic, step, step_, why); }
 
@@ -126,9 +143,11 @@ class PendulumPlant final : public Component {
   void publish(msg::State&& s, bool wants_action) {
     step_ = s.step;
     ++next_step_;
+    waiting_ = true;
     waiting_action_ = wants_action;
-    wait_started_ = std::chrono::steady_clock::now();
-    state_pub_->publish(std::move(s));
+    deadline_.begin(std::chrono::steady_clock::now());
+    state_pub_->publish(static_cast<const msg::State&>(s));
+    last_state_ = std::move(s);  // published again if step k's inputs miss the deadline
   }
   void accumulate(const msg::Responsibility& r, bool action_step, bool transition) {
     if (lambda_sum_.empty()) {
@@ -150,11 +169,11 @@ class PendulumPlant final : public Component {
       auto rit = rl_.find(step_);
       if (waiting_action_) {
         auto ait = actions_.find(step_);
-        if (!forced_zero_ && (ait == actions_.end() || rit == rl_.end())) return;
-        const bool have = !forced_zero_ && ait != actions_.end();
-        const double T = plant_->clip(have ? ait->second.u.at(0) : 0.0);
-        if (rit != rl_.end()) accumulate(rit->second, true, trial_steps_ > 0);
-        forced_zero_ = false;
+        if (ait == actions_.end() || rit == rl_.end()) return;
+        answers_.used(ait->second);
+        const double T = plant_->clip(ait->second.u.at(0));
+        accumulate(rit->second, true, trial_steps_ > 0);
+        waiting_ = false;
         actions_.erase(actions_.begin(), actions_.upper_bound(step_));
         rl_.erase(rl_.begin(), rl_.upper_bound(step_));
         const double r = sim::pendulum_reward(run_.config.task, env_, x_, T);
@@ -188,6 +207,7 @@ class PendulumPlant final : public Component {
       }
       // The trial's last state: no action, but its TD error counts.
       if (rit == rl_.end()) return;
+      waiting_ = false;
       accumulate(rit->second, false, true);
       rl_.erase(rl_.begin(), rl_.upper_bound(step_));
       finish_trial();
@@ -213,7 +233,7 @@ class PendulumPlant final : public Component {
       t.mean_lambda_c.push_back(lambda_sum_[k] / actions_count_);
       t.mean_td2.push_back(td2_sum_[k] / transitions_);
     }
-    t.deadline_misses = static_cast<uint32_t>(misses_);
+    t.deadline_misses = static_cast<uint32_t>(deadline_.misses());
     summary_pub_->publish(t);
     if (is_last_trial()) {
       done_ = true;
@@ -247,12 +267,14 @@ class PendulumPlant final : public Component {
   uint64_t step_ = 0, next_step_ = 0;
   size_t rl_modules_ = 0;
   DropCounter drops_{"plant"};
-  bool waiting_action_ = false, forced_zero_ = false, over_rotated_ = false, done_ = false;
-  std::chrono::steady_clock::time_point wait_started_;
-  double deadline_ = 5.0, cumulative_ = 0.0;
+  AnswerCheck answers_;
+  bool waiting_ = false, waiting_action_ = false, over_rotated_ = false, done_ = false;
+  StepDeadline deadline_;
+  msg::State last_state_;
+  double cumulative_ = 0.0;
   int state_readers_ = 4;
   std::vector<double> lambda_sum_, td2_sum_;
-  int actions_count_ = 0, transitions_ = 0, misses_ = 0;
+  int actions_count_ = 0, transitions_ = 0;
   std::string error_;
 };
 

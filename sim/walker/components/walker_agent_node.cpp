@@ -24,19 +24,30 @@ class WalkerAgentNode final : public Component {
     run_ = load_walker_run(p);
     p.finish();
     pretrain_all(run_);  // before the run starts: no deadline covers it
-    action_pub_ = node.create_publisher<msg::Action>(topics::action, lockstep_qos());
-    rl_pub_ = node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
-    reward_pub_ = node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos());
-    forward_pub_ = node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos());
+    action_pub_ = Replayable<msg::Action>(node.create_publisher<msg::Action>(topics::action, lockstep_qos()));
+    rl_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos()));
+    reward_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos()));
+    forward_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos()));
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
-    for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) require_readers(*p, 1);
-    require_readers(action_pub_, 1);
+    for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) require_readers(p->publisher(), 1);
+    require_readers(action_pub_.publisher(), 1);
     require_writers(sub_);
   }
   bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
 
  private:
   void on_state(const msg::State& s) {
+    // Input from another process: this run's, the next step, the walker's sizes.
+    if (std::string why = state_misfit(s, run_.run_id, 4, 1); !why.empty()) return drops_.drop("state", s.step, why);
+    if (started_ && s.step == last_step_) {  // State(k) again: the plant lost an answer (lockstep.hpp Replayable)
+      for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) p->replay();
+      action_pub_.replay();
+      return;
+    }
+    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
+    started_ = true;
+    last_step_ = s.step;
     if (!agent_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       const WalkerModules& m = walker_modules(run_, seed_);
@@ -52,26 +63,28 @@ class WalkerAgentNode final : public Component {
       msg::Action a;
       stamp(a, s);
       a.u = {u};
-      action_pub_->publish(std::move(a));
+      action_pub_.publish(std::move(a));
     }
     done_ = s.run_end;
   }
-  void publish(std::shared_ptr<bridge::Publisher<msg::Responsibility>>& pub, const msg::State& s, const char* layer,
+  void publish(Replayable<msg::Responsibility>& pub, const msg::State& s, const char* layer,
                const Eigen::VectorXd& lambda, const Eigen::VectorXd* error) {
     msg::Responsibility r;
     stamp(r, s);
     r.layer = layer;
     r.responsibility = to_std(lambda);
     if (error) r.error = to_std(*error);
-    pub->publish(std::move(r));
+    pub.publish(std::move(r));
   }
 
   WalkerRun run_;
   std::optional<WalkerAgent> agent_;
   int seed_ = -1;
-  bool done_ = false;
-  std::shared_ptr<bridge::Publisher<msg::Action>> action_pub_;
-  std::shared_ptr<bridge::Publisher<msg::Responsibility>> rl_pub_, reward_pub_, forward_pub_;
+  bool done_ = false, started_ = false;
+  uint64_t last_step_ = 0;
+  DropCounter drops_{"walker agent"};
+  Replayable<msg::Action> action_pub_;
+  Replayable<msg::Responsibility> rl_pub_, reward_pub_, forward_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> sub_;
 };
 

@@ -13,11 +13,16 @@
 //              walker_sample          mosaic_msgs/WalkerSample    every control step of a seed's first
 //                                                                 trial (lock-step QoS: reliable keep-all)
 // Parameters: config, run_id, action_deadline (seconds, default 5),
-// state_readers (learners reading state before the start: 4, or 1 for mosaic::WalkerAgent).
+// deadline_misses_to_fail (default 12), state_readers (learners reading state
+// before the start: 4, or 1 for mosaic::WalkerAgent).
 //
 // It publishes State(k) and waits for Action(k) and the three responsibilities
-// of step k; when Action(k) misses the deadline it applies zero torque, counts
-// and logs the miss, and goes on. Initial states come from seed stream 2, as in
+// of step k; when they miss the deadline it counts and logs the miss and
+// publishes State(k) again (lockstep.hpp StepDeadline and Replayable: a step
+// lost while a process was away is recovered without changing the numbers);
+// after deadline_misses_to_fail misses in a row it ends the run naming the
+// inputs it lacks. Every message is checked (run, step window, sizes, finite
+// values) and dropped and counted when it does not fit. Initial states come from seed stream 2, as in
 // the library runner (with --pipelines J, of this pipeline's seed share). The
 // walker's record needs the strides, which only the plant sees (the strike
 // time and step length inside a control step), so this component keeps each
@@ -41,24 +46,32 @@ class WalkerPlant final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     Parameters p(ctx);
-    deadline_ = p.number("action_deadline", deadline_, [](double v) { return v > 0 ? "" : "must be > 0 [s]"; });
+    deadline_ = declare_step_deadline(p);
     // state_readers: how many learners read the state before the run may
     // start (4: reward, forward, rl and arbiter; 1: the whole WalkerAgent).
     state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
     run_ = load_walker_run(p);
     p.finish();
-    no_responsibility_ = Eigen::VectorXd::Zero(c().arbiter.rl_modules);
     trial_pub_ = node.create_publisher<msg::WalkerTrial>(topics::walker_trial, trial_summary_qos());
     sample_pub_ = node.create_publisher<msg::WalkerSample>(topics::walker_sample, lockstep_qos());
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
     action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a) {
-      actions_[a.step] = a;
+      // input: this run's, one finite torque, a step being waited for
+      std::string why = a.run_id != run_.run_id ? "another run's" : size_or_why(a.u, 1, "u");
+      if (why.empty()) why = finite_or_why(a.u, "u");
+      if (why.empty() && !done_) {
+        const auto held = actions_.find(a.step);
+        const std::string c = answers_.check(a, held == actions_.end() ? nullptr : &held->second);
+        if (!c.empty()) return fail(c);
+      }
+      if (drops_.admit("action", a.step, step_, why)) actions_[a.step] = a;
       advance();
     });
-    const char* layers[3] = {topics::rl_responsibility, topics::reward_responsibility, topics::forward_responsibility};
+    const size_t sizes[3] = {static_cast<size_t>(c().arbiter.rl_modules), static_cast<size_t>(c().arbiter.reward_modules),
+                             static_cast<size_t>(c().arbiter.forward_modules)};
     for (int l = 0; l < 3; ++l)
-      resp_sub_[l] = node.create_subscription<msg::Responsibility>(layers[l], lockstep_qos(), [this, l](const msg::Responsibility& r) {
-        resp_[l][r.step] = r;
+      resp_sub_[l] = node.create_subscription<msg::Responsibility>(kLayers[l], lockstep_qos(), [this, l, sizes](const msg::Responsibility& r) {
+        if (drops_.admit(kLayers[l], r.step, step_, responsibility_misfit(r, run_.run_id, sizes[l]))) resp_[l][r.step] = r;
         advance();
       });
     require_readers(state_pub_, state_readers_);
@@ -71,24 +84,30 @@ class WalkerPlant final : public Component {
     seed_index_ = 0;
     begin_seed();
   }
+  void fail(const std::string& why) {
+    error_ = why;
+    std::fprintf(stderr, "walker plant: %s\n", error_.c_str());
+    done_ = true;
+  }
   void tick(std::chrono::steady_clock::time_point now) override {
     if (done_ || !waiting_) return;
-    if (now > wait_started_ + std::chrono::duration<double>(deadline_)) {
-      if (!trial_run_->done() && !actions_.count(step_)) {
-        ++misses_;
-        std::fprintf(stderr, "walker plant: Action(%llu) missed its %.3g s deadline; applying zero torque (%d misses)\n",
-                     static_cast<unsigned long long>(step_), deadline_, misses_);
-        msg::Action zero;
-        zero.step = step_;
-        zero.u = {0.0};
-        actions_[step_] = zero;
-      }
-      forced_ = true;  // go on without the step's responsibilities if they are missing too
-      advance();
-    }
+    const StepDeadline::Verdict v = deadline_.check(now);
+    if (v == StepDeadline::Verdict::wait) return;
+    std::string missing;
+    if (!trial_run_->done() && !actions_.count(step_)) missing = "action";
+    for (int l = 0; l < 3; ++l)
+      if (!resp_[l].count(step_)) missing += (missing.empty() ? "" : ", ") + std::string(kLayers[l]);
+    const std::string what = deadline_.describe(step_, missing);
+    if (v == StepDeadline::Verdict::fail) return fail(what + "; ending the run (their publishers are gone or frozen)");
+    std::fprintf(stderr, "walker plant: %s; publishing State(%llu) again\n", what.c_str(), static_cast<unsigned long long>(step_));
+    state_pub_->publish(static_cast<const msg::State&>(last_state_));
   }
   bool done() const override { return done_; }
-  std::string status() const override { return "deadline misses: " + std::to_string(misses_); }
+  int exit_code() const override { return error_.empty() ? 0 : 1; }
+  std::string status() const override {
+    if (!error_.empty()) return error_;
+    return "deadline misses: " + std::to_string(deadline_.misses()) + (drops_.count() ? ", " + drops_.status() : "");
+  }
 
  private:
   const WalkerExperimentConfig& c() const { return run_.config; }
@@ -100,7 +119,7 @@ class WalkerPlant final : public Component {
   }
   void begin_trial() {
     trial_run_.emplace(c().plant, c().task, sim::random_walker_state(c().task, c().plant.slope, start_rng_));
-    book_.emplace(seed_, trial_, static_cast<int>(no_responsibility_.size()), trial_ == 0);
+    book_.emplace(seed_, trial_, c().arbiter.rl_modules, trial_ == 0);
     msg::State s = base_state();
     s.trial_start = true;
     publish(std::move(s));
@@ -125,8 +144,9 @@ class WalkerPlant final : public Component {
     step_ = s.step;
     ++next_step_;
     waiting_ = true;
-    wait_started_ = std::chrono::steady_clock::now();
-    state_pub_->publish(std::move(s));
+    deadline_.begin(std::chrono::steady_clock::now());
+    state_pub_->publish(static_cast<const msg::State&>(s));
+    last_state_ = std::move(s);  // published again if step k's inputs miss the deadline
   }
   static int top(const msg::Responsibility& r) {
     return static_cast<int>(std::max_element(r.responsibility.begin(), r.responsibility.end()) - r.responsibility.begin());
@@ -137,23 +157,20 @@ class WalkerPlant final : public Component {
       for (int l = 0; l < 3; ++l) {
         const auto it = resp_[l].find(step_);
         now[l] = it == resp_[l].end() ? nullptr : &it->second;
-        if (!now[l] && !forced_) return;
+        if (!now[l]) return;
       }
       const bool last = trial_run_->done();
       auto ait = actions_.find(step_);
-      if (!last && ait == actions_.end() && !forced_) return;
+      if (!last && ait == actions_.end()) return;
       waiting_ = false;
-      forced_ = false;
       if (last) {
         forget_through(step_);
         finish_trial();
         continue;
       }
-      const double u = ait == actions_.end() ? 0.0 : ait->second.u.at(0);
-      // A step whose responsibilities missed the deadline counts as lambda_c = 0.
-      const int top_reward = now[1] ? top(*now[1]) : -1, top_forward = now[2] ? top(*now[2]) : -1;
-      if (now[0]) book_->before(*trial_run_, as_vector(now[0]->responsibility), top_reward, top_forward);
-      else book_->before(*trial_run_, no_responsibility_, top_reward, top_forward);
+      answers_.used(ait->second);
+      const double u = ait->second.u.at(0);
+      book_->before(*trial_run_, as_vector(now[0]->responsibility), top(*now[1]), top(*now[2]));
       forget_through(step_);
       const Eigen::Vector4d x_prev = trial_run_->state().x;
       const double r = trial_run_->apply(u);
@@ -221,7 +238,7 @@ class WalkerPlant final : public Component {
     }
     t.control_steps = static_cast<uint32_t>(control_steps_);
     t.trajectory_samples = static_cast<uint32_t>(book_->trajectory().size());
-    t.deadline_misses = static_cast<uint32_t>(misses_);
+    t.deadline_misses = static_cast<uint32_t>(deadline_.misses());
     trial_pub_->publish(std::move(t));
     control_steps_ = 0;
     if (++trial_ < c().trials) {
@@ -235,6 +252,7 @@ class WalkerPlant final : public Component {
     done_ = true;
   }
 
+  static constexpr const char* kLayers[3] = {topics::rl_responsibility, topics::reward_responsibility, topics::forward_responsibility};
   WalkerRun run_;
   std::shared_ptr<bridge::Publisher<msg::State>> state_pub_;
   std::shared_ptr<bridge::Publisher<msg::WalkerTrial>> trial_pub_;
@@ -246,14 +264,16 @@ class WalkerPlant final : public Component {
   std::mt19937_64 start_rng_;
   std::optional<WalkerTrial> trial_run_;
   std::optional<WalkerTrialBook> book_;
-  Eigen::VectorXd no_responsibility_;  // lambda_c of a step whose responsibility never came (zeros)
-  int seed_index_ = 0, seed_ = 0, trial_ = 0, misses_ = 0;
+  int seed_index_ = 0, seed_ = 0, trial_ = 0;
   long long control_steps_ = 0;  // applied in the current trial
   uint64_t step_ = 0, next_step_ = 0;
-  bool waiting_ = false, forced_ = false, done_ = false;
-  double deadline_ = 5.0;
+  bool waiting_ = false, done_ = false;
+  StepDeadline deadline_;
+  msg::State last_state_;
+  DropCounter drops_{"walker plant"};
+  AnswerCheck answers_;
+  std::string error_;
   int state_readers_ = 4;
-  std::chrono::steady_clock::time_point wait_started_;
 };
 
 }  // namespace mosaic

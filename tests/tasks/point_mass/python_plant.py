@@ -17,6 +17,7 @@ trials.csv equals the library runner's byte for byte.
 Exit status: 0 done, 1 the learners did not appear or the run failed, 2 bad input.
 """
 import argparse
+import math
 import os
 import sys
 import time
@@ -262,12 +263,21 @@ class CycloneLink:
 
 # --- the lock-step loop ----------------------------------------------------------
 
+WINDOW = 64  # steps after the one waited for that a message may be for (lockstep.hpp kLockstepWindow)
+
+
+class Failed(Exception):
+    """deadline_misses_to_fail misses in a row: the run has failed."""
+
+
 class Plant:
-    def __init__(self, c, link, run_id, deadline):
-        self.c, self.link, self.run_id, self.deadline = c, link, run_id, deadline
+    def __init__(self, c, link, run_id, deadline, misses_to_fail):
+        self.c, self.link, self.run_id, self.deadline, self.misses_to_fail = c, link, run_id, deadline, misses_to_fail
         self.next_step = 0
         self.actions, self.resps = {}, {}
         self.misses = 0
+        self.dropped = 0
+        self.last = None  # the last State published: published again when its step's inputs miss the deadline
 
     def publish(self, seed, block, trial, env, trial_step, x, **extra):
         s = dict(run_id=self.run_id, step=self.next_step, sim_time=self.next_step * self.c.dt, seed=seed, block=block,
@@ -275,30 +285,50 @@ class Plant:
                  x=[x[0], x[1]], x_prev=[], u_prev=[], r_prev=0.0, xdot_prev=[], sub_environment=sub_environment_name(env))
         s.update(extra)
         self.link.publish(**s)
+        self.last = s
         self.next_step += 1
         return s["step"]
 
+    def _fits(self, m, k, values, size):
+        """This run's, for a step being waited for, `size` finite values (else dropped and counted)."""
+        ok = (m.run_id == self.run_id and k <= m.step < k + WINDOW and (size is None or len(values) == size)
+              and all(math.isfinite(v) for v in values))
+        self.dropped += not ok
+        return ok
+
     def wait(self, k, want_action):
-        """Action(k) (when wanted) and Responsibility(k), or the deadline: (u or None, lambda_c or None)."""
-        end = time.monotonic() + self.deadline
+        """Action(k) (when wanted) and Responsibility(k): (u or None, lambda_c). After each missed
+        deadline State(k) is published again (the learners answer with their last messages: the
+        C++ plants' StepDeadline); after misses_to_fail misses in a row, Failed."""
+        end, in_a_row = time.monotonic() + self.deadline, 0
         while True:
-            have = k in self.resps and (not want_action or k in self.actions)
-            left = end - time.monotonic()
-            if have or left <= 0:
+            if k in self.resps and (not want_action or k in self.actions):
                 break
+            left = end - time.monotonic()
+            if left <= 0:
+                self.misses += 1
+                in_a_row += 1
+                missing = " and ".join(n for n, gone in (("action", want_action and k not in self.actions),
+                                                        ("rl/responsibility", k not in self.resps)) if gone)
+                what = (f"step {k}: {missing} missed the {self.deadline:g} s deadline ({in_a_row} in a row of at most "
+                        f"{self.misses_to_fail}, {self.misses} misses)")
+                if in_a_row >= self.misses_to_fail:
+                    raise Failed(what + "; ending the run (their publishers are gone or frozen)")
+                print(f"python plant: {what}; publishing State({k}) again", file=sys.stderr)
+                self.link.publish(**self.last)
+                end = time.monotonic() + self.deadline
+                continue
             actions, resps = self.link.poll(min(left, 0.1))
             for a in actions:
-                self.actions[a.step] = list(a.u)
+                if self._fits(a, k, list(a.u), 1):
+                    self.actions[a.step] = list(a.u)
             for r in resps:
-                self.resps[r.step] = list(r.responsibility)
-        u, lam = self.actions.pop(k, None), self.resps.pop(k, None)
+                if self._fits(r, k, list(r.responsibility), self.c.rl_modules):
+                    self.resps[r.step] = list(r.responsibility)
+        u, lam = self.actions.pop(k, None), self.resps.pop(k)
         for d in (self.actions, self.resps):
             for old in [s for s in d if s < k]:
                 del d[old]
-        if (want_action and u is None) or lam is None:
-            self.misses += 1
-            print(f"python plant: step {k}: {'Action' if want_action and u is None else 'Responsibility'} missed its "
-                  f"{self.deadline:g} s deadline; applying zero force ({self.misses} misses)", file=sys.stderr)
         return u, lam
 
     def run(self):
@@ -316,10 +346,9 @@ class Plant:
                 k = self.publish(seed, block, trial, env, 0, (p, v), trial_start=True)
                 for i in range(c.steps_per_trial):
                     u, lam = self.wait(k, True)
-                    u = clip_force(c, u[0] if u else 0.0)
-                    if lam is not None:
-                        for j in range(min(len(lam), c.rl_modules)):
-                            rec["mean_lambda_c"][j] += lam[j]
+                    u = clip_force(c, u[0])
+                    for j in range(c.rl_modules):
+                        rec["mean_lambda_c"][j] += lam[j]
                     r = reward(c, env, p, u)
                     rec["cumulative_reward"] += r * c.dt
                     p1, v1 = step(c, p, v, u, mu)
@@ -345,13 +374,16 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=0, help="number of seeds (default: the experiment file's)")
     ap.add_argument("--first-seed", type=int, default=-1, help="first seed (default: the experiment file's)")
     ap.add_argument("--action-deadline", type=float, default=5.0, help="seconds to wait for Action(k) (default 5)")
+    ap.add_argument("--deadline-misses-to-fail", type=int, default=12,
+                    help="missed deadlines in a row after which the run has failed (default 12)")
     ap.add_argument("--state-readers", type=int, default=4, help="learners that must read State before the start (default 4)")
     ap.add_argument("--ready-timeout", type=float, default=60.0, help="seconds to wait for the learners (default 60)")
     args = ap.parse_args(argv)
     try:
         c = Config(args.config)
-        if args.seeds < 0 or args.action_deadline <= 0 or args.state_readers < 1 or not 0 <= args.domain <= 232:
-            raise InputError("--seeds, --action-deadline, --state-readers or --domain out of range")
+        if (args.seeds < 0 or args.action_deadline <= 0 or args.state_readers < 1 or not 0 <= args.domain <= 232
+                or args.deadline_misses_to_fail < 1):
+            raise InputError("--seeds, --action-deadline, --deadline-misses-to-fail, --state-readers or --domain out of range")
         if args.seeds:
             c.seeds = args.seeds
         if args.first_seed >= 0:
@@ -374,16 +406,20 @@ def main(argv=None):
             return 1
         time.sleep(0.01)
     print(f"python plant: ready on domain {args.domain}, namespace '{args.namespace}'", file=sys.stderr)
-    plant = Plant(c, link, args.run_id, args.action_deadline)
+    plant = Plant(c, link, args.run_id, args.action_deadline, args.deadline_misses_to_fail)
     t0 = time.monotonic()
-    trials = plant.run()
+    try:
+        trials = plant.run()
+    except Failed as e:
+        print(f"python plant: {e}", file=sys.stderr)
+        return 1
     link.close()
     write_trials(out, c, trials)
     steps = sum(t["steps"] for t in trials)
     write_atomically(out / "summary.json",
                      '{"trials": %d, "control_steps": %d, "deadline_misses": %d}\n' % (len(trials), steps, plant.misses))
     print(f"python plant: wrote {out} ({len(trials)} trials, {steps} steps in {time.monotonic() - t0:.1f} s, "
-          f"{plant.misses} deadline misses)", file=sys.stderr)
+          f"{plant.misses} deadline misses, {plant.dropped} messages dropped that did not fit the run)", file=sys.stderr)
     return 0
 
 

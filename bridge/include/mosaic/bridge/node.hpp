@@ -76,17 +76,28 @@ class Executor {
     void post(std::shared_ptr<const Delivery> to, std::shared_ptr<const void> msg) {
       push(Work{std::move(to), std::move(msg), {}});
     }
+    /// What the first callback or posted work that threw said ("" while none
+    /// has). From then on the strand drops its work: the node's state may be
+    /// half-updated, so its owner (the container) ends the run naming it.
+    std::string failure() const {
+      if (!failed_.load(std::memory_order_acquire)) return "";
+      std::lock_guard<std::mutex> lock(mutex_);
+      return failure_;
+    }
 
    private:
     friend class Executor;
     void push(Work w);
     /// Runs up to `max` items; true when items remain (the strand stays scheduled).
     bool run(int max, int& ran);
+    void fail(const std::string& what);
     Executor* ex_;
     int lane_;
-    std::mutex mutex_;
+    mutable std::mutex mutex_;
     std::deque<Work> queue_;
     bool scheduled_ = false;
+    std::atomic<bool> failed_{false};
+    std::string failure_;
   };
 
   explicit Executor(int threads = 1);
@@ -259,6 +270,8 @@ class Node {
   std::shared_ptr<Executor> executor_ptr() { return executor_; }
   /// Runs `work` on this node's strand: never at the same time as its callbacks.
   void post(std::function<void()> work) { strand_->post(std::move(work)); }
+  /// "" or what the first of this node's callbacks that threw said (Strand::failure).
+  std::string failure() const { return strand_->failure(); }
 
   /// Per-topic QoS changes (ROS 2 qos_overrides, keyed by "/ns/topic"),
   /// applied to every publisher and subscription this node creates from now.

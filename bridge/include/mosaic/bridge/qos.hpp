@@ -8,6 +8,11 @@
 
 namespace mosaic::bridge {
 
+/// How long a reliable write may block for room in its writer's history [s]:
+/// longer than either vendor's participant lease (Cyclone 10 s, Fast DDS 20 s),
+/// so a reader that vanished unannounced delays a run instead of failing it.
+inline constexpr int kMaxBlockingSeconds = 30;
+
 struct Qos {
   enum class Reliability { reliable, best_effort };
   enum class Durability { volatile_, transient_local };

@@ -6,12 +6,15 @@
 //   subscribes action             mosaic_msgs/Action          u(k)
 //              rl/responsibility  mosaic_msgs/Responsibility  lambda_c(k) (for the trial's means)
 // Parameters: config, run_id, action_deadline (seconds, default 5),
-// state_readers (learners that read state before the run may start, default 4).
+// deadline_misses_to_fail (default 12), state_readers (learners that read
+// state before the run may start, default 4).
 //
 // It publishes State(k) and waits for Action(k) and the RL responsibility of
 // step k; a trial's last state wants no action, only its responsibility (the
-// final TD error). When Action(k) misses the deadline it applies zero force,
-// counts and logs the miss, and goes on. At the end it writes --out/trials.csv
+// final TD error). When they miss the deadline it counts and logs the miss and
+// publishes State(k) again (lockstep.hpp StepDeadline, Replayable); after
+// deadline_misses_to_fail misses in a row it ends the run naming what it
+// lacks. Messages that do not fit the run are dropped and counted. At the end it writes --out/trials.csv
 // (the library runner's file) and summary.json (trials, control steps,
 // deadline misses), each beside its name and renamed into place.
 #include <chrono>
@@ -31,7 +34,7 @@ class PointMassPlant final : public Component {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     Parameters p(ctx);
-    deadline_ = p.number("action_deadline", deadline_, [](double v) { return v > 0 ? "" : "must be > 0 [s]"; });
+    deadline_ = declare_step_deadline(p);
     state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
     run_ = load_point_mass_run(p);
     p.finish();
@@ -40,14 +43,22 @@ class PointMassPlant final : public Component {
     steps_per_trial_ = c().steps_per_trial();
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
     action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a) {
-      actions_[a.step] = a;
+      std::string why = a.run_id != run_.run_id ? "another run's" : size_or_why(a.u, 1, "u");
+      if (why.empty()) why = finite_or_why(a.u, "u");
+      if (why.empty() && !done_) {
+        const auto held = actions_.find(a.step);
+        const std::string c = answers_.check(a, held == actions_.end() ? nullptr : &held->second);
+        if (!c.empty()) return fail(c);
+      }
+      if (drops_.admit("action", a.step, step_, why)) actions_[a.step] = a;
       advance();
     });
-    resp_sub_ = node.create_subscription<msg::Responsibility>(topics::rl_responsibility, lockstep_qos(),
-                                                              [this](const msg::Responsibility& r) {
-                                                                rl_[r.step] = r;
-                                                                advance();
-                                                              });
+    resp_sub_ = node.create_subscription<msg::Responsibility>(
+        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) {
+          if (drops_.admit("rl/responsibility", r.step, step_, responsibility_misfit(r, run_.run_id, rec_.mean_lambda_c.size())))
+            rl_[r.step] = r;
+          advance();
+        });
     require_readers(state_pub_, state_readers_);
     require_writers(action_sub_);
     require_writers(resp_sub_);
@@ -57,19 +68,29 @@ class PointMassPlant final : public Component {
     n_ = 0;
     begin_trial();
   }
+  void fail(const std::string& why) {
+    error_ = why;
+    std::fprintf(stderr, "point-mass plant: %s\n", error_.c_str());
+    done_ = true;
+  }
   void tick(std::chrono::steady_clock::time_point now) override {
-    if (done_ || !waiting_action_) return;
-    if (now > wait_started_ + std::chrono::duration<double>(deadline_)) {
-      ++misses_;
-      std::fprintf(stderr, "point-mass plant: Action(%llu) missed its %.3g s deadline; applying zero force (%d misses)\n",
-                   static_cast<unsigned long long>(step_), deadline_, misses_);
-      forced_zero_ = true;
-      advance();
-    }
+    if (done_ || !waiting_) return;
+    const StepDeadline::Verdict v = deadline_.check(now);
+    if (v == StepDeadline::Verdict::wait) return;
+    std::string missing;
+    if (waiting_action_ && !actions_.count(step_)) missing = "action";
+    if (!rl_.count(step_)) missing += missing.empty() ? "rl/responsibility" : " and rl/responsibility";
+    const std::string what = deadline_.describe(step_, missing);
+    if (v == StepDeadline::Verdict::fail) return fail(what + "; ending the run (their publishers are gone or frozen)");
+    std::fprintf(stderr, "point-mass plant: %s; publishing State(%llu) again\n", what.c_str(), static_cast<unsigned long long>(step_));
+    state_pub_->publish(static_cast<const msg::State&>(last_state_));
   }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
-  std::string status() const override { return error_.empty() ? "deadline misses: " + std::to_string(misses_) : error_; }
+  std::string status() const override {
+    if (!error_.empty()) return error_;
+    return "deadline misses: " + std::to_string(deadline_.misses()) + (drops_.count() ? ", " + drops_.status() : "");
+  }
 
  private:
   const point_mass::Config& c() const { return run_.config; }
@@ -100,9 +121,11 @@ class PointMassPlant final : public Component {
   void publish(msg::State&& s, bool wants_action) {
     step_ = s.step;
     ++next_step_;
+    waiting_ = true;
     waiting_action_ = wants_action;
-    wait_started_ = std::chrono::steady_clock::now();
-    state_pub_->publish(std::move(s));
+    deadline_.begin(std::chrono::steady_clock::now());
+    state_pub_->publish(static_cast<const msg::State&>(s));
+    last_state_ = std::move(s);  // published again if step k's inputs miss the deadline
   }
   bool is_last_trial() const { return seed_ + 1 == c().first_seed + c().seeds && n_ + 1 == c().trials(); }
 
@@ -112,13 +135,11 @@ class PointMassPlant final : public Component {
       auto rit = rl_.find(step_);
       if (waiting_action_) {
         auto ait = actions_.find(step_);
-        if (!forced_zero_ && (ait == actions_.end() || rit == rl_.end())) return;
-        const bool have = !forced_zero_ && ait != actions_.end();
-        const double u = point_mass::clip_force(c(), have ? ait->second.u.at(0) : 0.0);
-        if (rit != rl_.end())  // a step whose responsibility missed the deadline counts as lambda_c = 0
-          for (size_t k = 0; k < rec_.mean_lambda_c.size() && k < rit->second.responsibility.size(); ++k)
-            rec_.mean_lambda_c[k] += rit->second.responsibility[k];
-        forced_zero_ = false;
+        if (ait == actions_.end() || rit == rl_.end()) return;
+        waiting_ = false;
+        answers_.used(ait->second);
+        const double u = point_mass::clip_force(c(), ait->second.u.at(0));
+        for (size_t k = 0; k < rec_.mean_lambda_c.size(); ++k) rec_.mean_lambda_c[k] += rit->second.responsibility[k];
         actions_.erase(actions_.begin(), actions_.upper_bound(step_));
         rl_.erase(rl_.begin(), rl_.upper_bound(step_));
         const double r = point_mass::reward(c(), env_, x_, u);
@@ -143,6 +164,7 @@ class PointMassPlant final : public Component {
       }
       // The trial's last state: no action, but its TD error is learned from.
       if (rit == rl_.end()) return;
+      waiting_ = false;
       rl_.erase(rl_.begin(), rl_.upper_bound(step_));
       finish_trial();
     }
@@ -166,9 +188,9 @@ class PointMassPlant final : public Component {
       point_mass::write_trials(out_dir_, c(), trials_);
       AtomicFile s(std::filesystem::path(out_dir_) / "summary.json");
       s.out() << "{\"trials\": " << trials_.size() << ", \"control_steps\": " << control_steps_
-              << ", \"deadline_misses\": " << misses_ << "}\n";
+              << ", \"deadline_misses\": " << deadline_.misses() << "}\n";
       s.commit();
-      std::fprintf(stderr, "point-mass plant: wrote %s (%zu trials, %d deadline misses)\n", out_dir_.c_str(), trials_.size(), misses_);
+      std::fprintf(stderr, "point-mass plant: wrote %s (%zu trials, %d deadline misses)\n", out_dir_.c_str(), trials_.size(), deadline_.misses());
     } catch (const std::exception& e) {
       error_ = std::string("writing the results failed: ") + e.what();
       std::fprintf(stderr, "point-mass plant: %s\n", error_.c_str());
@@ -185,12 +207,14 @@ class PointMassPlant final : public Component {
   Eigen::Vector2d x_;
   point_mass::TrialRecord rec_;
   std::vector<point_mass::TrialRecord> trials_;
-  int seed_ = 0, n_ = 0, env_ = 0, steps_per_trial_ = 80, misses_ = 0, state_readers_ = 4;
+  int seed_ = 0, n_ = 0, env_ = 0, steps_per_trial_ = 80, state_readers_ = 4;
   long long control_steps_ = 0;
   uint64_t step_ = 0, next_step_ = 0;
-  bool waiting_action_ = false, forced_zero_ = false, done_ = false;
-  std::chrono::steady_clock::time_point wait_started_;
-  double deadline_ = 5.0;
+  bool waiting_ = false, waiting_action_ = false, done_ = false;
+  StepDeadline deadline_;
+  msg::State last_state_;
+  DropCounter drops_{"point-mass plant"};
+  AnswerCheck answers_;
   std::string error_;
 };
 

@@ -1,0 +1,215 @@
+// Faults a distributed run must survive or end cleanly from (issue 14,
+// "Supervision"; README "Faults"):
+// - a learner process stopped (kill -STOP) for longer than its DDS lease
+//   (Cyclone DDS: 10 s) and then continued: the samples sent to and from it
+//   while its lease had expired are gone, the plant publishes the state of the
+//   stalled step again after each missed deadline, the learners answer with
+//   what they published for that step, and the run ends with the library
+//   runner's bytes and the misses counted;
+// - a learner that stays frozen: after deadline_misses_to_fail misses in a row
+//   the plant ends the run naming the inputs it lacks, and the launcher stops
+//   every process (including the frozen one);
+// - a launcher killed with -9: its containers end with it (PR_SET_PDEATHSIG).
+// All on loopback, each test on its own domain and namespace.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "../support/shell.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using mosaic::test::count_processes;
+using mosaic::test::sh;
+using mosaic::test::slurp;
+fs::path temp(const std::string& name) { return mosaic::test::temp("mosaic-faults", name); }
+
+const std::string kSource = MOSAIC_SOURCE_DIR;
+
+/// pendulum_distributed.yaml with the plant's deadline parameters set and its file names absolute.
+fs::path variant(const fs::path& dir, const std::string& plant_parameters) {
+  std::string text = slurp(kSource + "/launch_scripts/pendulum_distributed.yaml");
+  for (const auto& [a, b] : {std::pair<std::string, std::string>{"{plugin: mosaic::PendulumPlant, name: plant}",
+                                                                 "{plugin: mosaic::PendulumPlant, name: plant, ros__parameters: " +
+                                                                     plant_parameters + "}"},
+                             {"parameters: pendulum.yaml", "parameters: " + kSource + "/launch_scripts/pendulum.yaml"},
+                             {"qos: qos.yaml", "qos: " + kSource + "/launch_scripts/qos.yaml"}}) {
+    const auto at = text.find(a);
+    EXPECT_NE(at, std::string::npos) << a;
+    if (at != std::string::npos) text.replace(at, a.size(), b);
+  }
+  const fs::path p = dir / "faults.yaml";
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string ns() { return "faults_t" + std::to_string(getpid()); }
+
+/// Waits until every one of the four processes has said it is ready.
+bool wait_ready(const std::string& log, std::chrono::seconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    const std::string text = slurp(log);
+    size_t n = 0;
+    for (size_t at = text.find("component(s) ready"); at != std::string::npos; at = text.find("component(s) ready", at + 1)) ++n;
+    if (n == 4) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+/// The pid of the container running `process` on `domain`, or 0.
+int container_pid(const std::string& process, int domain) {
+  FILE* f = ::popen(("pgrep -f -- '[m]osaic_container.*--process " + process + " .*--domain " + std::to_string(domain) + " '").c_str(), "r");
+  int pid = 0;
+  if (f) {
+    if (std::fscanf(f, "%d", &pid) != 1) pid = 0;
+    ::pclose(f);
+  }
+  return pid;
+}
+
+/// Ends whatever a failed test left behind on `domain` (stopped processes too).
+void clean_up(int domain) {
+  sh("pkill -CONT -f -- '[m]osaic_container.*--domain " + std::to_string(domain) + " '");
+  sh("pkill -KILL -f -- '[m]osaic_(container|launch).*--domain " + std::to_string(domain) + " '");
+}
+
+}  // namespace
+
+TEST(Faults, ALearnerStoppedPastItsLeaseRejoinsAndTheBytesDoNotChange) {
+  const int domain = 91;
+  const fs::path out = temp("stopped");
+  const std::string log = (out / "launch.log").string();
+  const fs::path ref = out / "library";
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
+               ref.string() + " > /dev/null"),
+            0);
+  const fs::path file = variant(out, "{action_deadline: 1.0, deadline_misses_to_fail: 60}");
+  int rc = -1;
+  std::thread launcher([&] {
+    rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --dds cyclonedds --domain " +
+            std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
+  });
+  ASSERT_TRUE(wait_ready(log, std::chrono::seconds(60))) << slurp(log);
+  const int rl = container_pid("rl", domain);
+  ASSERT_GT(rl, 0);
+  // Longer than Cyclone's participant lease (10 s): the others drop the rl
+  // participant and what was sent to it meanwhile.
+  ASSERT_EQ(::kill(rl, SIGSTOP), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(12));
+  ASSERT_EQ(::kill(rl, SIGCONT), 0);
+  launcher.join();
+  const std::string text = slurp(log);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("publishing State("), std::string::npos) << text;
+  EXPECT_EQ(slurp(out / "run" / "trials.csv"), slurp(ref / "trials.csv")) << "the recovered run differs from the library runner";
+  const std::string summary = slurp(out / "run" / "summary.json");
+  EXPECT_NE(summary.find("\"deadline_misses\""), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("\"deadline_misses\": 0"), std::string::npos) << "the stall was not counted: " << summary;
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
+
+TEST(Faults, AFrozenLearnerEndsTheRunAfterKMissedDeadlinesInARow) {
+  const int domain = 92;
+  const fs::path out = temp("frozen");
+  const std::string log = (out / "launch.log").string();
+  const fs::path file = variant(out, "{action_deadline: 0.2, deadline_misses_to_fail: 5}");
+  int rc = -1;
+  std::thread launcher([&] {
+    rc = sh("timeout 120 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --domain " +
+            std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
+  });
+  ASSERT_TRUE(wait_ready(log, std::chrono::seconds(60))) << slurp(log);
+  const int rl = container_pid("rl", domain);
+  ASSERT_GT(rl, 0);
+  ASSERT_EQ(::kill(rl, SIGSTOP), 0);  // never continued: the launcher must end it
+  launcher.join();
+  const std::string text = slurp(log);
+  EXPECT_EQ(rc, 1) << text;
+  EXPECT_NE(text.find("(5 in a row of at most 5"), std::string::npos) << text;
+  EXPECT_NE(text.find("; ending the run (their publishers are gone or frozen)"), std::string::npos) << text;
+  EXPECT_NE(text.find("process 'plant' exited with status 1"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "run" / "trials.csv"));
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
+
+TEST(Faults, ContainersEndWhenTheirLauncherIsKilled) {
+  const int domain = 93;
+  const fs::path out = temp("orphans");
+  const std::string log = (out / "launch.log").string();
+  const std::string cmd = std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_distributed.yaml --seeds 1 --domain " +
+                          std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string();
+  std::thread launcher([&] { sh(cmd + " > " + log + " 2>&1"); });
+  ASSERT_TRUE(wait_ready(log, std::chrono::seconds(60))) << slurp(log);
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 4);
+  EXPECT_EQ(sh("pkill -KILL -f -- '[m]osaic_launch .*--domain " + std::to_string(domain) + " '"), 0);
+  launcher.join();
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " ") > 0 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0) << "orphaned containers";
+  clean_up(domain);
+}
+
+TEST(Isolation, ASecondRunInTheSameNamespaceIsRefusedAndTheFirstIsUnharmed) {
+  const int domain = 94;
+  const fs::path out = temp("second");
+  const std::string log_a = (out / "a.log").string(), log_b = (out / "b.log").string();
+  const fs::path ref = out / "library";
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
+               ref.string() + " > /dev/null"),
+            0);
+  const std::string launch = std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_distributed.yaml --quick --seeds 2 --domain " +
+                             std::to_string(domain) + " --ns " + ns();
+  int rc_a = -1;
+  std::thread first([&] { rc_a = sh("timeout 150 " + launch + " --out " + (out / "a").string() + " > " + log_a + " 2>&1"); });
+  ASSERT_TRUE(wait_ready(log_a, std::chrono::seconds(60))) << slurp(log_a);
+  const int rc_b = sh("timeout 100 " + launch + " --out " + (out / "b").string() + " > " + log_b + " 2>&1");
+  first.join();
+  const std::string b = slurp(log_b);
+  EXPECT_EQ(rc_b, 1) << b;
+  EXPECT_NE(b.find("another run is using namespace '" + ns() + "' on domain " + std::to_string(domain) + ": process '"), std::string::npos) << b;
+  EXPECT_FALSE(fs::exists(out / "b" / "trials.csv"));
+  ASSERT_EQ(rc_a, 0) << slurp(log_a);
+  EXPECT_EQ(slurp(out / "a" / "trials.csv"), slurp(ref / "trials.csv")) << "the first run was changed by the second";
+  EXPECT_NE(slurp(out / "a" / "summary.json").find("\"deadline_misses\": 0"), std::string::npos);
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
+
+TEST(Isolation, AStrangerAnsweringEveryStateEndsTheRunInsteadOfChangingIt) {
+  // The stranger copies the run id from the State it reads, so only the
+  // second, different answer for a step gives it away (AnswerCheck).
+  const int domain = 95;
+  const fs::path out = temp("stranger");
+  const std::string log = (out / "launch.log").string();
+  int rc = -1;
+  std::thread launcher([&] {
+    rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_distributed.yaml --quick --seeds 2 --domain " +
+            std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
+  });
+  const std::string probe = std::string(MOSAIC_DDS_PROBE) + " stranger --dds cyclonedds --qos lockstep --timeout 40 --domain " +
+                            std::to_string(domain) + " --ns " + ns() + " > " + (out / "stranger.log").string() + " 2>&1";
+  std::thread stranger([&] { sh(probe); });
+  launcher.join();
+  const std::string text = slurp(log);
+  EXPECT_EQ(rc, 1) << text;
+  EXPECT_NE(text.find("with this run's id: a participant outside the run publishes on its action topic; ending the run"), std::string::npos)
+      << text;
+  EXPECT_FALSE(fs::exists(out / "run" / "trials.csv"));
+  sh("pkill -f -- '[m]osaic_dds_probe stranger .*--domain " + std::to_string(domain) + " '");
+  stranger.join();
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
