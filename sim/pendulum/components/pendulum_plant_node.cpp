@@ -40,11 +40,7 @@ class PendulumPlant final : public Component {
     state_readers_ = p.integer("state_readers", state_readers_, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
     run_ = load_pendulum_run(p);
     p.finish();
-    // How many RL modules the learner reports (Responsibility sizes): flat RL one, MMRL one per forward module.
-    const Algorithm alg = run_.config.agent.algorithm;
-    rl_modules_ = static_cast<size_t>(alg == Algorithm::flat ? 1
-                                      : alg == Algorithm::mmrl ? run_.config.forward.bank.modules
-                                                               : run_.config.agent.rl.modules);
+    rl_modules_ = reported_rl_modules(run_);
     plant_.emplace(run_.config.plant);
     steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());

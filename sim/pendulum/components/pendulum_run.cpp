@@ -118,4 +118,9 @@ void pretrain_all(const PendulumRun& run) {
   pretrain_cache().compute_all(keys, [&](const PretrainKey& k) { return pretrain_seed(run, std::get<5>(k)); });
 }
 
+size_t reported_rl_modules(const PendulumRun& run) {
+  const Algorithm alg = run.config.agent.algorithm;
+  return static_cast<size_t>(alg == Algorithm::flat ? 1 : alg == Algorithm::mmrl ? run.config.forward.bank.modules : run.config.agent.rl.modules);
+}
+
 }  // namespace mosaic

@@ -36,6 +36,10 @@ PendulumRun load_pendulum_run(Parameters& p);
 /// arbiter): throws, naming the way out, when the run asks for another algorithm.
 void require_mosaic_mr(const PendulumRun& run);
 
+/// How many RL modules the run's learner reports (Responsibility and
+/// TrialSummary sizes): flat RL one, MMRL one per forward module, MOSAIC-MR its own.
+size_t reported_rl_modules(const PendulumRun& run);
+
 /// Seed `seed`'s reward and forward banks after Section 3.1's pretraining
 /// (seed stream 1): the same modules the library runner builds.
 const PretrainedModules& pretrained_modules(const PendulumRun& run, int seed);

@@ -6,13 +6,22 @@
 //              --pipelines J, p0/trial_summary .. p<J-1>/trial_summary
 // Parameters: config, run_id; the output folder is the container's --out.
 // modules.json is rebuilt from the seeds (pretraining is deterministic per
-// seed); everything else comes from the TrialSummary messages.
+// seed); everything else comes from the TrialSummary messages. A summary
+// that does not fit the run (another run's, a seed, block or trial outside
+// it or already recorded, wrong sizes, values not finite) is dropped and
+// counted, so no input can make it write a wrong file or hold more than the
+// run's trials. Every 10 s it prints the progress (trials, rate, time left).
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
+#include <tuple>
 
 #include "pendulum_results.hpp"
 #include "framework/component.hpp"
+#include "framework/lockstep.hpp"
 #include "pendulum_run.hpp"
 #include "mosaic/msg/all.hpp"
 
@@ -27,6 +36,7 @@ class RecorderNode final : public Component {
     misses_.assign(run_.params.pipelines, 0);
     out_ = run_.params.out_dir.empty() ? "results/pendulum" : run_.params.out_dir;
     expected_ = static_cast<long long>(run_.config.seeds) * run_.schedule.blocks() * run_.schedule.trials_per_block;
+    modules_ = reported_rl_modules(run_);
     for (int j = 0; j < run_.params.pipelines; ++j) {
       subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, run_.params.pipelines),
                                                                   lockstep_qos(), [this, j](const msg::TrialSummary& t) { on_trial(t, j); }));
@@ -34,14 +44,27 @@ class RecorderNode final : public Component {
     }
   }
   bool aggregates_pipelines() const override { return true; }
-  void start() override { t0_ = std::chrono::steady_clock::now(); }
+  void start() override { t0_ = last_progress_ = std::chrono::steady_clock::now(); }
+  void tick(std::chrono::steady_clock::time_point now) override {
+    if (done_ || now - last_progress_ < std::chrono::seconds(10)) return;
+    last_progress_ = now;
+    const double elapsed = std::chrono::duration<double>(now - t0_).count(), rate = received_ / std::max(elapsed, 1e-9);
+    std::fprintf(stderr, "recorder: %lld/%lld trials (%.0f%%), %.0f trials/s, %.0f s left\n", received_, expected_,
+                 100.0 * static_cast<double>(received_) / static_cast<double>(expected_), rate,
+                 rate > 0 ? static_cast<double>(expected_ - received_) / rate : 0.0);
+  }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
-  std::string status() const override { return error_.empty() ? std::to_string(received_) + " trials" : error_; }
+  std::string status() const override {
+    if (!error_.empty()) return error_;
+    return std::to_string(received_) + " trials" + (drops_.count() ? ", " + drops_.status() : "");
+  }
 
  private:
   /// t from pipeline j's plant.
   void on_trial(const msg::TrialSummary& t, int j) {
+    if (done_) return;
+    if (const std::string why = misfit(t); !why.empty()) return drops_.drop("trial_summary", t.step, why);
     auto& seed = seeds_[static_cast<int>(t.seed)];
     seed.seed = static_cast<int>(t.seed);
     TrialRecord rec;
@@ -58,6 +81,22 @@ class RecorderNode final : public Component {
     seed.trials.push_back(std::move(rec));
     misses_[j] = t.deadline_misses;  // each pipeline's plant counts its own, over all its seeds
     if (++received_ == expected_) finish();
+  }
+  /// "" when t is a trial of this run not recorded yet, else why not.
+  std::string misfit(const msg::TrialSummary& t) {
+    if (t.run_id != run_.run_id) return "another run's";
+    const long long first = run_.config.first_seed, seed = t.seed;
+    if (seed < first || seed >= first + run_.config.seeds) return "seed " + std::to_string(t.seed) + " is not one of this run's";
+    if (t.block < 1 || t.block > static_cast<uint32_t>(run_.schedule.blocks()) || t.trial < 1 ||
+        t.trial > static_cast<uint32_t>(run_.schedule.trials_per_block))
+      return "block " + std::to_string(t.block) + ", trial " + std::to_string(t.trial) + " is outside the schedule";
+    std::string why = size_or_why(t.mean_lambda_c, modules_, "mean_lambda_c");
+    if (why.empty()) why = size_or_why(t.mean_td2, modules_, "mean_td2");
+    if (why.empty()) why = finite_or_why(t.mean_lambda_c, "mean_lambda_c");
+    if (why.empty()) why = finite_or_why(t.mean_td2, "mean_td2");
+    if (why.empty() && !std::isfinite(t.cumulative_reward)) why = "cumulative_reward is not finite";
+    if (why.empty() && !recorded_.insert({t.seed, t.block, t.trial}).second) why = "this trial is recorded already";
+    return why;
   }
   void finish() {
     try {
@@ -88,7 +127,10 @@ class RecorderNode final : public Component {
   std::vector<unsigned> misses_;  // the latest count of each pipeline's plant
   bool done_ = false;
   std::map<int, SeedResult> seeds_;
-  std::chrono::steady_clock::time_point t0_;
+  std::chrono::steady_clock::time_point t0_, last_progress_;
+  size_t modules_ = 0;
+  std::set<std::tuple<uint32_t, uint32_t, uint32_t>> recorded_;  // (seed, block, trial)
+  DropCounter drops_{"recorder"};
   std::vector<std::shared_ptr<bridge::Subscription<msg::TrialSummary>>> subs_;  // one per pipeline
 };
 

@@ -12,8 +12,10 @@
 // pretraining: deterministic per seed); the trial rows, the first trials'
 // samples and the plants' deadline misses from the messages.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
@@ -47,7 +49,10 @@ class WalkerRecorder final : public Component {
   void start() override { t0_ = std::chrono::steady_clock::now(); }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
-  std::string status() const override { return error_.empty() ? std::to_string(received_) + " trials" : error_; }
+  std::string status() const override {
+    if (!error_.empty()) return error_;
+    return std::to_string(received_) + " trials" + (drops_.count() ? ", " + drops_.status() : "");
+  }
 
  private:
   WalkerSeedResult& seed(uint32_t s) {
@@ -56,8 +61,22 @@ class WalkerRecorder final : public Component {
     return r;
   }
   /// t from pipeline j's plant.
+  /// "" when `seed` is one of this run's, else why not.
+  std::string seed_misfit(const std::string& run_id, uint32_t seed) const {
+    if (run_id != run_.run_id) return "another run's";
+    const long long first = run_.config.first_seed, s = seed;
+    return s < first || s >= first + run_.config.seeds ? "seed " + std::to_string(seed) + " is not one of this run's" : "";
+  }
   void on_trial(const msg::WalkerTrial& t, int j) {
     if (done_) return;
+    // Input: this run's seed and trial, once, finite (else dropped and counted).
+    std::string why = seed_misfit(t.run_id, t.seed);
+    if (why.empty() && (t.trial >= static_cast<uint32_t>(run_.config.trials)))
+      why = "trial " + std::to_string(t.trial) + " is outside the run";
+    if (why.empty() && !(std::isfinite(t.cumulative_reward) && std::isfinite(t.seconds))) why = "a value is not finite";
+    if (why.empty()) why = finite_or_why(t.sum_lambda_c, "sum_lambda_c");
+    if (why.empty() && !recorded_.insert({t.seed, t.trial}).second) why = "this trial is recorded already";
+    if (!why.empty()) return drops_.drop("walker_trial", t.step, why);
     WalkerSeedResult& r = seed(t.seed);
     WalkerTrialRecord rec;
     rec.seed = static_cast<int>(t.seed);
@@ -83,6 +102,11 @@ class WalkerRecorder final : public Component {
   }
   void on_sample(const msg::WalkerSample& m) {
     if (done_) return;
+    std::string why = seed_misfit(m.run_id, m.seed);
+    if (why.empty()) why = size_or_why(m.lambda_c, static_cast<size_t>(run_.config.arbiter.rl_modules), "lambda_c");
+    if (why.empty()) why = finite_or_why(m.x, "x");
+    if (why.empty()) why = finite_or_why(m.lambda_c, "lambda_c");
+    if (!why.empty()) return drops_.drop("walker_sample", m.sample_index, why);
     WalkerSeedResult& r = seed(m.seed);
     if (m.sample_index != r.trajectory.size()) {
       fail("walker_sample of seed " + std::to_string(m.seed) + ": sample " + std::to_string(m.sample_index) +
@@ -153,6 +177,8 @@ class WalkerRecorder final : public Component {
   std::chrono::steady_clock::time_point t0_;
   std::vector<std::shared_ptr<bridge::Subscription<msg::WalkerTrial>>> trial_subs_;    // one per pipeline
   std::vector<std::shared_ptr<bridge::Subscription<msg::WalkerSample>>> sample_subs_;  // one per pipeline
+  std::set<std::pair<uint32_t, uint32_t>> recorded_;  // (seed, trial)
+  DropCounter drops_{"walker recorder"};
 };
 
 }  // namespace mosaic
