@@ -35,6 +35,15 @@ task_params:
   initial_stance_rate_max: 3.5
   initial_swing_rate_min: -1.0
   initial_swing_rate_max: 1.0
+  # (ours) Trial starts: the draws above (uniform in angle, stance rate and
+  # swing rate; seed stream 2), of which only those from which a first step is
+  # feasible are kept, in the order drawn (rejection sampling). Feasible: zero
+  # torque, or some bang-bang hip torque at +-torque_limit with at most
+  # feasibility_switches sign switches at control-step boundaries, makes a
+  # heel strike before the trial ends (about 53% of the draws; README
+  # Section 4). `shipped` keeps every draw (the distribution before issue 13).
+  start_distribution: feasible
+  feasibility_switches: 1
 
 pretraining:               # "random initial state and random action" (ours: amounts)
   episodes: 400
@@ -74,6 +83,10 @@ forward_modules:           # twenty linear modules over x and T, spatial prior o
 
 rl_modules:                # one LQR-derived module per (reward, forward) pair
   tau: 1.0                 # discount 1/tau (Eq 18)
+  tau_rule: shared         # shared: tau for every module (the paper's); unstable_rate:
+                           # tau_k = kappa / (2 lambda_k), lambda_k = the fastest unstable
+                           # rate of module k's forward A (a module with none keeps tau)
+  kappa: 1.0               # of tau_rule unstable_rate
   q_floor: 1.0e-6          # added to each reward module's Q after the PSD projection
 
 arbiter:                   # Eqs 17, 19, 23, 24, 29

@@ -35,8 +35,19 @@ options:
   --oracle        control experiment, not MOSAIC-MR: LQR from the plant's own
                   equations (linearised as --oracle-at says), switched by the
                   true stance leg (trials.csv and summary.json only)
-  --oracle-at W   where --oracle linearises: goal (default) or upright (both
-                  legs vertical, zero rates)
+  --oracle-at W   where --oracle linearises: goal (default), upright (both
+                  legs vertical, zero rates), every-step (the current state,
+                  the LQR solved anew at every control step), or stand (not a
+                  walker: an LQR holding the static-balance posture on the
+                  stance leg, trials started there)
+  --start-distribution D
+                  trial starts: feasible (default in walker.yaml: only draws
+                  from which the first-step search finds a first step) or
+                  shipped (every draw)
+  --tau-rule R    shared (one tau) or unstable-rate (tau_k = kappa / (2
+                  lambda_k), lambda_k the fastest unstable rate of module k's
+                  forward A; --oracle: of its linearisation)
+  --kappa K       kappa of --tau-rule unstable-rate (default 1)
   -h, --help      this text
 exit status: 0 success, 1 a run failed, 2 bad input
 )";
@@ -47,7 +58,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   std::string config_path, out = "results/walker";
   std::optional<int> seeds, trials;
-  std::optional<double> tau;
+  std::optional<double> tau, kappa;
+  std::optional<sim::WalkerTaskParams::StartDistribution> start_distribution;
+  std::optional<LqrDerivation::TauRule> tau_rule;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quick = false, oracle = false;
   OracleLinearization oracle_at = OracleLinearization::goal;
@@ -72,8 +85,20 @@ int main(int argc, char** argv) {
       const std::string w = value();
       if (w == "goal") oracle_at = OracleLinearization::goal;
       else if (w == "upright") oracle_at = OracleLinearization::upright;
-      else cli::usage_error(kProgram, "--oracle-at must be goal or upright, not '" + w + "'");
-    }
+      else if (w == "every-step") oracle_at = OracleLinearization::every_step;
+      else if (w == "stand") oracle_at = OracleLinearization::stand;
+      else cli::usage_error(kProgram, "--oracle-at must be goal, upright, every-step or stand, not '" + w + "'");
+    } else if (a == "--start-distribution") {
+      const std::string d = value();
+      if (d == "feasible") start_distribution = sim::WalkerTaskParams::StartDistribution::feasible;
+      else if (d == "shipped") start_distribution = sim::WalkerTaskParams::StartDistribution::shipped;
+      else cli::usage_error(kProgram, "--start-distribution must be feasible or shipped, not '" + d + "'");
+    } else if (a == "--tau-rule") {
+      const std::string r = value();
+      if (r == "shared") tau_rule = LqrDerivation::TauRule::shared;
+      else if (r == "unstable-rate") tau_rule = LqrDerivation::TauRule::unstable_rate;
+      else cli::usage_error(kProgram, "--tau-rule must be shared or unstable-rate, not '" + r + "'");
+    } else if (a == "--kappa") kappa = cli::parse_positive(kProgram, a, value());
     else cli::usage_error(kProgram, "unknown option '" + a + "'");
   }
   WalkerExperimentConfig c;
@@ -88,6 +113,9 @@ int main(int argc, char** argv) {
   if (seeds) c.seeds = *seeds;
   if (trials) c.trials = *trials;
   if (tau) c.lqr.tau = *tau;
+  if (tau_rule) c.lqr.tau_rule = *tau_rule;
+  if (kappa) c.lqr.kappa = *kappa;
+  if (start_distribution) c.task.start_distribution = *start_distribution;
   c.propagate();
   cli::check_output_dir(kProgram, out);
   const WalkerPretraining& pre = quick ? c.quick_pretraining : c.pretraining;
@@ -115,7 +143,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   WalkerSummary s = summarize_walker(results);
-  if (oracle) s.controller = oracle_at == OracleLinearization::goal ? "oracle-lqr-goal" : "oracle-lqr-upright";
+  if (oracle) {
+    static const char* names[] = {"oracle-lqr-goal", "oracle-lqr-upright", "oracle-lqr-every-step", "oracle-lqr-stand"};
+    s.controller = names[static_cast<int>(oracle_at)];
+  }
   s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.peak_rss_mb = peak_rss_mb();
   try {
@@ -126,9 +157,19 @@ int main(int argc, char** argv) {
   }
   std::printf("walker: %d seeds x %d trials: mean %.1f steps (min %d), %d falls, stride CV %.3f (max %.3f), "
               "RL modules carrying 95%%: %d (left swing %d, right swing %d), %.0f%% of top-module switches within "
-              "0.05 s of a heel strike, %.1f s\n-> %s\n",
+              "0.05 s of a heel strike, %.1f s\n",
               s.seeds, c.trials, s.mean_steps, s.min_steps, s.falls, s.stride_cv, s.stride_cv_max, s.rl_modules_used_95,
-              s.rl_modules_used_95_left, s.rl_modules_used_95_right, 100.0 * s.top_switch_near_contact, s.wall_seconds,
-              out.c_str());
+              s.rl_modules_used_95_left, s.rl_modules_used_95_right, 100.0 * s.top_switch_near_contact, s.wall_seconds);
+  auto pct = [](int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; };
+  if (oracle_at != OracleLinearization::stand || !oracle)
+    std::printf("starts (%s): a first step is feasible from %.0f%% of the trial starts (%.0f%% under zero torque); "
+                "of the %d shipped draws examined, %.1f%% feasible (%.1f%% bang-bang with <= %d switch%s, %.1f%% zero torque)\n",
+                c.task.start_distribution == sim::WalkerTaskParams::StartDistribution::feasible ? "feasible" : "shipped",
+                pct(s.starts.starts_feasible, s.starts.starts), pct(s.starts.starts_zero_torque, s.starts.starts),
+                s.starts.draws, pct(s.starts.draws_feasible, s.starts.draws), pct(s.starts.draws_bang_bang, s.starts.draws),
+                c.task.feasibility_switches, c.task.feasibility_switches == 1 ? "" : "es",
+                pct(s.starts.draws_zero_torque, s.starts.draws));
+  std::printf("reward rate (cumulative reward / seconds): %.4f 1/s over all trials, %.4f over the %d without a fall\n-> %s\n",
+              s.reward_rate, s.reward_rate_no_fall, s.trials_no_fall, out.c_str());
   return 0;
 }

@@ -123,6 +123,15 @@ struct WalkerTaskParams {
   double initial_angle_max = 16.0 * std::numbers::pi / 180.0;
   double initial_stance_rate_min = 2.5, initial_stance_rate_max = 3.5;
   double initial_swing_rate_min = -1.0, initial_swing_rate_max = 1.0;
+  /// Which of those draws become trial starts (walker_starts.hpp): `feasible`
+  /// (default) keeps, in the order drawn, only those from which some torque
+  /// sequence of the first-step search makes a first step (rejection sampling
+  /// on the same random stream); `shipped` keeps every draw, as before.
+  enum class StartDistribution { feasible, shipped };
+  StartDistribution start_distribution = StartDistribution::feasible;
+  /// The search's torque sequences: zero torque, and bang-bang at +-torque_limit
+  /// with at most this many sign switches, each at a control-step boundary.
+  int feasibility_switches = 1;
 };
 
 /// Eqs 35-36: R_L while the left leg swings (stance right), R_R while the

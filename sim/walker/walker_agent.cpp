@@ -42,6 +42,16 @@ AffineModel affine_model(const ForwardModuleBank& bank, int i) {
   return {rep.A, rep.B, rep.c};
 }
 
+double fastest_unstable_rate(const Eigen::MatrixXd& A) {
+  return A.eigenvalues().real().maxCoeff();
+}
+
+double module_tau(const LqrDerivation& d, const Eigen::MatrixXd& A) {
+  if (d.tau_rule == LqrDerivation::TauRule::shared) return d.tau;
+  const double lambda = fastest_unstable_rate(A);
+  return lambda > 0.0 ? d.kappa / (2.0 * lambda) : d.tau;
+}
+
 LqrModuleBank derive_lqr_modules(const RewardModuleBank& reward, const ForwardModuleBank& forward,
                                  const LqrDerivation& d) {
   std::vector<LqrModule> modules;
@@ -54,8 +64,9 @@ LqrModuleBank derive_lqr_modules(const RewardModuleBank& reward, const ForwardMo
       mod.reward = j;
       mod.forward = i;
       mod.B = m.B;
+      mod.tau = module_tau(d, m.A);
       try {
-        mod.value = solve_discounted_lqr(m, r, d.tau);
+        mod.value = solve_discounted_lqr(m, r, mod.tau);
       } catch (const LqrError& e) {
         throw LqrError("RL module " + lqr_module_label(i, j) + ": " + e.what());
       }

@@ -28,11 +28,26 @@ QuadraticReward quadratic_reward(const RewardModuleBank& bank, int j, double act
 AffineModel affine_model(const ForwardModuleBank& bank, int i);
 
 struct LqrDerivation {
+  /// Each RL module's time constant: `shared` (tau for all, the paper's one
+  /// tau of Eq 18) or `unstable_rate`: tau_k = kappa / (2 lambda_k), lambda_k
+  /// the fastest unstable rate (largest eigenvalue real part) of module k's
+  /// forward A [1/s]. A module whose A has none (lambda_k <= 0) keeps tau.
+  /// Why: the value of letting the stance leg's falling mode go, the integral
+  /// of e^{-s/tau} e^{2 lambda s}, is finite only for 1/tau > 2 lambda, and the
+  /// oracle walks only with 1/(2 tau) just below that rate (README Section 4).
+  enum class TauRule { shared, unstable_rate };
+  TauRule tau_rule = TauRule::shared;
+  double kappa = 1.0;          // of the unstable_rate rule
   double tau = 1.0;            // discount 1/tau (Eq 18) [s]
   double action_cost = 0.1;    // c of S(u) = 1/2 c T^2
   double action_limit = 0.05;  // |u_k| <= limit [N m] (the plant's torque limit)
   double q_floor = 1e-6;       // added to Q's diagonal after the PSD projection
 };
+
+/// lambda_k of the unstable_rate rule: the largest real part of A's eigenvalues [1/s].
+double fastest_unstable_rate(const Eigen::MatrixXd& A);
+/// The time constant the rule gives a module derived from a model with this A [s].
+double module_tau(const LqrDerivation& d, const Eigen::MatrixXd& A);
 
 /// The 40 RL modules: k = j * forward.modules() + i for reward j, forward i.
 /// Throws LqrError naming the pair when one has no stabilising solution.

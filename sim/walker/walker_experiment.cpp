@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -10,6 +11,7 @@
 #include "mosaic/task/experiment_io.hpp"
 #include "mosaic/task/seed_stream.hpp"
 #include "mosaic/task/pretraining_data.hpp"
+#include "walker_starts.hpp"
 
 namespace mosaic {
 
@@ -116,6 +118,16 @@ WalkerExperimentConfig load_walker_config(const std::string& path) {
       t.fail("initial_stance_rate_min", "must not exceed initial_stance_rate_max");
     if (c.task.initial_swing_rate_min > c.task.initial_swing_rate_max)
       t.fail("initial_swing_rate_min", "must not exceed initial_swing_rate_max");
+    if (t.has("start_distribution")) {
+      std::string d;
+      t.string("start_distribution", d);
+      using D = sim::WalkerTaskParams::StartDistribution;
+      if (d == "feasible") c.task.start_distribution = D::feasible;
+      else if (d == "shipped") c.task.start_distribution = D::shipped;
+      else t.fail("start_distribution", "must be feasible or shipped, not '" + d + "'");
+    }
+    t.integer("feasibility_switches", c.task.feasibility_switches,
+              [](int v) { return v >= 0 && v <= 3 ? "" : "must be 0, 1, 2 or 3"; });
     t.finish();
   }
   if (top.has("pretraining")) read_pretraining(top.map("pretraining"), c.pretraining);
@@ -125,6 +137,14 @@ WalkerExperimentConfig load_walker_config(const std::string& path) {
   if (top.has("rl_modules")) {
     YamlMap r = top.map("rl_modules");
     r.number("tau", c.lqr.tau, positive);
+    if (r.has("tau_rule")) {
+      std::string rule;
+      r.string("tau_rule", rule);
+      if (rule == "shared") c.lqr.tau_rule = LqrDerivation::TauRule::shared;
+      else if (rule == "unstable_rate") c.lqr.tau_rule = LqrDerivation::TauRule::unstable_rate;
+      else r.fail("tau_rule", "must be shared or unstable_rate, not '" + rule + "'");
+    }
+    r.number("kappa", c.lqr.kappa, positive);
     r.number("q_floor", c.lqr.q_floor, non_negative);
     r.finish();
   }
@@ -270,9 +290,10 @@ WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPr
   res.seed = seed;
   res.modules = pretrain_walker(c, p, seed);
   WalkerAgent agent(c.plant.dt, c.arbiter, res.modules.reward, res.modules.forward, res.modules.rl);
-  std::mt19937_64 start_rng = seed_stream(seed, 2);
+  const WalkerStarts starts = walker_trial_starts(c.plant, c.task, c.trials, seed);
+  res.starts = starts.counts;
   for (int trial = 0; trial < c.trials; ++trial) {
-    WalkerTrial run(c.plant, c.task, sim::random_walker_state(c.task, c.plant.slope, start_rng));
+    WalkerTrial run(c.plant, c.task, starts.states[trial]);
     agent.begin_trial();
     WalkerTrialBook book(seed, trial, agent.rl_modules(), trial == 0);
     WalkerObservation obs;
@@ -297,42 +318,149 @@ WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPr
   return res;
 }
 
-WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int seed, OracleLinearization at) {
+namespace {
+
+/// The plant's equations of `stance` linearised at (x0, T0) by central
+/// differences: xdot ~ A x + B T + c.
+AffineModel linearise(const sim::Walker& walker, const Eigen::Vector4d& x0, sim::Leg stance, double T0) {
+  AffineModel m{Eigen::MatrixXd(4, 4), Eigen::MatrixXd(4, 1), Eigen::VectorXd(4)};
+  const double h = 1e-6;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector4d d = Eigen::Vector4d::Unit(i) * h;
+    m.A.col(i) = (walker.derivative(x0 + d, stance, T0) - walker.derivative(x0 - d, stance, T0)) / (2 * h);
+  }
+  m.B.col(0) = (walker.derivative(x0, stance, T0 + h) - walker.derivative(x0, stance, T0 - h)) / (2 * h);
+  m.c = walker.derivative(x0, stance, T0) - m.A * x0;
+  if (T0 != 0.0) m.c -= m.B.col(0) * T0;
+  return m;
+}
+
+/// Eqs 35-36 of the phase with `stance` on the ground (the other leg swings),
+/// as a QuadraticReward; goal: the phase's goal posture.
+QuadraticReward phase_reward(const WalkerExperimentConfig& c, sim::Leg stance, Eigen::Vector4d& goal) {
+  const int st = stance == sim::Leg::left ? 0 : 1;
+  goal = Eigen::Vector4d::Zero();
+  goal[st] = c.task.stance_goal;
+  goal[1 - st] = c.task.swing_goal;
+  QuadraticReward r;
+  r.Q = Eigen::MatrixXd::Zero(4, 4);
+  r.Q(0, 0) = r.Q(1, 1) = 1.0;
+  r.Q = psd_projection(r.Q, c.lqr.q_floor);
+  r.q = r.Q * goal;
+  r.r0 = -goal.dot(r.Q * goal);
+  r.action_cost = c.task.action_cost;
+  return r;
+}
+
+/// Share of the torque limit the standing controller's holding torque may use
+/// (ours): the rest is its margin to catch deviations.
+constexpr double kStandTorqueShare = 0.8;
+
+/// The standing controller's trials: from the balance posture with the angles
+/// perturbed by U[-1, 1] deg and the rates by U[-0.1, 0.1] rad/s (seed stream 2).
+WalkerSeedResult run_walker_stand_seed(const WalkerExperimentConfig& c, int seed) {
   const sim::Walker walker(c.plant);
-  std::vector<LqrModule> modules;
-  for (sim::Leg stance : {sim::Leg::left, sim::Leg::right}) {
-    const int st = stance == sim::Leg::left ? 0 : 1;
-    Eigen::Vector4d goal = Eigen::Vector4d::Zero();
-    goal[st] = c.task.stance_goal;
-    goal[1 - st] = c.task.swing_goal;
-    const Eigen::Vector4d x0 = at == OracleLinearization::goal ? goal : Eigen::Vector4d::Zero();
-    AffineModel m{Eigen::MatrixXd(4, 4), Eigen::MatrixXd(4, 1), Eigen::VectorXd(4)};
-    const double h = 1e-6;
-    for (int i = 0; i < 4; ++i) {
-      const Eigen::Vector4d d = Eigen::Vector4d::Unit(i) * h;
-      m.A.col(i) = (walker.derivative(x0 + d, stance, 0.0) - walker.derivative(x0 - d, stance, 0.0)) / (2 * h);
+  const WalkerStandPosture stand = walker_stand_posture(c.plant, c.task, kStandTorqueShare);
+  // Deviation form about the balance posture: d xdot = A dx + B dT, reward
+  // -dx^T Q dx - 1/2 c dT^2 with Eqs 35-36's weights on the angles.
+  AffineModel m = linearise(walker, stand.x, sim::Leg::left, stand.torque);
+  m.c.setZero();
+  QuadraticReward r;
+  r.Q = Eigen::MatrixXd::Zero(4, 4);
+  r.Q(0, 0) = r.Q(1, 1) = 1.0;
+  r.Q = psd_projection(r.Q, c.lqr.q_floor);
+  r.q = Eigen::VectorXd::Zero(4);
+  r.action_cost = c.task.action_cost;
+  const QuadraticValue V = solve_discounted_lqr(m, r, c.lqr.tau);
+  WalkerSeedResult res;
+  res.seed = seed;
+  std::mt19937_64 rng = seed_stream(seed, 2);
+  std::uniform_real_distribution<double> angle(-kDeg, kDeg), rate(-0.1, 0.1);
+  for (int trial = 0; trial < c.trials; ++trial) {
+    sim::WalkerState start;
+    start.stance = sim::Leg::left;
+    for (int i = 0; i < 2; ++i) start.x[i] = stand.x[i] + angle(rng);
+    for (int i = 2; i < 4; ++i) start.x[i] = rate(rng);
+    WalkerTrial run(c.plant, c.task, start);
+    WalkerTrialBook book(seed, trial, 1, false);
+    while (!run.done()) {
+      const Eigen::Vector4d dx = run.state().x - stand.x;
+      const double u = stand.torque - (2.0 / c.task.action_cost) * (m.B.transpose() * (V.P * dx))(0);  // Eq 28
+      book.before(run, Eigen::VectorXd::Ones(1), 0, 0);
+      book.after(run, run.apply(u));
+      ++res.control_steps;
     }
-    m.B.col(0) = (walker.derivative(x0, stance, h) - walker.derivative(x0, stance, -h)) / (2 * h);
-    m.c = walker.derivative(x0, stance, 0.0) - m.A * x0;
-    QuadraticReward r;  // Eqs 35-36 of the phase in which the other leg swings
-    r.Q = Eigen::MatrixXd::Zero(4, 4);
-    r.Q(0, 0) = r.Q(1, 1) = 1.0;
-    r.Q = psd_projection(r.Q, c.lqr.q_floor);
-    r.q = r.Q * goal;
-    r.r0 = -goal.dot(r.Q * goal);
-    r.action_cost = c.task.action_cost;
-    modules.push_back({0, st, solve_discounted_lqr(m, r, c.lqr.tau), m.B});
+    res.trials.push_back(book.finish(run));
+  }
+  return res;
+}
+
+}  // namespace
+
+WalkerStandPosture walker_stand_posture(const sim::WalkerParams& plant, const sim::WalkerTaskParams& task,
+                                        double torque_share) {
+  // Static balance on the left foot (Lagrange's equations at rest, walker.cpp):
+  // the swing leg held by T = g m b sin(theta_R), and the whole robot's centre
+  // of mass above the foot: (m a + (m_H + m) l) sin(theta_L) = m b sin(theta_R).
+  const double m = plant.leg_mass, l = plant.leg_length, b = plant.com_from_hip, a = l - b, g = plant.gravity;
+  const double ratio = m * b / (m * a + (plant.hip_mass + m) * l);
+  WalkerStandPosture best;
+  best.posture_error = std::numeric_limits<double>::infinity();
+  for (int i = -9000; i <= 9000; ++i) {  // theta_R over [-90, 90] deg in 0.01 deg
+    const double w = i * 0.01 * kDeg, T = g * m * b * std::sin(w);
+    if (std::abs(T) > torque_share * plant.torque_limit) continue;
+    const double s = std::asin(ratio * std::sin(w));
+    const double e = (s - task.stance_goal) * (s - task.stance_goal) + (w - task.swing_goal) * (w - task.swing_goal);
+    if (e < best.posture_error) {
+      best.posture_error = e;
+      best.x = Eigen::Vector4d(s, w, 0.0, 0.0);
+      best.torque = T;
+    }
+  }
+  return best;
+}
+
+WalkerSeedResult run_walker_oracle_seed(const WalkerExperimentConfig& c, int seed, OracleLinearization at) {
+  if (at == OracleLinearization::stand) return run_walker_stand_seed(c, seed);
+  const sim::Walker walker(c.plant);
+  std::vector<LqrModule> modules;  // every_step: none, derived at every step below
+  for (sim::Leg stance : {sim::Leg::left, sim::Leg::right}) {
+    if (at == OracleLinearization::every_step) break;
+    const int st = stance == sim::Leg::left ? 0 : 1;
+    Eigen::Vector4d goal;
+    const QuadraticReward r = phase_reward(c, stance, goal);  // Eqs 35-36 of the phase in which the other leg swings
+    const Eigen::Vector4d x0 = at == OracleLinearization::goal ? goal : Eigen::Vector4d::Zero();
+    const AffineModel m = linearise(walker, x0, stance, 0.0);
+    modules.push_back({0, st, solve_discounted_lqr(m, r, module_tau(c.lqr, m.A)), m.B});
   }
   LqrModuleBank rl(std::move(modules), c.lqr.tau, c.lqr.action_cost, c.lqr.action_limit);
   WalkerSeedResult res;
   res.seed = seed;
-  std::mt19937_64 start_rng = seed_stream(seed, 2);
+  const WalkerStarts starts = walker_trial_starts(c.plant, c.task, c.trials, seed);
+  res.starts = starts.counts;
   for (int trial = 0; trial < c.trials; ++trial) {
-    WalkerTrial run(c.plant, c.task, sim::random_walker_state(c.task, c.plant.slope, start_rng));
+    WalkerTrial run(c.plant, c.task, starts.states[trial]);
     WalkerTrialBook book(seed, trial, 2, false);
     while (!run.done()) {
       const int k = run.state().stance == sim::Leg::left ? 0 : 1;
-      const double u = rl.greedy_actions(run.state().x)(0, k);  // Eq 28 of the true phase's module
+      double u = 0.0;
+      if (at == OracleLinearization::every_step) {
+        // The true model linearised at this state, the LQR solved anew (Eq 28 of it).
+        const Eigen::Vector4d& x = run.state().x;
+        Eigen::Vector4d goal;
+        const QuadraticReward r = phase_reward(c, run.state().stance, goal);
+        const AffineModel m = linearise(walker, x, run.state().stance, 0.0);
+        QuadraticValue V;
+        try {
+          V = solve_discounted_lqr(m, r, module_tau(c.lqr, m.A));
+        } catch (const LqrError& e) {
+          throw LqrError("oracle re-linearised at step " + std::to_string(res.control_steps) + " of trial " +
+                         std::to_string(trial) + ": " + e.what());
+        }
+        u = greedy_action(V.gradient(x), m.B, c.lqr.action_cost, c.lqr.action_limit)[0];  // Eq 28
+      } else {
+        u = rl.greedy_actions(run.state().x)(0, k);  // Eq 28 of the true phase's module
+      }
       book.before(run, Eigen::Vector2d::Unit(k), 0, k);
       book.after(run, run.apply(u));
       ++res.control_steps;
@@ -372,9 +500,22 @@ WalkerSummary summarize_walker(const std::vector<WalkerSeedResult>& seeds) {
   s.min_steps = seeds.empty() ? 0 : 1 << 30;
   for (const auto& seed : seeds) {
     s.control_steps += seed.control_steps;
+    s.starts.draws += seed.starts.draws;
+    s.starts.draws_feasible += seed.starts.draws_feasible;
+    s.starts.draws_zero_torque += seed.starts.draws_zero_torque;
+    s.starts.draws_bang_bang += seed.starts.draws_bang_bang;
+    s.starts.starts += seed.starts.starts;
+    s.starts.starts_feasible += seed.starts.starts_feasible;
+    s.starts.starts_zero_torque += seed.starts.starts_zero_torque;
     std::vector<double> sum, sl, sr;
     for (const auto& t : seed.trials) {
       ++s.trials;
+      const double rate = t.seconds > 0 ? t.cumulative_reward / t.seconds : 0.0;
+      s.reward_rate += rate;
+      if (!t.fell) {
+        ++s.trials_no_fall;
+        s.reward_rate_no_fall += rate;
+      }
       s.mean_steps += t.steps;
       s.min_steps = std::min(s.min_steps, t.steps);
       s.falls += t.fell ? 1 : 0;
@@ -401,6 +542,8 @@ WalkerSummary summarize_walker(const std::vector<WalkerSeedResult>& seeds) {
     right.push_back(modules_carrying(sr, 0.95));
   }
   if (s.trials) s.mean_steps /= s.trials;
+  s.reward_rate = s.trials ? s.reward_rate / s.trials : std::numeric_limits<double>::quiet_NaN();
+  s.reward_rate_no_fall = s.trials_no_fall ? s.reward_rate_no_fall / s.trials_no_fall : std::numeric_limits<double>::quiet_NaN();
   if (cv_trials) s.stride_cv /= cv_trials;
   else s.stride_cv = std::numeric_limits<double>::quiet_NaN();
   s.rl_modules_used_95 = median(s.rl_modules_used_95_per_seed);
@@ -483,6 +626,7 @@ void write_walker_outputs(const std::string& dir_name, const WalkerExperimentCon
   }
 
   AtomicFile summary(dir / "summary.json");
+  auto fraction = [](int a, int b) { return b > 0 ? static_cast<double>(a) / b : std::numeric_limits<double>::quiet_NaN(); };
   auto ints = [](const std::vector<int>& v) {
     std::string o = "[";
     for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + std::to_string(v[i]);
@@ -497,6 +641,20 @@ void write_walker_outputs(const std::string& dir_name, const WalkerExperimentCon
                 << ", \"stride_cv\": " << json_number(s.stride_cv) << ", \"stride_cv_max\": " << json_number(s.stride_cv_max)
                 << ", \"top_switch_near_contact\": " << json_number(s.top_switch_near_contact)
                 << ", \"trial_seconds\": " << json_number(c.task.trial_seconds) << ", \"tau\": " << json_number(c.lqr.tau)
+                << ", \"tau_rule\": " << json_string(c.lqr.tau_rule == LqrDerivation::TauRule::shared ? "shared" : "unstable_rate")
+                << ", \"kappa\": " << json_number(c.lqr.kappa)
+                << ", \"start_distribution\": "
+                << json_string(c.task.start_distribution == sim::WalkerTaskParams::StartDistribution::feasible ? "feasible" : "shipped")
+                << ", \"feasibility_switches\": " << c.task.feasibility_switches
+                << ", \"start_draws\": " << s.starts.draws << ", \"start_draws_feasible\": " << s.starts.draws_feasible
+                << ", \"start_draws_zero_torque\": " << s.starts.draws_zero_torque
+                << ", \"start_draws_bang_bang\": " << s.starts.draws_bang_bang
+                << ", \"shipped_starts_feasible_fraction\": " << json_number(fraction(s.starts.draws_feasible, s.starts.draws))
+                << ", \"shipped_starts_zero_torque_fraction\": " << json_number(fraction(s.starts.draws_zero_torque, s.starts.draws))
+                << ", \"trial_starts_feasible_fraction\": " << json_number(fraction(s.starts.starts_feasible, s.starts.starts))
+                << ", \"trial_starts_zero_torque_fraction\": " << json_number(fraction(s.starts.starts_zero_torque, s.starts.starts))
+                << ", \"reward_rate\": " << json_number(s.reward_rate) << ", \"trials_no_fall\": " << s.trials_no_fall
+                << ", \"reward_rate_no_fall\": " << json_number(s.reward_rate_no_fall)
                 << ", \"control_steps\": " << s.control_steps << ", \"deadline_misses\": " << s.deadline_misses << ", \"wall_seconds\": " << json_number(s.wall_seconds)
                 << ", \"peak_rss_mb\": " << json_number(s.peak_rss_mb) << ", \"config\": " << json_string(c.source) << "}\n";
   trials.commit();

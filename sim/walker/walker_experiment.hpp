@@ -145,8 +145,17 @@ class WalkerTrialBook {
   WalkerSample pending_{};
 };
 
+/// How one seed's trial starts came about (walker_starts.hpp): draws of the
+/// shipped random start examined, and how many of them, and of the starts
+/// used, have a feasible first step under the search (and under zero torque).
+struct WalkerStartCounts {
+  int draws = 0, draws_feasible = 0, draws_zero_torque = 0, draws_bang_bang = 0;
+  int starts = 0, starts_feasible = 0, starts_zero_torque = 0;
+};
+
 struct WalkerSeedResult {
   int seed = 0;
+  WalkerStartCounts starts;
   WalkerModules modules;
   std::vector<WalkerTrialRecord> trials;
   std::vector<WalkerSample> trajectory;  // the seed's first trial
@@ -158,7 +167,24 @@ WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPr
 /// Where the oracle linearises the plant's equations, with zero rates: at each
 /// phase's goal posture of Eqs 35-36, or with both legs upright (mid-stance,
 /// where the stance leg falls fastest).
-enum class OracleLinearization { goal, upright };
+/// every_step: at the current state and torque 0, anew at every control step
+/// (the LQR re-solved each step). stand: not a walker: an LQR that holds the
+/// static-balance posture on the stance leg (walker_stand_posture), from
+/// trials started there; it tells how Eqs 35-36 rate standing still.
+enum class OracleLinearization { goal, upright, every_step, stand };
+
+/// The static-balance posture of left stance closest to Eqs 35-36's goal
+/// (least squared posture error) whose holding torque stays within
+/// `torque_share` of the torque limit: x = [theta_L, theta_R, 0, 0] with the
+/// whole robot's centre of mass above the stance foot and the swing leg held
+/// by the hip torque `torque` [N m].
+struct WalkerStandPosture {
+  Eigen::Vector4d x = Eigen::Vector4d::Zero();
+  double torque = 0.0;
+  double posture_error = 0.0;  // (theta_L - stance goal)^2 + (theta_R - swing goal)^2 [rad^2]
+};
+WalkerStandPosture walker_stand_posture(const sim::WalkerParams& plant, const sim::WalkerTaskParams& task,
+                                        double torque_share);
 
 /// A control experiment, not MOSAIC-MR: the same trials driven by two LQR
 /// controllers derived from the plant's own equations (linearised at `at`)
@@ -183,6 +209,12 @@ struct WalkerSummary {
   double top_switch_near_contact = 0;      // fraction of top-module changes within 0.05 s of a heel strike
   double wall_seconds = 0, peak_rss_mb = 0;
   long long control_steps = 0;
+  WalkerStartCounts starts;               // summed over seeds
+  /// Mean of cumulative_reward / seconds over the trials, and over those that
+  /// ran trial_seconds without a fall ([1/s]; NaN when there is none):
+  /// -(mean posture error of Eqs 35-36) - mean S(u).
+  double reward_rate = 0, reward_rate_no_fall = 0;
+  int trials_no_fall = 0;
   int deadline_misses = 0;                 // component runs: Actions that missed the plant's deadline
 };
 

@@ -81,7 +81,8 @@ const Eigen::VectorXd& LqrModuleBank::td_errors(const Eigen::Ref<const Eigen::Ve
                                                 const Eigen::Ref<const Eigen::VectorXd>& xdot_hat) {
   for (int k = 0; k < modules(); ++k) {
     const QuadraticValue& V = modules_[k].value;
-    delta_[k] = r_hat - V.value(x) / tau_ + V.gradient(x).dot(xdot_hat);  // Eq 20
+    const double tau = modules_[k].tau > 0.0 ? modules_[k].tau : tau_;
+    delta_[k] = r_hat - V.value(x) / tau + V.gradient(x).dot(xdot_hat);  // Eq 20
   }
   return delta_;
 }

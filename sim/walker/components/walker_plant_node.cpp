@@ -17,8 +17,8 @@
 //
 // It publishes State(k) and waits for Action(k) and the three responsibilities
 // of step k; when Action(k) misses the deadline it applies zero torque, counts
-// and logs the miss, and goes on. Initial states come from seed stream 2, as in
-// the library runner (with --pipelines J, of this pipeline's seed share). The
+// and logs the miss, and goes on. Initial states come from walker_trial_starts
+// (seed stream 2), as in the library runner (with --pipelines J, of this pipeline's seed share). The
 // walker's record needs the strides, which only the plant sees (the strike
 // time and step length inside a control step), so this component keeps each
 // trial's book (the library runner's WalkerTrialBook) and publishes the
@@ -33,6 +33,7 @@
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
 #include "walker_run.hpp"
+#include "walker_starts.hpp"
 #include "mosaic/msg/all.hpp"
 
 namespace mosaic {
@@ -94,12 +95,12 @@ class WalkerPlant final : public Component {
   const WalkerExperimentConfig& c() const { return run_.config; }
   void begin_seed() {
     seed_ = c().first_seed + seed_index_;
-    start_rng_ = seed_stream(seed_, 2);
+    starts_ = walker_trial_starts(c().plant, c().task, c().trials, seed_);  // the library runner's starts
     trial_ = 0;
     begin_trial();
   }
   void begin_trial() {
-    trial_run_.emplace(c().plant, c().task, sim::random_walker_state(c().task, c().plant.slope, start_rng_));
+    trial_run_.emplace(c().plant, c().task, starts_.states[trial_]);
     book_.emplace(seed_, trial_, static_cast<int>(no_responsibility_.size()), trial_ == 0);
     msg::State s = base_state();
     s.trial_start = true;
@@ -243,7 +244,7 @@ class WalkerPlant final : public Component {
   std::shared_ptr<bridge::Subscription<msg::Responsibility>> resp_sub_[3];
   std::map<uint64_t, msg::Action> actions_;
   std::map<uint64_t, msg::Responsibility> resp_[3];
-  std::mt19937_64 start_rng_;
+  WalkerStarts starts_;
   std::optional<WalkerTrial> trial_run_;
   std::optional<WalkerTrialBook> book_;
   Eigen::VectorXd no_responsibility_;  // lambda_c of a step whose responsibility never came (zeros)

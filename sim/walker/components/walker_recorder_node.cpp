@@ -19,6 +19,7 @@
 #include "framework/lockstep.hpp"
 #include "mosaic/task/experiment_io.hpp"
 #include "walker_run.hpp"
+#include "walker_starts.hpp"
 #include "mosaic/msg/all.hpp"
 
 namespace mosaic {
@@ -126,6 +127,7 @@ class WalkerRecorder final : public Component {
       std::vector<WalkerSeedResult> results;
       for (auto& [s, r] : seeds_) {
         r.modules = walker_modules(run_, s);
+        r.starts = walker_trial_starts(run_.config.plant, run_.config.task, run_.config.trials, s).counts;  // as the plant drew them
         results.push_back(std::move(r));
       }
       WalkerSummary summary = summarize_walker(results);

@@ -40,11 +40,13 @@ WalkerRun load_walker_run(Parameters& p) {
 namespace {
 // Everything a seed's modules depend on: the experiment file (plant, task,
 // banks), the pretraining amounts in use (full or quick), tau (the
-// container's --tau overrides the file) and the seed.
+// container's --tau overrides the file), the tau rule and the seed.
 struct ModulesKey {
   std::string source;
   int episodes, em_iterations, restarts;
   double episode_seconds, action_hold, angle_range, stance_rate_range, swing_rate_range, tau;
+  int tau_rule;
+  double kappa;
   int seed;
   auto operator<=>(const ModulesKey&) const = default;
 };
@@ -56,7 +58,7 @@ ModulesKey cache_key(const WalkerRun& run, int seed) {
   const WalkerPretraining& q = run.pretraining;
   return {run.config.source,  q.episodes,        q.em_iterations,       q.restarts,
           q.episode_seconds,  q.action_hold,     q.angle_range,         q.stance_rate_range,
-          q.swing_rate_range, run.config.lqr.tau, seed};
+          q.swing_rate_range, run.config.lqr.tau, static_cast<int>(run.config.lqr.tau_rule), run.config.lqr.kappa, seed};
 }
 Eigen::MatrixXd scalar(double v) { return Eigen::MatrixXd::Constant(1, 1, v); }
 

@@ -69,6 +69,7 @@ struct LqrModule {
   int reward = 0, forward = 0;
   QuadraticValue value;
   Eigen::MatrixXd B;   // forward module i's input matrix, for Eq 28
+  double tau = 0.0;    // this module's own time constant [s] (its value was derived with it); 0: the bank's
 };
 
 class LqrModuleBank {
@@ -80,7 +81,8 @@ class LqrModuleBank {
   const LqrModule& module(int k) const { return modules_[k]; }
   double tau() const { return tau_; }
 
-  /// Eq 20 for every module: delta_k = r_hat - V_k(x)/tau + dV_k/dx xdot_hat.
+  /// Eq 20 for every module: delta_k = r_hat - V_k(x)/tau_k + dV_k/dx xdot_hat
+  /// (tau_k: the module's own tau when set, else the bank's).
   const Eigen::VectorXd& td_errors(const Eigen::Ref<const Eigen::VectorXd>& x, double r_hat,
                                    const Eigen::Ref<const Eigen::VectorXd>& xdot_hat);
   const Eigen::VectorXd& last_td_errors() const { return delta_; }
