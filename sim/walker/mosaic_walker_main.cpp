@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -169,6 +170,12 @@ int main(int argc, char** argv) {
                 s.starts.draws, pct(s.starts.draws_feasible, s.starts.draws), pct(s.starts.draws_bang_bang, s.starts.draws),
                 c.task.feasibility_switches, c.task.feasibility_switches == 1 ? "" : "es",
                 pct(s.starts.draws_zero_torque, s.starts.draws));
+  if (oracle && oracle_at == OracleLinearization::stand) {
+    const WalkerStandPosture p = walker_stand_posture(c.plant, c.task, kStandTorqueShare);
+    std::printf("stand: balance posture theta_L %.2f deg, theta_R %.2f deg, holding torque %.4f N m; its posture "
+                "error (Eqs 35-36) %.4f rad^2\n",
+                p.x[0] * 180.0 / std::numbers::pi, p.x[1] * 180.0 / std::numbers::pi, p.torque, p.posture_error);
+  }
   std::printf("reward rate (cumulative reward / seconds): %.4f 1/s over all trials, %.4f over the %d without a fall\n-> %s\n",
               s.reward_rate, s.reward_rate_no_fall, s.trials_no_fall, out.c_str());
   return 0;

@@ -183,6 +183,9 @@ struct WalkerStandPosture {
   double torque = 0.0;
   double posture_error = 0.0;  // (theta_L - stance goal)^2 + (theta_R - swing goal)^2 [rad^2]
 };
+/// Share of the torque limit the standing controller's holding torque may use
+/// (ours): the rest is its margin to catch deviations.
+inline constexpr double kStandTorqueShare = 0.8;
 WalkerStandPosture walker_stand_posture(const sim::WalkerParams& plant, const sim::WalkerTaskParams& task,
                                         double torque_share);
 
