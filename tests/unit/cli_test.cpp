@@ -164,6 +164,17 @@ TEST_F(Cli, WalkerBadInputIsStatus2WithOneLine) {
   r = run("--config " + other.string(), MOSAIC_WALKER_BIN);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("expected 'walker'"), std::string::npos) << r.err;
+  const auto starts = write("s.yaml", "task: walker\ntask_params:\n  start_distribution: sideways\n");
+  r = run("--config " + starts.string() + " --out " + (dir_ / "out").string(), MOSAIC_WALKER_BIN);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(starts.string() + ":3: task_params.start_distribution: must be feasible or shipped"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(lines(r.err), 1);
+  const auto rule = write("t.yaml", "task: walker\nrl_modules:\n  tau_rule: fastest\n");
+  r = run("--config " + rule.string() + " --out " + (dir_ / "out").string(), MOSAIC_WALKER_BIN);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(rule.string() + ":3: rl_modules.tau_rule: must be shared or unstable_rate"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 TEST_F(Cli, WalkerWritesItsFourFilesAndTheSummaryKeys) {
@@ -174,7 +185,8 @@ TEST_F(Cli, WalkerWritesItsFourFilesAndTheSummaryKeys) {
   for (const char* f : {"trials.csv", "trajectory.csv", "modules.json", "summary.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
   const std::string summary = slurp(out / "summary.json");
   for (const char* key : {"\"task\": \"walker\"", "\"seeds\": 2", "\"trials\": 4", "\"mean_steps\"", "\"min_steps\"",
-                          "\"falls\"", "\"rl_modules_used_95\"", "\"stride_cv\""})
+                          "\"falls\"", "\"rl_modules_used_95\"", "\"stride_cv\"", "\"start_distribution\": \"feasible\"",
+                          "\"trial_starts_feasible_fraction\": 1", "\"shipped_starts_feasible_fraction\"", "\"tau_rule\": \"shared\""})
     EXPECT_NE(summary.find(key), std::string::npos) << key << " in " << summary;
   EXPECT_EQ(lines(slurp(out / "trials.csv")), 5);  // header + 2 seeds x 2 trials
   for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().filename().string().rfind('.', 0), std::string::npos);
@@ -211,6 +223,11 @@ TEST_F(Cli, WalkerOracleWalksOnlyWhereTheDiscountMatchesTheStanceFall) {
   const auto r = run("--oracle --oracle-at sideways", MOSAIC_WALKER_BIN);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--oracle-at"), std::string::npos) << r.err;
+  for (const char* bad : {"--start-distribution uniform", "--tau-rule fastest"}) {
+    const auto b = run(bad, MOSAIC_WALKER_BIN);
+    EXPECT_EQ(b.status, 2) << bad;
+    EXPECT_NE(b.err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << b.err;
+  }
 }
 
 TEST_F(Cli, CountsInTheConfigHaveStatedUpperBounds) {
