@@ -354,7 +354,7 @@ QuadraticReward phase_reward(const WalkerExperimentConfig& c, sim::Leg stance, E
 
 /// Action cost of the holding LQR (ours, not Eqs 35-36's 0.1): gentler gains
 /// that saturate less in the 0.01 N m margin (held 10 s in 19 of 20 trials
-/// against 11 of 20 with 0.1, in a trial run of both).
+/// against 11 of 20 with 0.1, in a throwaway probe of both).
 constexpr double kStandActionCost = 10.0;
 
 /// The standing controller's trials: from the balance posture with the angles
