@@ -66,6 +66,7 @@ forward_modules:            # Eqs 11-16, 34: four linear modules
   min_spatial_variance: 0.01
   ridge: 1.0e-6
   online_learning_rate: 0.001  # (ours) Eq 10 during RL, see README "Assumptions"
+  episode_groups: 2         # (ours) batch fit with each episode tied to one of 2 module pairs (Figure 3d); 0: random starts only
 
 rl_modules:                 # Eqs 17-28, Section 3.2
   count: 4                  # modules A-D
@@ -83,3 +84,6 @@ arbiter:                    # Eqs 17, 19, 23, 24, 29
   selection_frequency_prior: true
   frequency_pseudo_count: 1.0
   reset_each_trial: true    # Eq 24's sum starts at the trial's t = 0
+  low_pass: leaky_sum       # Eq 24 as written; normalised: E = (1 - a) delta^2 + a E (README "Readings of Eq 24")
+  alpha_per_step: false     # false: a = alpha_c^dt as written; true: a = alpha_c per step
+  prior_power: 1.0          # exponent on P(k | lambda^r, lambda^f) in Eq 23; 1 as written

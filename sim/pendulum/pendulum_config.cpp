@@ -41,6 +41,10 @@ PendulumExperimentConfig::PendulumExperimentConfig() {
   // Eq 10 during RL: the pretrained linear pieces fit sin(theta) poorly where
   // the swing-up trajectories go; learning on keeps them accurate there.
   forward.bank.online_learning_rate = 0.001;
+  // Figure 3c/d: the pretraining episodes each keep one dynamics, so the
+  // batch fit uses them (LocalModelBank::fit_episodes): two groups of
+  // modules (f_1, f_2 and f_3, f_4 of Figure 3d), each episode tied to one.
+  forward.bank.episode_groups = 2;
   // RL modules (Section 3.2): tau = 1, four modules, NGNet 15 x 15.
   agent.rl.modules = 4;
   agent.rl.tau = 1.0;

@@ -220,6 +220,7 @@ RunSummary summarize(const PendulumExperimentConfig& c, const Schedule& schedule
     auto v = top_at_compare[i];
     std::sort(v.begin(), v.end());
     s.seeds_with_distinct_modules += std::unique(v.begin(), v.end()) == v.end();
+    s.seeds_forward_split_by_dynamics += forward_split_by_dynamics(seeds[i].modules.forward_responsibility);
   }
   if (!s.rl_modules_used_per_seed.empty()) {
     auto v = s.rl_modules_used_per_seed;
@@ -288,6 +289,23 @@ std::string figure3_curves(const PendulumExperimentConfig& c, const PretrainedMo
 }
 
 }  // namespace
+
+bool forward_split_by_dynamics(const Eigen::MatrixXd& mean) {
+  if (mean.rows() != 2 || mean.cols() < 4) return false;
+  int top[2][2];
+  for (int d = 0; d < 2; ++d) {
+    std::vector<int> order(static_cast<size_t>(mean.cols()));
+    for (int i = 0; i < mean.cols(); ++i) order[static_cast<size_t>(i)] = i;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return mean(d, a) > mean(d, b); });
+    top[d][0] = order[0];
+    top[d][1] = order[1];
+    if (!(mean(d, order[0]) + mean(d, order[1]) > 0.8 * mean.row(d).sum())) return false;
+  }
+  for (int a : top[0])
+    for (int b : top[1])
+      if (a == b) return false;
+  return true;
+}
 
 void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimentConfig& c, const Schedule& schedule,
                             const std::vector<SeedResult>& seeds, const RunSummary& s) {
@@ -384,7 +402,8 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
     }
     o << "},\n \"rl_modules_used\": " << s.rl_modules_used << ", \"rl_modules_used_per_seed\": [";
     for (size_t i = 0; i < s.rl_modules_used_per_seed.size(); ++i) o << (i ? ", " : "") << s.rl_modules_used_per_seed[i];
-    o << "], \"seeds_with_distinct_modules\": " << s.seeds_with_distinct_modules << ",\n \"interference\": {";
+    o << "], \"seeds_with_distinct_modules\": " << s.seeds_with_distinct_modules
+      << ", \"seeds_forward_split_by_dynamics\": " << s.seeds_forward_split_by_dynamics << ",\n \"interference\": {";
     first = true;
     for (const auto& [nm, v] : s.interference) {
       o << (first ? "" : ", ") << '"' << nm << "\": {\"end_of_part1\": " << json_number(v.first)

@@ -37,6 +37,10 @@ struct RunSummary {
   int rl_modules_used = 0;                  // median over seeds
   std::vector<int> rl_modules_used_per_seed;
   int seeds_with_distinct_modules = 0;      // seeds whose four compare blocks have four different top modules
+  /// Seeds whose forward modules split by dynamics (Figure 3d): under each
+  /// dynamics two modules carry > 0.8 of the mean responsibility, and the
+  /// two pairs differ (forward_split_by_dynamics).
+  int seeds_forward_split_by_dynamics = 0;
   // Interference check (Section 3.2): mean over seeds, blue and green, end of part 1 vs start of part 3.
   std::map<std::string, std::pair<double, double>> interference;  // name -> (end part 1, start part 3)
   double wall_seconds = 0, peak_rss_mb = 0;
@@ -66,6 +70,11 @@ RunSummary summarize(const PendulumExperimentConfig& config, const Schedule& sch
                      const std::vector<SeedResult>& seeds);
 
 std::string module_letter(int k);
+
+/// Figure 3d's test on one seed's 2 x M table (row 0 F_nowind, row 1 F_wind:
+/// mean forward responsibility per module): the two largest entries of each
+/// row sum to more than 0.8 and the rows' top pairs share no module.
+bool forward_split_by_dynamics(const Eigen::MatrixXd& mean_responsibility);
 
 /// Writes the four files into dir, each through a temporary file renamed into
 /// place, so an interrupted run leaves no partial file. Throws std::runtime_error.

@@ -42,6 +42,7 @@ void Arbiter::log_frequency(const Eigen::VectorXd& lambda_r, const Eigen::Vector
   }
   selection_frequency(lambda_r, lambda_f);
   log_frequency_ = frequency_.array().log();
+  if (params_.prior_power != 1.0) log_frequency_ *= params_.prior_power;
 }
 
 const Eigen::VectorXd& Arbiter::prior(const Eigen::VectorXd& lambda_r, const Eigen::VectorXd& lambda_f) {

@@ -1,6 +1,8 @@
 #include "mosaic/core/local_model_bank.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -33,6 +35,14 @@ void PolynomialFeatures::compute(const Eigen::Ref<const Eigen::VectorXd>& d,
 LocalModelBank::LocalModelBank(StateSpace space, int output_dim, int action_dim, LocalModelBankParams params)
     : space_(std::move(space)), output_dim_(output_dim), action_dim_(action_dim), params_(std::move(params)) {
   if (params_.modules < 1) throw std::invalid_argument("a module bank needs at least one module");
+  if (params_.episode_groups < 0 || params_.episode_groups == 1)
+    throw std::invalid_argument("episode_groups must be 0 (off) or at least 2");
+  if (params_.episode_groups >= 2) {
+    if (params_.modules % params_.episode_groups != 0)
+      throw std::invalid_argument("episode_groups must divide the number of modules");
+    if (params_.modules > params_.episode_groups && params_.spatial_dims.empty())
+      throw std::invalid_argument("episode_groups: more than one module per group needs a spatial prior to split them");
+  }
   feature_dim_ = params_.features.size(action_dim_);
   if (feature_dim_ > kMaxFeatures || output_dim_ > kMaxFeatures)
     throw std::invalid_argument("a local model may have at most " + std::to_string(kMaxFeatures) + " features and outputs");
@@ -326,6 +336,8 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
   // parameters would compute exactly these (every E-step starts from a reset
   // signal), so they are kept instead of recomputed.
   Eigen::MatrixXd best_lambda;
+  const bool episodic = params_.episode_groups >= 2;
+  const bool keep_lambda = lambda_out != nullptr || episodic;
   for (int r = 0; r < std::max(1, restarts); ++r) {
     // Start: each trial gets random module weights (Dirichlet(1)), each module
     // a random data point as its centre; responsibilities are their product
@@ -363,7 +375,7 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
         best_W = W_;
         best_Szz = Szz_;
         best_Syz = Syz_;
-        if (lambda_out) best_lambda = lambda;
+        if (keep_lambda) best_lambda = lambda;
       }
       if (it == iterations || std::abs(evidence - previous) < tolerance * std::abs(evidence)) break;
       m_step(data, lambda, sin_x, cos_x);
@@ -373,6 +385,15 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
   W_ = best_W;
   Szz_ = best_Szz;
   Syz_ = best_Syz;
+  if (episodic) {
+    if (best_lambda.cols() != data.size()) {
+      best_lambda.resize(M, data.size());
+      e_step(data, best_lambda);
+    }
+    best = fit_episodes(data, iterations, best_lambda, tolerance);
+    if (lambda_out) *lambda_out = std::move(best_lambda);
+    return best;
+  }
   if (lambda_out) {
     if (best_lambda.cols() == data.size() && !data.trial_start.empty() && data.trial_start.front() == 0) {
       *lambda_out = std::move(best_lambda);
@@ -384,6 +405,228 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
       e_step(data, *lambda_out);
     }
   }
+  return best;
+}
+
+namespace {
+
+/// Episodes [begin, end) of a data set: its trials (one episode when none are marked).
+std::vector<std::pair<int, int>> episodes_of(const TransitionData& data) {
+  std::vector<std::pair<int, int>> out;
+  const auto& s = data.trial_start;
+  if (s.empty()) {
+    out.emplace_back(0, data.size());
+    return out;
+  }
+  for (size_t k = 0; k < s.size(); ++k) {
+    const int end = k + 1 < s.size() ? s[k + 1] : data.size();
+    if (end > s[k]) out.emplace_back(s[k], end);
+  }
+  return out;
+}
+
+/// A label in [0, groups) per value, labels in ascending order of value:
+/// lloyd, 1-D k-means (Lloyd's iterations from the values' quantiles); else
+/// the nearest of the quantiles (groups + 1/2) / G (for G = 2: split halfway
+/// between the quartiles, close to the median).
+std::vector<int> split_by_value(const std::vector<double>& v, int groups, bool lloyd) {
+  std::vector<double> sorted = v;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<double> centre(groups);
+  for (int g = 0; g < groups; ++g)
+    centre[g] = sorted[std::min(sorted.size() - 1, static_cast<size_t>((g + 0.5) / groups * sorted.size()))];
+  std::vector<int> label(v.size(), -1);
+  for (int it = 0; it < (lloyd ? 100 : 1); ++it) {
+    bool changed = false;
+    for (size_t e = 0; e < v.size(); ++e) {
+      int best = 0;
+      for (int g = 1; g < groups; ++g)
+        if (std::abs(v[e] - centre[g]) < std::abs(v[e] - centre[best])) best = g;
+      if (best != label[e]) changed = true;
+      label[e] = best;
+    }
+    if (!changed || !lloyd) break;
+    std::vector<double> sum(groups, 0.0);
+    std::vector<int> count(groups, 0);
+    for (size_t e = 0; e < v.size(); ++e) {
+      sum[label[e]] += v[e];
+      ++count[label[e]];
+    }
+    for (int g = 0; g < groups; ++g)
+      if (count[g] > 0) centre[g] = sum[g] / count[g];  // an empty group keeps its centre
+  }
+  return label;  // 1-D Lloyd keeps the centres' order, so label order = centre order
+}
+
+}  // namespace
+
+void LocalModelBank::fitted_variances(const TransitionData& data, const Eigen::MatrixXd& lambda,
+                                      Eigen::VectorXd& variance) {
+  // The maximum over sigma_m^2 of sum_t lambda_m(t) log N(e_m(t); sigma_m^2) (Eq 2 / 12).
+  const int M = modules();
+  Eigen::VectorXd num = Eigen::VectorXd::Zero(M), den = Eigen::VectorXd::Zero(M);
+  Eigen::MatrixXd Y(output_dim_, M);
+  for (int t = 0; t < data.size(); ++t) {
+    predict(data.X.col(t), data.U.col(t), Y);
+    for (int m = 0; m < M; ++m) {
+      num[m] += lambda(m, t) * (Y.col(m) - data.Y.col(t)).squaredNorm();
+      den[m] += lambda(m, t);
+    }
+  }
+  const double configured = params_.responsibility.variance, floor = 1e-3 * configured;
+  variance.resize(M);
+  for (int m = 0; m < M; ++m) variance[m] = den[m] > 1e-9 ? std::max(num[m] / den[m], floor) : configured;
+}
+
+double LocalModelBank::episode_e_step(const TransitionData& data, const Eigen::VectorXd& variance,
+                                      Eigen::MatrixXd& lambda) {
+  const int M = modules();
+  Eigen::MatrixXd Y(output_dim_, M), log_emission;
+  double evidence = 0.0;
+  for (const auto& [begin, end] : episodes_of(data)) {
+    log_emission.resize(M, end - begin);
+    for (int t = begin; t < end; ++t) {
+      predict(data.X.col(t), data.U.col(t), Y);
+      spatial_log_prior(data.X.col(t), log_spatial_);
+      for (int m = 0; m < M; ++m)
+        log_emission(m, t - begin) = log_gaussian((Y.col(m) - data.Y.col(t)).squaredNorm(), variance[m]) +
+                                     (log_spatial_.size() ? log_spatial_[m] : 0.0);  // Eq 12 x Eq 16
+    }
+    evidence += episode_group_posterior(log_emission, M / params_.episode_groups, lambda.middleCols(begin, end - begin));
+  }
+  return evidence;
+}
+
+double LocalModelBank::fit_episodes(const TransitionData& data, int iterations, Eigen::MatrixXd& lambda,
+                                    double tolerance) {
+  const int M = modules(), G = std::max(2, params_.episode_groups), P = M / G;
+  if (M % G != 0) throw std::invalid_argument("episode_groups must divide the number of modules");
+  if (lambda.rows() != M || lambda.cols() != data.size())
+    throw std::invalid_argument("fit_episodes: lambda must be modules x samples");
+  const auto episodes = episodes_of(data);
+  const int q = output_dim_, off = params_.features.action_offset();
+  // 1. Each episode's gain per output: residual on the state part of the mixed prediction.
+  Eigen::MatrixXd gain(q, static_cast<Eigen::Index>(episodes.size()));
+  {
+    Eigen::VectorXd state_part(q), residual(q), num(q), den(q);
+    for (size_t e = 0; e < episodes.size(); ++e) {
+      num.setZero();
+      den.setZero();
+      for (int t = episodes[e].first; t < episodes[e].second; ++t) {
+        predict(data.X.col(t), data.U.col(t), predictions_);  // leaves each module's z in Z_
+        state_part.setZero();
+        residual = data.Y.col(t) - predictions_ * lambda.col(t);
+        for (int m = 0; m < M; ++m)
+          for (int r = 0; r < q; ++r) {
+            double s = 0.0;
+            for (int j = 1; j < off; ++j) s += W_[m](r, j) * Z_(j, m);
+            state_part[r] += lambda(m, t) * s;
+          }
+        num.array() += residual.array() * state_part.array();
+        den.array() += state_part.array().square();
+      }
+      for (int r = 0; r < q; ++r) gain(r, static_cast<Eigen::Index>(e)) = den[r] > 1e-12 ? num[r] / den[r] : 0.0;
+    }
+  }
+  int output = 0;
+  double widest = -1.0;
+  for (int r = 0; r < q; ++r) {
+    const double mean = gain.row(r).mean(), var = (gain.row(r).array() - mean).square().mean();
+    if (var > widest) {
+      widest = var;
+      output = r;
+    }
+  }
+  episode_gain_.resize(episodes.size());
+  for (size_t e = 0; e < episodes.size(); ++e) episode_gain_[e] = gain(output, static_cast<Eigen::Index>(e));
+  // Two starts from the same gains, k-means and the quantile split: the one
+  // with the higher evidence is kept (EM from a start with many episodes in
+  // the wrong group can end with two modules that split one region by angle).
+  const std::vector<SpatialPrior> first_spatial = spatial_;
+  const std::vector<Eigen::MatrixXd> first_W = W_, first_Szz = Szz_, first_Syz = Syz_;
+  double best = -std::numeric_limits<double>::infinity();
+  std::vector<SpatialPrior> best_spatial = spatial_;
+  std::vector<Eigen::MatrixXd> best_W = W_, best_Szz = Szz_, best_Syz = Syz_;
+  Eigen::VectorXd best_variance;
+  Eigen::MatrixXd best_lambda = lambda;
+  std::vector<int> best_group;
+  std::vector<int> previous_split;
+  for (const bool lloyd : {true, false}) {
+    const std::vector<int> split = split_by_value(episode_gain_, G, lloyd);
+    if (split == previous_split) continue;
+    previous_split = split;
+    spatial_ = first_spatial;
+    W_ = first_W;
+    Szz_ = first_Szz;
+    Syz_ = first_Syz;
+    // Group g starts modules g P + k, k the arc (or bin) of the first spatial coordinate.
+    const int dim = params_.spatial_dims.empty() ? -1 : params_.spatial_dims.front();
+    const bool periodic = dim >= 0 && space_.periodic[dim];
+    lambda.setZero();
+    for (int g = 0; g < G; ++g) {
+      std::vector<int> samples;
+      for (size_t e = 0; e < episodes.size(); ++e)
+        if (split[e] == g)
+          for (int t = episodes[e].first; t < episodes[e].second; ++t) samples.push_back(t);
+      std::vector<double> bounds;  // non-periodic: the P - 1 inner quantiles of the group's values
+      if (dim >= 0 && !periodic && P > 1) {
+        std::vector<double> v;
+        for (int t : samples) v.push_back(data.X(dim, t));
+        std::sort(v.begin(), v.end());
+        for (int k = 1; k < P && !v.empty(); ++k) bounds.push_back(v[std::min(v.size() - 1, k * v.size() / P)]);
+      }
+      for (int t : samples) {
+        int k = 0;
+        if (P > 1 && periodic) {
+          const double width = 2.0 * std::numbers::pi / P;
+          double a = data.X(dim, t) + 0.5 * width;
+          a -= 2.0 * std::numbers::pi * std::floor(a / (2.0 * std::numbers::pi));
+          k = std::min(P - 1, static_cast<int>(a / width));
+        } else if (P > 1) {
+          while (k < P - 1 && data.X(dim, t) >= bounds[k]) ++k;
+        }
+        lambda(g * P + k, t) = 1.0;
+      }
+    }
+    // 2. EM with the episodes' Markov chain as the temporal prior.
+    const int n_spatial = static_cast<int>(params_.spatial_dims.size());
+    Eigen::MatrixXd sin_x(n_spatial, data.size()), cos_x(n_spatial, data.size());
+    for (int i = 0; i < n_spatial; ++i)
+      if (space_.periodic[params_.spatial_dims[i]]) {
+        sin_x.row(i) = data.X.row(params_.spatial_dims[i]).array().sin();
+        cos_x.row(i) = data.X.row(params_.spatial_dims[i]).array().cos();
+      }
+    m_step(data, lambda, sin_x, cos_x);
+    Eigen::VectorXd variance;
+    fitted_variances(data, lambda, variance);
+    double evidence = -std::numeric_limits<double>::infinity();
+    for (int it = 0; it <= iterations; ++it) {
+      const double previous = evidence;
+      evidence = episode_e_step(data, variance, lambda);
+      if (evidence > best) {
+        best = evidence;
+        best_spatial = spatial_;
+        best_W = W_;
+        best_Szz = Szz_;
+        best_Syz = Syz_;
+        best_variance = variance;
+        best_lambda = lambda;
+        best_group = split;
+      }
+      if (it == iterations || std::abs(evidence - previous) < tolerance * std::abs(evidence)) break;
+      m_step(data, lambda, sin_x, cos_x);
+      fitted_variances(data, lambda, variance);
+    }
+  }
+  episode_group_ = best_group;
+  spatial_ = best_spatial;
+  W_ = best_W;
+  Szz_ = best_Szz;
+  Syz_ = best_Syz;
+  fitted_variance_ = best_variance;
+  lambda = std::move(best_lambda);
+  const int last = data.size() - 1;
+  predict(data.X.col(last), data.U.col(last), predictions_);
   return best;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 namespace mosaic {
 
@@ -32,9 +33,31 @@ double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
   return top + std::log(sum);
 }
 
+double episode_group_posterior(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, int per_group,
+                               Eigen::Ref<Eigen::MatrixXd> posterior) {
+  const Eigen::Index M = log_emission.rows(), T = log_emission.cols();
+  if (per_group < 1 || M % per_group != 0)
+    throw std::invalid_argument("episode_group_posterior: per_group must divide the modules");
+  const Eigen::Index G = M / per_group;
+  Eigen::VectorXd log_q = Eigen::VectorXd::Constant(G, -std::log(static_cast<double>(G)));
+  Eigen::VectorXd within(per_group);
+  for (Eigen::Index t = 0; t < T; ++t)
+    for (Eigen::Index g = 0; g < G; ++g) {
+      // Eq 1 inside group g at step t; its normaliser is the group's evidence at t.
+      const double log_sum = normalize_log_weights(log_emission.col(t).segment(g * per_group, per_group), within);
+      if (!std::isfinite(log_sum)) throw std::invalid_argument("episode_group_posterior: no module explains a step");
+      posterior.col(t).segment(g * per_group, per_group) = within;
+      log_q[g] += log_sum - std::log(static_cast<double>(per_group));
+    }
+  Eigen::VectorXd q(G);
+  const double log_p = normalize_log_weights(log_q, q);
+  for (Eigen::Index g = 0; g < G; ++g) posterior.middleRows(g * per_group, per_group) *= q[g];
+  return log_p;
+}
+
 ResponsibilitySignal::ResponsibilitySignal(int n, const ResponsibilityParams& params)
     : params_(params),
-      decay_(std::pow(params.alpha, params.dt)),
+      decay_(params.alpha_per_step ? params.alpha : std::pow(params.alpha, params.dt)),
       log_norm_(-0.5 * std::log(2.0 * std::numbers::pi * params.variance)),
       half_inv_var_(0.5 / params.variance),
       E_(Eigen::VectorXd::Zero(n)),
@@ -70,8 +93,11 @@ const Eigen::VectorXd& ResponsibilitySignal::observe(
   log_likelihood_ = log_norm_ - half_inv_var_ * sq.array();  // Eq 2
   scratch_ += log_likelihood_;                                // Eq 1 numerator, log
   log_evidence_ = normalize_log_weights(scratch_, posterior_);
-  // Eq 5: E(t) = e(t)^2 + alpha^dt E(t - dt)
-  E_ = sq + decay_ * E_;
+  // Eq 5: E(t) = e(t)^2 + alpha^dt E(t - dt) (or its normalised reading, see LowPass)
+  if (params_.low_pass == ResponsibilityParams::LowPass::normalised)
+    E_ = (1.0 - decay_) * sq + decay_ * E_;
+  else
+    E_ = sq + decay_ * E_;
   return posterior_;
 }
 

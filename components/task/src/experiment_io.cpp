@@ -85,6 +85,10 @@ void read_bank(YamlMap m, LocalModelBankParams& b) {
   m.number("min_spatial_variance", b.min_spatial_variance, positive);
   m.number("ridge", b.ridge, non_negative);
   m.number("online_learning_rate", b.online_learning_rate, [](double v) { return v >= 0 && v < 1 ? "" : "must lie in [0, 1)"; });
+  const int modules = b.modules;
+  m.integer("episode_groups", b.episode_groups, [modules](int v) {
+    return v == 0 || (v >= 2 && v <= modules && modules % v == 0) ? "" : "must be 0 (off) or at least 2 and divide count";
+  });
   m.finish();
 }
 
@@ -102,6 +106,17 @@ void read_arbiter(YamlMap m, ArbiterParams& a) {
   m.boolean("selection_frequency_prior", a.selection_frequency_prior);
   m.number("frequency_pseudo_count", a.frequency_pseudo_count, positive);
   m.boolean("reset_each_trial", a.reset_each_trial);
+  // Readings of Eq 24 (README, Section 3.2 "Module specialisation"); absent: the equation as written.
+  std::string low_pass = a.responsibility.low_pass == ResponsibilityParams::LowPass::normalised ? "normalised" : "leaky_sum";
+  m.string("low_pass", low_pass);
+  if (low_pass == "leaky_sum")
+    a.responsibility.low_pass = ResponsibilityParams::LowPass::leaky_sum;
+  else if (low_pass == "normalised")
+    a.responsibility.low_pass = ResponsibilityParams::LowPass::normalised;
+  else
+    m.fail("low_pass", "expected leaky_sum or normalised, got '" + low_pass + "'");
+  m.boolean("alpha_per_step", a.responsibility.alpha_per_step);
+  m.number("prior_power", a.prior_power, positive);
   m.finish();
 }
 

@@ -73,7 +73,8 @@ PretrainedModules pretrain_seed(const PendulumRun& run, int seed) {
   if (dir.empty()) return compute_seed(run, seed);
   const PretrainingParams& a = run.pretraining;
   char amounts[160];
-  std::snprintf(amounts, sizeof amounts, "trials=%d trial_seconds=%a em_iterations=%d restarts=%d", a.trials,
+  // fit=2: the forward bank's episode fit (LocalModelBank::fit_episodes); files of the older fit do not load.
+  std::snprintf(amounts, sizeof amounts, "trials=%d trial_seconds=%a em_iterations=%d restarts=%d fit=2", a.trials,
                 a.trial_seconds, a.em_iterations, a.restarts);
   const ModulesHeader header{"pendulum", modules_key("pendulum", run.config.source, amounts, seed), seed};
   const std::string path =

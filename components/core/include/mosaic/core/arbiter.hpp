@@ -31,6 +31,10 @@ struct ArbiterParams {
   /// Restart E^c at each trial (Eq 24 sums from the trial's t = 0). When
   /// false, temporal continuity carries over from one trial to the next.
   bool reset_each_trial = true;
+  /// Exponent on the selection-frequency prior: P(k | lambda^r, lambda^f)^power
+  /// in Eq 23. 1 is the equation as written; larger values let the prior
+  /// weigh as many nats as the TD terms it competes with.
+  double prior_power = 1.0;
 };
 
 class Arbiter {

@@ -47,6 +47,13 @@ struct LocalModelBankParams {
   double ridge = 1e-6;
   /// eta of Eq 10 for learning during control; 0 freezes the modules.
   double online_learning_rate = 0.0;
+  /// Batch fit that uses the data's episodes (fit_em, fit_episodes). 0:
+  /// off, fit_em is the random-start EM of Eqs 7-9 with the causal prior of
+  /// Eqs 4-6 alone. G >= 2: the modules form G groups of modules / G (one
+  /// group per regime the episodes are drawn from); after that EM the
+  /// episodes are split into G groups by their gain and EM continues with
+  /// each episode tied to one group (episode_group_posterior).
+  int episode_groups = 0;
 };
 
 /// Samples for batch learning: columns are time steps; trials are contiguous
@@ -107,6 +114,45 @@ class LocalModelBank {
   double fit_em(const TransitionData& data, int iterations, int restarts, std::mt19937_64& rng,
                 Eigen::MatrixXd* lambda = nullptr, double tolerance = 1e-6);
 
+  /// The episode-aware fit (episode_groups >= 2), run by fit_em after its
+  /// random-start EM; public for tests. Each trial of `data` is an episode
+  /// of one unknown regime (a dynamics or reward function that does not
+  /// change within it), and `lambda` (modules x T) is the fitted bank's
+  /// posterior.
+  ///  1. Start: per episode e and output r, the gain g_er is the least-squares
+  ///     slope of the residual y_r - sum_m lambda_m y_hat_m,r on the
+  ///     responsibility-weighted state part of the prediction (W_m without
+  ///     its constant and action columns, times z): how much stronger or
+  ///     weaker the episode's state dependence is than the bank's average.
+  ///     On the output whose gains vary most over episodes, 1-D k-means
+  ///     (from the gains' quantiles) splits the episodes into G groups, in
+  ///     ascending gain. Group g gets modules g P .. g P + P - 1 (P = M / G),
+  ///     one per arc of the first spatial coordinate (periodic: P arcs
+  ///     centred at 2 pi k / P; else P equal-count bins); samples start with
+  ///     responsibility 1 for their module.
+  ///  2. EM: the M-step of Eqs 7-9 plus each module's own prediction
+  ///     variance sigma_m^2 = <||y - y_hat_m||^2>_m / <1>_m (the maximum of
+  ///     Eq 2 / 12, which gives every module its own sigma), floored at 1e-3
+  ///     of the configured variance; the E-step is episode_group_posterior
+  ///     over each episode with p(x | m) p(y | m) per step: Eq 6 / 16's
+  ///     Gaussian density times Eq 2 / 12's likelihood. Why this E-step and
+  ///     not Eqs 4-5 / 14-15 inside EM, or a sticky Markov chain over
+  ///     modules: both let a module serve one region under every regime, and
+  ///     on the pendulum's episodes EM then splits the circle by angle
+  ///     (README, Section 3.1); tying the episode to a group is Eq 15 with
+  ///     alpha = 1 over the episode, applied to the group, which is what the
+  ///     episodes are (one dynamics each, Section 3.1).
+  /// Starts from the k-means and the quantile split of the gains (step 1);
+  /// keeps the parameters of the best evidence; returns it and writes the
+  /// final posterior into `lambda`. The on-line signal keeps the configured
+  /// variance (the learned sigma_m are a property of this fit only).
+  double fit_episodes(const TransitionData& data, int iterations, Eigen::MatrixXd& lambda, double tolerance = 1e-6);
+  /// The groups of the last fit_episodes start, one per trial (ascending gain), and the gains used.
+  const std::vector<int>& episode_group() const { return episode_group_; }
+  const std::vector<double>& episode_gain() const { return episode_gain_; }
+  /// sigma_m^2 of the last fit_episodes (empty before).
+  const Eigen::VectorXd& fitted_variance() const { return fitted_variance_; }
+
   const Eigen::MatrixXd& weights(int m) const { return W_[m]; }
   const SpatialPrior& spatial(int m) const { return spatial_[m]; }
   /// Module origin o_m (full state): spatial centre on spatial coordinates, 0 elsewhere.
@@ -142,6 +188,8 @@ class LocalModelBank {
   void online_update(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                      const Eigen::Ref<const Eigen::VectorXd>& y);
   void solve_normal_equations(int m);
+  double episode_e_step(const TransitionData& data, const Eigen::VectorXd& variance, Eigen::MatrixXd& lambda);
+  void fitted_variances(const TransitionData& data, const Eigen::MatrixXd& lambda, Eigen::VectorXd& variance);
 
   StateSpace space_;
   int output_dim_ = 0, action_dim_ = 0, feature_dim_ = 0;
@@ -157,6 +205,9 @@ class LocalModelBank {
   mutable Eigen::MatrixXd Z_;  // features of every module at the last predict(), p x M
   mutable Eigen::VectorXd z_, d_;
   Eigen::VectorXd sq_, log_spatial_;
+  std::vector<int> episode_group_;
+  std::vector<double> episode_gain_;
+  Eigen::VectorXd fitted_variance_;
 };
 
 }  // namespace mosaic

@@ -28,6 +28,23 @@ double log_gaussian(double squared_error, double variance);
 double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
                              Eigen::Ref<Eigen::VectorXd> probabilities);
 
+/// Temporal continuity over one episode whose modules come in groups (one
+/// group per regime, e.g. two forward modules per dynamics): the episode
+/// keeps one group from its first step to its last, chosen uniformly a
+/// priori, and within the group each step's module is drawn uniformly.
+/// Given log p(observation_t | m) as `log_emission` (modules x steps; module
+/// m belongs to group m / per_group), writes P(m at t | the whole episode)
+/// into `posterior` and returns log p(episode):
+///   q_g ∝ prod_t sum_{m in g} e_m(t) / per_group,
+///   lambda_m(t) = q_g(m) e_m(t) / sum_{m' in g(m)} e_m'(t).
+/// This is Eqs 4-5 / 14-15 at the level of groups with alpha = 1 over the
+/// episode (E_g sums every step's error, so the group that explained the
+/// whole episode keeps its weight), and Bayes' rule of Eq 1 / 11 inside the
+/// group at each step. Throws std::invalid_argument when per_group does not
+/// divide the modules or no module explains a step.
+double episode_group_posterior(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, int per_group,
+                               Eigen::Ref<Eigen::MatrixXd> posterior);
+
 struct ResponsibilityParams {
   /// sigma^2 of every module's error, in the error's units squared. > 0.
   double variance = 1.0;
@@ -35,6 +52,16 @@ struct ResponsibilityParams {
   double alpha = 0.9;
   /// Observation and control step Delta t [s]. > 0.
   double dt = 0.05;
+  /// How E_m(t) low-passes the squared error (Eqs 5, 15, 24). leaky_sum is
+  /// the equations as written, E(t) = e(t)^2 + a E(t - dt); normalised is the
+  /// text's "low-passed square error" read as a unit-gain filter,
+  /// E(t) = (1 - a) e(t)^2 + a E(t - dt), whose E stays on the scale of one
+  /// squared error instead of growing to 1 / (1 - a) of it.
+  enum class LowPass { leaky_sum, normalised };
+  LowPass low_pass = LowPass::leaky_sum;
+  /// a = alpha^dt (alpha per second, as written) or, when true, a = alpha
+  /// (alpha read as a per-step factor).
+  bool alpha_per_step = false;
 };
 
 /// One bank's responsibility state: the low-passed squared errors E_m(t)
