@@ -1,6 +1,7 @@
 #include "pendulum_experiment.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "mosaic/task/pretraining_data.hpp"
@@ -33,6 +34,29 @@ void check_finite(const Eigen::Vector2d& x, int seed, int block, int trial, int 
                          std::to_string(trial) + ", step " + std::to_string(step) +
                          ": the pendulum state is not finite (theta=" + std::to_string(x[0]) +
                          ", theta_dot=" + std::to_string(x[1]) + ")");
+}
+
+ValueFunctionPanel value_panel(const PendulumAgent& agent, const std::vector<TrialRecord>& trials, SubEnvironment env,
+                               int block, int trials_per_block, const std::vector<Eigen::Vector2d>& path) {
+  // Runs after the block: reads the agent, changes nothing (the run's numbers stay as they are).
+  ValueFunctionPanel p;
+  p.sub_environment = env;
+  p.block = block;
+  const int K = agent.rl_modules();
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(K);
+  for (size_t i = trials.size() - static_cast<size_t>(trials_per_block); i < trials.size(); ++i)
+    for (int k = 0; k < K; ++k) mean[k] += trials[i].mean_lambda_c[static_cast<size_t>(k)] / trials_per_block;
+  p.module_lambda = mean.maxCoeff(&p.module);
+  constexpr int n = 61;  // grid nodes per axis
+  for (int i = 0; i < n; ++i) {
+    p.theta.push_back(-std::numbers::pi + 2.0 * std::numbers::pi * i / (n - 1));
+    p.theta_dot.push_back(-3.0 * std::numbers::pi + 6.0 * std::numbers::pi * i / (n - 1));
+  }
+  p.value.resize(n, n);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) p.value(b, a) = agent.rl().value(p.module, Eigen::Vector2d(p.theta[a], p.theta_dot[b]));
+  p.trajectory = path;
+  return p;
 }
 
 }  // namespace
@@ -94,16 +118,21 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
   const OverRotationTerminal terminal = over_rotation_terminal(c.task, c.plant.dt);
   result.trials.reserve(static_cast<size_t>(schedule.blocks()) * schedule.trials_per_block);
   Eigen::VectorXd lambda_sum(K), td2_sum(K);
+  std::vector<Eigen::Vector2d> path;  // Figure 8: the last trial of a comparison block
   for (int block = 1; block <= schedule.blocks(); ++block) {
     const SubEnvironment env = schedule.at(block);
     const bool wind = sim::windy(env);
+    const bool figure8 = (env == SubEnvironment::purple || env == SubEnvironment::blue) && block == schedule.compare_block(env);
     for (int trial = 1; trial <= schedule.trials_per_block; ++trial) {
+      const bool keep_path = figure8 && trial == schedule.trials_per_block;
+      path.clear();
       TrialRecord rec;
       rec.seed = seed;
       rec.block = block;
       rec.trial = trial;
       rec.sub_environment = env;
       Eigen::Vector2d x = random_initial_state(c.task, plant_rng);
+      if (keep_path) path.push_back(x);
       agent->begin_trial();
       AgentObservation obs;
       obs.x = x;
@@ -129,6 +158,7 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
         obs.r_prev = r;
         obs.x = next;
         x = next;
+        if (keep_path) path.push_back(x);
         ++rec.steps;
         if (std::abs(x[1]) > c.task.over_rotation_speed) {
           rec.over_rotated = true;
@@ -152,6 +182,7 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
       }
       result.trials.push_back(std::move(rec));
     }
+    if (figure8) result.value_panels.push_back(value_panel(*agent, result.trials, env, block, schedule.trials_per_block, path));
     if (blocks_done) blocks_done->fetch_add(1, std::memory_order_relaxed);
   }
   return result;

@@ -38,11 +38,27 @@ struct PretrainedModules {
   int samples = 0;
 };
 
+/// Figure 8's data for one sub-environment (library runner only: the value
+/// modules live in the rl component on the container path): at the end of
+/// the sub-environment's comparison block, the value function V_k of the RL
+/// module k with the highest mean lambda_c over that block, on a grid over
+/// (theta, theta_dot), and the block's last trial (theta, theta_dot per
+/// step, the last entry its end point).
+struct ValueFunctionPanel {
+  sim::SubEnvironment sub_environment = sim::SubEnvironment::purple;
+  int block = 0, module = 0;
+  double module_lambda = 0.0;                 // its mean lambda_c over the block
+  std::vector<double> theta, theta_dot;       // grid axes [rad], [rad/s]
+  Eigen::MatrixXd value;                      // theta_dot x theta
+  std::vector<Eigen::Vector2d> trajectory;    // the block's last trial
+};
+
 struct SeedResult {
   int seed = 0;
   std::vector<TrialRecord> trials;
   PretrainedModules modules;
   long long control_steps = 0;
+  std::vector<ValueFunctionPanel> value_panels;  // purple and blue (Figure 8), when run on the library
 };
 
 /// A NaN or infinity appeared in the plant state: the seed stops here.

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
@@ -415,10 +416,35 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
       << ", \"wall_seconds\": " << json_number(s.wall_seconds) << ", \"control_steps\": " << s.control_steps
       << ", \"peak_rss_mb\": " << json_number(s.peak_rss_mb) << ", \"config\": \"" << c.source << "\"}\n";
   }
+  // Figure 8 (library runner only; see ValueFunctionPanel).
+  bool panels = false;
+  for (const auto& sd : seeds) panels = panels || !sd.value_panels.empty();
+  std::unique_ptr<AtomicFile> figure8;
+  if (panels) {
+    figure8 = std::make_unique<AtomicFile>(dir / "figure8.json");
+    auto& o = figure8->out();
+    o << "{\"task\": \"pendulum\", \"tau\": " << json_number(s.tau) << ", \"seeds\": [";
+    for (size_t i = 0; i < seeds.size(); ++i) {
+      o << (i ? "," : "") << "\n  {\"seed\": " << seeds[i].seed << ", \"panels\": [";
+      for (size_t j = 0; j < seeds[i].value_panels.size(); ++j) {
+        const auto& p = seeds[i].value_panels[j];
+        Eigen::MatrixXd path(static_cast<Eigen::Index>(p.trajectory.size()), 2);
+        for (size_t t = 0; t < p.trajectory.size(); ++t) path.row(static_cast<Eigen::Index>(t)) = p.trajectory[t].transpose();
+        o << (j ? "," : "") << "\n   {\"sub_environment\": \"" << sim::name(p.sub_environment) << "\", \"block\": " << p.block
+          << ", \"module\": \"" << module_letter(p.module) << "\", \"module_lambda\": " << json_number(p.module_lambda)
+          << ",\n    \"theta\": " << json_vector(Eigen::Map<const Eigen::VectorXd>(p.theta.data(), static_cast<Eigen::Index>(p.theta.size())))
+          << ",\n    \"theta_dot\": " << json_vector(Eigen::Map<const Eigen::VectorXd>(p.theta_dot.data(), static_cast<Eigen::Index>(p.theta_dot.size())))
+          << ",\n    \"value\": " << json_matrix(p.value) << ",\n    \"trajectory\": " << json_matrix(path) << "}";
+      }
+      o << "]}";
+    }
+    o << "\n]}\n";
+  }
   trials.commit();
   blocks.commit();
   modules.commit();
   summary.commit();
+  if (figure8) figure8->commit();
 }
 
 const std::map<std::string, PaperValue>& paper_table(const std::string& algorithm, double tau) {

@@ -8,6 +8,11 @@ it writes, into --out (default: the folder itself):
   figure5.png          squared TD error per block and RL module (one seed), a panel per sub-environment
   figure6a.png / 6b    learning curves of flat RL / MMRL
   figure7a.png / 7b    heat map and learning curves at tau = 0.5
+  figure8.png          value function of the RL module in charge of purple and of
+                       blue at their comparison blocks, over (theta, theta_dot), with
+                       the block's last trajectory and its end point; top row
+                       tau = 0.5, bottom row tau = 1 (figure8.json, written by the
+                       library runner mosaic_pendulum)
   report.md            the images, the comparison table against the paper, the
                        learning-speed fits and the module assignment; with an
                        optimal reference (`mosaic reference pendulum`: --reference
@@ -168,6 +173,57 @@ def figure3(plt, run, path, seed):
     return True
 
 
+def _panels(run, seed):
+    path = run.folder / "figure8.json"
+    if not path.exists():
+        return None
+    for entry in json.loads(path.read_text()).get("seeds", []):
+        if entry.get("seed") == seed:
+            return {p["sub_environment"]: p for p in entry.get("panels", [])}
+    return None
+
+
+def figure8(plt, rows, path, seed):
+    """Figure 8: V_k over (theta, theta_dot) of the module in charge of purple
+    and of blue at their comparison blocks, one row per run (tau), with the
+    block's last trial (line) and its end point (white dot)."""
+    rows = [(r, _panels(r, seed)) for r in rows if r]
+    rows = [(r, p) for r, p in rows if p]
+    if not rows:
+        return False
+    fig, axes = plt.subplots(len(rows), 2, figsize=(11, 4.2 * len(rows)), squeeze=False)
+    for i, (run, panels) in enumerate(rows):
+        for j, env in enumerate(("purple", "blue")):
+            ax = axes[i][j]
+            p = panels.get(env)
+            if not p:
+                ax.set_axis_off()
+                continue
+            im = ax.contourf(p["theta"], p["theta_dot"], p["value"], levels=30, cmap="viridis")
+            fig.colorbar(im, ax=ax, label="V [reward s]")
+            traj = p["trajectory"]
+            if traj:
+                # Break the line where theta wraps, so it does not cross the panel.
+                segment = [traj[0]]
+                for a, b in zip(traj, traj[1:]):
+                    if abs(b[0] - a[0]) > math.pi:
+                        ax.plot([q[0] for q in segment], [q[1] for q in segment], color="black", lw=1.2)
+                        segment = []
+                    segment.append(b)
+                ax.plot([q[0] for q in segment], [q[1] for q in segment], color="black", lw=1.2)
+                ax.plot(traj[0][0], traj[0][1], "k^", ms=6)
+                ax.plot(traj[-1][0], traj[-1][1], "o", color="white", mec="black", ms=8)
+            ax.set_title("%s, block %d: module %s (mean lambda_c %.2f), %s"
+                         % (env, p["block"], p["module"], p["module_lambda"], _title(run)), fontsize=9)
+            ax.set_xlabel("theta [rad]")
+            ax.set_ylabel("theta_dot [rad/s]")
+    fig.suptitle("Figure 8: value function of the RL module in charge, seed %d (triangle: start, white dot: end point)" % seed)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+    return True
+
+
 def _pick(runs, algorithm, tau):
     for r in runs:
         if r.summary.get("algorithm") == algorithm and float(r.summary.get("tau", 0)) == tau:
@@ -288,6 +344,9 @@ def run(args, out) -> int:
             add("figure7a.png", "Figure 7a: mean lambda_c per block and RL module (tau = 0.5 s)")
         learning_curves(plt, short, dest / "figure7b.png", "Figure 7b: learning curves (%s)" % _title(short))
         add("figure7b.png", "Figure 7b: cumulative reward per block (tau = 0.5 s)")
+    long_run = main if main.summary.get("algorithm") == "mosaic-mr" else None
+    if figure8(plt, [short, long_run], dest / "figure8.png", args.seed):
+        add("figure8.png", "Figure 8: value function of the RL module in charge of purple and of blue, with a trajectory and its end point, seed %d" % args.seed)
     if main is runs[0] and main.summary.get("algorithm") != "mosaic-mr":  # a lone baseline run
         learning_curves(plt, main, dest / "learning_curves.png", "Learning curves (%s)" % _title(main))
         add("learning_curves.png", "Cumulative reward per block (%s)" % _title(main))

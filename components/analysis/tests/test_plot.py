@@ -8,7 +8,7 @@ import pytest
 from conftest import BIN, PYTHONPATH, SOURCE, analysis, python_env
 
 FIGURES = ["figure3.png", "figure4a.png", "figure4b.png", "figure5.png", "figure6a.png", "figure6b.png",
-           "figure7a.png", "figure7b.png"]
+           "figure7a.png", "figure7b.png", "figure8.png"]
 
 
 @pytest.fixture(scope="module")
