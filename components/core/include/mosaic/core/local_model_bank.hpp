@@ -135,13 +135,16 @@ class LocalModelBank {
   ///     Eq 2 / 12, which gives every module its own sigma), floored at 1e-3
   ///     of the configured variance; the E-step is episode_group_posterior
   ///     over each episode with p(x | m) p(y | m) per step: Eq 6 / 16's
-  ///     Gaussian density times Eq 2 / 12's likelihood. Why this E-step and
-  ///     not Eqs 4-5 / 14-15 inside EM, or a sticky Markov chain over
-  ///     modules: both let a module serve one region under every regime, and
-  ///     on the pendulum's episodes EM then splits the circle by angle
-  ///     (README, Section 3.1); tying the episode to a group is Eq 15 with
-  ///     alpha = 1 over the episode, applied to the group, which is what the
-  ///     episodes are (one dynamics each, Section 3.1).
+  ///     Gaussian density times Eq 2 / 12's likelihood. Why this E-step: the
+  ///     causal prior of Eqs 4-5 / 14-15 inside EM lets a module serve one
+  ///     region under every regime (on the pendulum's episodes, random-start
+  ///     EM splits the circle by angle in 10 of 10 seeds), and so does a
+  ///     sticky Markov chain over modules (from these starts it separated
+  ///     the dynamics in 7-9 of 10 seeds, and its evidence preferred the
+  ///     angle split in some; README, Section 3.1). Tying the episode to a
+  ///     group is Eq 15 with alpha = 1 over the episode, applied to the
+  ///     group, which is what the episodes are (one dynamics each, Section
+  ///     3.1 of the paper), and gives 10 of 10.
   /// Starts from the k-means and the quantile split of the gains (step 1);
   /// keeps the parameters of the best evidence; returns it and writes the
   /// final posterior into `lambda`. The on-line signal keeps the configured
