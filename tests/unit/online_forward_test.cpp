@@ -8,6 +8,7 @@
 
 #include "mosaic/core/control_step.hpp"
 #include "pendulum_experiment.hpp"
+#include "pendulum_results.hpp"
 
 using namespace mosaic;
 
@@ -69,4 +70,21 @@ TEST(OnlineForwardResponsibility, TheWindPairCarriesMoreOfTheWindyTrialsButFarFr
   // Section 3.1), and the on-line prior (alpha_f) remembers about 3 steps.
   EXPECT_GT(windy - no_wind, 0.1);
   EXPECT_LT(windy, 0.9);
+}
+
+TEST(ForwardSplitByDynamics, TwoDisjointPairsCarryingMoreThanPointEightEach) {
+  Eigen::MatrixXd m(2, 4);
+  m << 0.47, 0.53, 0.00, 0.00,  // seed 0 after the episode fit
+      0.00, 0.00, 0.46, 0.54;
+  EXPECT_TRUE(forward_split_by_dynamics(m));
+  m << 0.30, 0.08, 0.37, 0.25,  // the angle split of the random-start EM
+      0.18, 0.05, 0.16, 0.61;
+  EXPECT_FALSE(forward_split_by_dynamics(m));
+  m << 0.45, 0.45, 0.05, 0.05,  // both dynamics on the same pair
+      0.40, 0.50, 0.05, 0.05;
+  EXPECT_FALSE(forward_split_by_dynamics(m));
+  m << 0.45, 0.30, 0.25, 0.00,  // top pair 0.75 < 0.8
+      0.00, 0.05, 0.45, 0.50;
+  EXPECT_FALSE(forward_split_by_dynamics(m));
+  EXPECT_FALSE(forward_split_by_dynamics(Eigen::MatrixXd::Constant(2, 2, 0.5)));
 }
