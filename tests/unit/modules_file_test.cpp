@@ -93,6 +93,7 @@ TEST(ModulesFile, AFileThatDoesNotFitTheRunIsNamedAndLoadsNothing) {
   // A bank of another size.
   ForwardModuleBankParams p = c.forward;
   p.bank.modules = 3;
+  p.bank.episode_groups = 0;  // 2 groups do not divide 3 modules
   ForwardModuleBank three(pendulum_state_space(), 1, p);
   e = error_of(path, h, three.bank_for_test());
   EXPECT_NE(e.find("bank 'forward' has 4 modules, this run's has 3"), std::string::npos) << e;
