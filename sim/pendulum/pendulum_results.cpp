@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
@@ -220,6 +221,7 @@ RunSummary summarize(const PendulumExperimentConfig& c, const Schedule& schedule
     auto v = top_at_compare[i];
     std::sort(v.begin(), v.end());
     s.seeds_with_distinct_modules += std::unique(v.begin(), v.end()) == v.end();
+    s.seeds_forward_split_by_dynamics += forward_split_by_dynamics(seeds[i].modules.forward_responsibility);
   }
   if (!s.rl_modules_used_per_seed.empty()) {
     auto v = s.rl_modules_used_per_seed;
@@ -288,6 +290,23 @@ std::string figure3_curves(const PendulumExperimentConfig& c, const PretrainedMo
 }
 
 }  // namespace
+
+bool forward_split_by_dynamics(const Eigen::MatrixXd& mean) {
+  if (mean.rows() != 2 || mean.cols() < 4) return false;
+  int top[2][2];
+  for (int d = 0; d < 2; ++d) {
+    std::vector<int> order(static_cast<size_t>(mean.cols()));
+    for (int i = 0; i < mean.cols(); ++i) order[static_cast<size_t>(i)] = i;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return mean(d, a) > mean(d, b); });
+    top[d][0] = order[0];
+    top[d][1] = order[1];
+    if (!(mean(d, order[0]) + mean(d, order[1]) > 0.8 * mean.row(d).sum())) return false;
+  }
+  for (int a : top[0])
+    for (int b : top[1])
+      if (a == b) return false;
+  return true;
+}
 
 void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimentConfig& c, const Schedule& schedule,
                             const std::vector<SeedResult>& seeds, const RunSummary& s) {
@@ -384,7 +403,8 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
     }
     o << "},\n \"rl_modules_used\": " << s.rl_modules_used << ", \"rl_modules_used_per_seed\": [";
     for (size_t i = 0; i < s.rl_modules_used_per_seed.size(); ++i) o << (i ? ", " : "") << s.rl_modules_used_per_seed[i];
-    o << "], \"seeds_with_distinct_modules\": " << s.seeds_with_distinct_modules << ",\n \"interference\": {";
+    o << "], \"seeds_with_distinct_modules\": " << s.seeds_with_distinct_modules
+      << ", \"seeds_forward_split_by_dynamics\": " << s.seeds_forward_split_by_dynamics << ",\n \"interference\": {";
     first = true;
     for (const auto& [nm, v] : s.interference) {
       o << (first ? "" : ", ") << '"' << nm << "\": {\"end_of_part1\": " << json_number(v.first)
@@ -396,10 +416,35 @@ void write_pendulum_outputs(const std::string& dir_name, const PendulumExperimen
       << ", \"wall_seconds\": " << json_number(s.wall_seconds) << ", \"control_steps\": " << s.control_steps
       << ", \"peak_rss_mb\": " << json_number(s.peak_rss_mb) << ", \"config\": \"" << c.source << "\"}\n";
   }
+  // Figure 8 (library runner only; see ValueFunctionPanel).
+  bool panels = false;
+  for (const auto& sd : seeds) panels = panels || !sd.value_panels.empty();
+  std::unique_ptr<AtomicFile> figure8;
+  if (panels) {
+    figure8 = std::make_unique<AtomicFile>(dir / "figure8.json");
+    auto& o = figure8->out();
+    o << "{\"task\": \"pendulum\", \"tau\": " << json_number(s.tau) << ", \"seeds\": [";
+    for (size_t i = 0; i < seeds.size(); ++i) {
+      o << (i ? "," : "") << "\n  {\"seed\": " << seeds[i].seed << ", \"panels\": [";
+      for (size_t j = 0; j < seeds[i].value_panels.size(); ++j) {
+        const auto& p = seeds[i].value_panels[j];
+        Eigen::MatrixXd path(static_cast<Eigen::Index>(p.trajectory.size()), 2);
+        for (size_t t = 0; t < p.trajectory.size(); ++t) path.row(static_cast<Eigen::Index>(t)) = p.trajectory[t].transpose();
+        o << (j ? "," : "") << "\n   {\"sub_environment\": \"" << sim::name(p.sub_environment) << "\", \"block\": " << p.block
+          << ", \"module\": \"" << module_letter(p.module) << "\", \"module_lambda\": " << json_number(p.module_lambda)
+          << ",\n    \"theta\": " << json_vector(Eigen::Map<const Eigen::VectorXd>(p.theta.data(), static_cast<Eigen::Index>(p.theta.size())))
+          << ",\n    \"theta_dot\": " << json_vector(Eigen::Map<const Eigen::VectorXd>(p.theta_dot.data(), static_cast<Eigen::Index>(p.theta_dot.size())))
+          << ",\n    \"value\": " << json_matrix(p.value) << ",\n    \"trajectory\": " << json_matrix(path) << "}";
+      }
+      o << "]}";
+    }
+    o << "\n]}\n";
+  }
   trials.commit();
   blocks.commit();
   modules.commit();
   summary.commit();
+  if (figure8) figure8->commit();
 }
 
 const std::map<std::string, PaperValue>& paper_table(const std::string& algorithm, double tau) {
