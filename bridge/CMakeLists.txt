@@ -35,7 +35,7 @@ add_custom_command(OUTPUT ${MOSAIC_TOPICS_HEADER}
   COMMENT "Generating mosaic/topics.hpp from idl/topics.yaml")
 add_custom_target(mosaic_msgs_neutral DEPENDS ${NEUTRAL_HEADERS} ${MOSAIC_TOPICS_HEADER})
 
-add_library(mosaic_bridge SHARED src/node.cpp src/qos.cpp)  # shared: one IntraProcess per process
+add_library(mosaic_bridge SHARED src/node.cpp src/qos.cpp src/security.cpp)  # shared: one IntraProcess per process
 add_dependencies(mosaic_bridge mosaic_msgs_neutral)
 target_include_directories(mosaic_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${GEN}/neutral)
 target_link_libraries(mosaic_bridge PUBLIC Threads::Threads ${CMAKE_DL_LIBS})

@@ -89,6 +89,32 @@ std::string loopback_config(const TransportConfig& c) {
   return xml;
 }
 
+/// The participant QoS of DDS Security (nullptr when it is off): Cyclone's
+/// builtin plugins by library name (Debian's libddsc finds them in its own
+/// plugin folder) and the credentials as file: URIs (dds_security_api_defs.h
+/// names the properties).
+dds_qos_t* security_qos(const SecurityConfig& s) {
+  if (!s.enabled()) return nullptr;
+  dds_qos_t* q = dds_create_qos();
+  const auto file = [](const std::string& path) { return "file:" + path; };
+  dds_qset_prop(q, "dds.sec.auth.library.path", "dds_security_auth");
+  dds_qset_prop(q, "dds.sec.auth.library.init", "init_authentication");
+  dds_qset_prop(q, "dds.sec.auth.library.finalize", "finalize_authentication");
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", file(s.identity_ca).c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", file(s.identity_certificate).c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", file(s.private_key).c_str());
+  dds_qset_prop(q, "dds.sec.access.library.path", "dds_security_ac");
+  dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
+  dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", file(s.permissions_ca).c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", file(s.governance).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", file(s.permissions).c_str());
+  dds_qset_prop(q, "dds.sec.crypto.library.path", "dds_security_crypto");
+  dds_qset_prop(q, "dds.sec.crypto.library.init", "init_crypto");
+  dds_qset_prop(q, "dds.sec.crypto.library.finalize", "finalize_crypto");
+  return q;
+}
+
 struct Callbacks {
   std::string topic;
   QosIncompatibleHandler incompatible;
@@ -339,9 +365,12 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
     *error = "unknown transport profile '" + config->profile + "' (expected loopback, unicast or lan)";
     return nullptr;
   }
-  const dds_entity_t pp = dds_create_participant(static_cast<dds_domainid_t>(config->domain_id), nullptr, nullptr);
+  dds_qos_t* pqos = security_qos(config->security);
+  const dds_entity_t pp = dds_create_participant(static_cast<dds_domainid_t>(config->domain_id), pqos, nullptr);
+  if (pqos) dds_delete_qos(pqos);
   if (pp < 0) {
-    *error = std::string("cannot create a participant: ") + dds_strretcode(pp);
+    *error = std::string("cannot create a participant: ") + dds_strretcode(pp) +
+             (config->security.enabled() ? " (DDS Security on: Cyclone's log on stderr names the credential it refused)" : "");
     if (counted_domain >= 0) {
       Domains& ds = domains();
       std::lock_guard<std::mutex> lock(ds.mutex);

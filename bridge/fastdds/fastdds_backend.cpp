@@ -405,6 +405,23 @@ void loopback_qos(const TransportConfig& c, dds::DomainParticipantQos& q) {
     }
 }
 
+/// DDS Security with Fast DDS's builtin plugins (built into Debian's
+/// libfastrtps 2.9): participant properties, the credentials as file:// URIs.
+void security_qos(const SecurityConfig& s, dds::DomainParticipantQos& q) {
+  if (!s.enabled()) return;
+  auto& p = q.properties().properties();
+  const auto file = [](const std::string& path) { return "file://" + path; };
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file(s.identity_ca));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(s.identity_certificate));
+  p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(s.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file(s.permissions_ca));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file(s.governance));
+  p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(s.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 /// Participant index for the loopback profile. Cyclone's automatic indices
 /// start at 0 and bind the wildcard address, Fast DDS binds 127.0.0.1: if both
 /// took the same index at the same moment, unicast discovery to that port
@@ -448,12 +465,14 @@ extern "C" mosaic::bridge::Backend* mosaic_bridge_create_backend(const mosaic::b
     }
   }
   q.name("mosaic");
+  mosaic::bridge::fastdds::security_qos(config->security, q);
   // Answer XTypes type lookup requests, so a dynamic tool can learn the type
   // of a live topic from its TypeIdentifier (see README, "Watching a run").
   q.wire_protocol().builtin.typelookup_config.use_server = true;
   fdds::DomainParticipant* p = factory->create_participant(config->domain_id, q);
   if (!p) {
-    *error = "cannot create a participant on domain " + std::to_string(config->domain_id);
+    *error = "cannot create a participant on domain " + std::to_string(config->domain_id) +
+             (config->security.enabled() ? " (DDS Security on: a credential was refused; Fast DDS logs which with its error log on)" : "");
     return nullptr;
   }
   return new FastBackend(p);

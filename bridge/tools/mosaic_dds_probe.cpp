@@ -1,7 +1,7 @@
 // mosaic_dds_probe: publishes or receives known State and Responsibility
 // samples through the bridge, to test a vendor pair end to end.
-//   mosaic_dds_probe pub|sub|ping|pong --dds VENDOR [--domain D] [--ns NS]
-//                    [--count N] [--qos PROFILE] [--timeout S]
+//   mosaic_dds_probe pub|sub|ping|pong|intrude --dds VENDOR [--domain D] [--ns NS]
+//                    [--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME]
 // pub waits for a reader, sends N samples of each type and waits until the
 // reader has acknowledged them (so reliable samples are not cut off); sub checks every
 // field of every sample and exits 0 once it has all of them. Incompatible QoS
@@ -9,6 +9,13 @@
 // ping/pong: a raw two-process round trip of a State sample (the size the
 // plant sends) over the bridge; ping prints the median round trip, the floor
 // of one lock-step hop (one way = half of it).
+// intrude: a participant that is not part of the run (issue 14): for every
+// State(k) it reads on rt/NS/state it publishes Action(k) with u = +10 [N m]
+// on rt/NS/action, until --timeout; then prints what it saw and did. With
+// --security DIR --identity NAME it joins with those credentials (e.g. the
+// outsider identity: authenticated, no permission to publish); a refused
+// Action writer is printed and it goes on reading. Exit 0 either way.
+// --security DIR --identity NAME: DDS Security for any mode (security.hpp).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -20,6 +27,7 @@
 #include <thread>
 
 #include "mosaic/bridge/node.hpp"
+#include "mosaic/bridge/security.hpp"
 #include "mosaic/msg/all.hpp"
 
 using namespace mosaic;
@@ -65,7 +73,7 @@ msg::Responsibility make_resp(int i) {
 
 [[noreturn]] void usage(const std::string& m) {
   std::cerr << "mosaic_dds_probe: " << m << "\nusage: mosaic_dds_probe pub|sub --dds VENDOR [--domain D] [--ns NS] "
-               "[--count N] [--qos PROFILE] [--timeout S]\n";
+               "[--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME]\n";
   std::exit(2);
 }
 
@@ -74,7 +82,7 @@ msg::Responsibility make_resp(int i) {
 int main(int argc, char** argv) {
   if (argc < 2) usage("say pub or sub");
   const std::string mode = argv[1];
-  std::string vendor, ns = "probe", qos_name = "control";
+  std::string vendor, ns = "probe", qos_name = "control", security, identity;
   int domain = 0, count = 20;
   double timeout = 20.0;
   for (int i = 2; i < argc; ++i) {
@@ -89,14 +97,18 @@ int main(int argc, char** argv) {
     else if (a == "--count") count = std::stoi(next());
     else if (a == "--qos") qos_name = next();
     else if (a == "--timeout") timeout = std::stod(next());
+    else if (a == "--security") security = next();
+    else if (a == "--identity") identity = next();
     else usage("unknown option '" + a + "'");
   }
-  if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong") usage("say pub, sub, ping or pong");
+  if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong" && mode != "intrude") usage("say pub, sub, ping, pong or intrude");
+  if (!security.empty() && identity.empty()) usage("--security needs --identity NAME");
   try {
     const auto qos = bridge::qos_profile(qos_name);
     if (!qos) usage("unknown QoS profile '" + qos_name + "'");
     bridge::TransportConfig tc;
     tc.domain_id = domain;
+    if (!security.empty()) tc.security = bridge::security_files(security, identity);
     auto backend = bridge::load_backend(bridge::select_vendor(vendor), tc);
     bridge::Node node(backend, ns, "probe_" + mode);
     std::atomic<bool> incompatible{false};
@@ -106,6 +118,37 @@ int main(int argc, char** argv) {
       incompatible = true;
     });
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    if (mode == "intrude") {
+      // The lock-step QoS of the run's topics (reliable, volatile, keep-all).
+      const auto lockstep = bridge::qos_profile("lockstep");
+      std::shared_ptr<bridge::Publisher<msg::Action>> action;
+      try {
+        action = node.create_publisher<msg::Action>("action", lockstep ? *lockstep : *qos);
+      } catch (const std::exception& e) {
+        std::printf("intruder: action writer refused: %s\n", e.what());
+      }
+      std::atomic<long> states{0}, written{0};
+      auto in = node.create_subscription<msg::State>("state", lockstep ? *lockstep : *qos, [&](const msg::State& s) {
+        ++states;
+        if (!action) return;
+        msg::Action a;
+        a.run_id = s.run_id;
+        a.step = s.step;
+        a.sim_time = s.sim_time;
+        a.u = {10.0};
+        action->publish(a);
+        ++written;
+      });
+      int most_writers = 0, most_readers = 0;
+      while (std::chrono::steady_clock::now() < deadline) {
+        node.executor().spin_some(20ms);
+        most_writers = std::max(most_writers, in->matched_writers());
+        if (action) most_readers = std::max(most_readers, action->matched_readers());
+      }
+      std::printf("intruder: states %ld, state writers matched %d, action readers matched %d, actions written %ld\n",
+                  states.load(), most_writers, most_readers, written.load());
+      return 0;
+    }
     if (mode == "ping" || mode == "pong") {
       const bool ping = mode == "ping";
       auto out = node.create_publisher<msg::State>(ping ? "ping" : "pong", *qos);

@@ -4,7 +4,9 @@
 //   mosaic_container --launch FILE --process NAME [options]
 //   mosaic_container --component PLUGIN[=NAME] ... --params FILE [options]
 // options: --dds fastdds|cyclonedds, --ns NS, --domain D, --quick, --seeds N,
-//          --first-seed N, --out DIR, --ready-timeout S, --executor single
+//          --first-seed N, --out DIR, --ready-timeout S, --executor single,
+//          --security DIR [--identity NAME] (DDS Security; NAME defaults to the
+//          process name, or the only component's name)
 // Exit status: 0 when every component finished, 1 when one failed (named on
 // stderr), 2 for bad input (unknown plug-in, missing library, duplicate
 // name, bad parameter), 130/143 after SIGINT/SIGTERM (stopped within 2 s).
@@ -28,6 +30,7 @@
 #include "run_options.hpp"
 #include "plugin_manifest.hpp"
 #include "start_barrier.hpp"
+#include "mosaic/bridge/security.hpp"
 
 using namespace mosaic;
 namespace fs = std::filesystem;
@@ -81,6 +84,7 @@ struct Spec {
 
 int main(int argc, char** argv) {
   std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single", config, algorithm;
+  std::string security, identity;  // DDS Security credentials folder and this participant's identity
   double tau = 0.0;
   int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 1;
   double ready_timeout = 60.0;
@@ -112,6 +116,8 @@ int main(int argc, char** argv) {
     else if (a == "--pipelines") pipelines = int_arg(a, next());
     else if (a == "--config") config = next();
     else if (a == "--algorithm") algorithm = next();
+    else if (a == "--security") security = next();
+    else if (a == "--identity") identity = next();
     else if (a == "--tau") {
       tau = double_arg(a, next());
       if (!(tau > 0.0)) fail(2, "--tau: must be > 0 [s]");
@@ -120,11 +126,14 @@ int main(int argc, char** argv) {
       std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... [--params FILE] [--qos FILE])\n"
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
-                   "       [--ready-timeout S] [--executor single|multi] [--threads N]\n"
+                   "       [--ready-timeout S] [--executor single|multi] [--threads N] [--security DIR [--identity NAME]]\n"
                    "  --executor multi: N worker threads (default: the cores) run the components'\n"
                    "  callbacks, each component's one at a time (single: all on the main thread)\n"
                    "  --pipelines J: J copies of the run (the recorder once), each on its share of\n"
-                   "  the seeds, in <ns>/p0 .. <ns>/p<J-1>; with --executor multi they run in parallel\n";
+                   "  the seeds, in <ns>/p0 .. <ns>/p<J-1>; with --executor multi they run in parallel\n"
+                   "  --security DIR: authentication, access control and encryption (DDS Security) with the\n"
+                   "  credentials of DIR/<identity> (launch_scripts/mosaic security make DIR); the identity\n"
+                   "  is the process name unless --identity names another\n";
       return 0;
     } else fail(2, "unknown option '" + a + "'");
   }
@@ -152,6 +161,8 @@ int main(int argc, char** argv) {
       install_qos_profiles(lf.qos);
       if (algorithm.empty()) algorithm = lf.algorithm;
       if (tau <= 0.0) tau = lf.tau;
+      if (security.empty()) security = lf.security;
+      if (identity.empty()) identity = process;
       for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
       for (const auto& q : lf.processes) launch_processes.push_back(q.name);
     } else {
@@ -204,6 +215,11 @@ int main(int argc, char** argv) {
   try {
     bridge::TransportConfig tc = transport;
     tc.domain_id = domain;
+    if (!security.empty()) {
+      if (identity.empty() && specs.size() == 1) identity = specs.front().name;
+      if (identity.empty()) fail(2, "--security: give --identity NAME (several components, no process name)");
+      tc.security = bridge::security_files(security, identity);
+    }
     backend = bridge::load_backend(bridge::select_vendor(dds), tc);
   } catch (const std::exception& e) {
     fail(2, e.what());
@@ -284,8 +300,8 @@ int main(int argc, char** argv) {
       executor_ptr->spin_some(std::chrono::milliseconds(10));  // delivers the barrier's samples
     }
   }
-  std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d\n", components.size(),
-               backend->vendor().c_str(), ns.c_str(), domain);
+  std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d%s\n", components.size(),
+               backend->vendor().c_str(), ns.c_str(), domain, security.empty() ? "" : (", DDS Security as '" + identity + "'").c_str());
   // A component is touched only on its node's strand: start, callbacks and
   // ticks never overlap, with one thread or many. Its state reaches this
   // thread through the flags below.

@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "mosaic/bridge/security.hpp"
 #include "mosaic/task/yaml_reader.hpp"
 
 namespace mosaic {
@@ -43,6 +44,11 @@ LaunchFile load_launch_file(const std::string& path) {
     if (!qos_file.empty()) {
       if (!std::filesystem::exists(resolve(qos_file))) run.fail("qos", "no such file '" + resolve(qos_file) + "'");
       lf.qos = load_qos_file(resolve(qos_file));
+    }
+    run.string("security", lf.security);
+    if (!lf.security.empty()) {
+      lf.security = resolve(lf.security);
+      if (const std::string problem = bridge::check_security_dir(lf.security); !problem.empty()) run.fail("security", problem);
     }
     bridge::QosOverrides run_overrides = lf.qos.overrides;
     if (run.has("qos_overrides")) run_overrides.merge(parse_qos_overrides(run.raw("qos_overrides"), path));

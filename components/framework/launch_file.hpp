@@ -11,6 +11,8 @@
 //     algorithm: flat            # for every component (else the experiment file's); --algorithm wins
 //     tau: 0.5                   # likewise; --tau wins
 //     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
+//     security: creds            # DDS Security credentials (launch_scripts/make_security), relative
+//                                #   to this file; --security wins; absent: no security
 //     qos_overrides:             # ROS 2 shape, for every component (qos_config.hpp)
 //       /pendulum/state: {publisher: {depth: 200}}
 //     transport:                 # or just the profile name: loopback | unicast | lan
@@ -58,6 +60,7 @@ struct LaunchFile {
   double tau = 0.0;                   // run.tau (0: the experiment file's)
   int domain_id = 0;
   bool intra_process = true;
+  std::string security;               // run.security, resolved ("" : off unless --security)
   std::vector<LaunchProcess> processes;
   const LaunchProcess* find(const std::string& name) const;
 };

@@ -5,6 +5,7 @@
 //   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
 //                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
 //                 [--algorithm A] [--tau T] [--config FILE] [--pipelines J] [--executor E] [--threads N]
+//                 [--security DIR]
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -92,8 +93,10 @@ int main(int argc, char** argv) {
     std::cout << "usage: mosaic launch FILE.yaml [--dds fastdds|cyclonedds] [--seeds N] [--quick] [--out DIR]\n"
                  "                            [--first-seed N] [--domain D] [--ns NS] [--ready-timeout S]\n"
                  "                            [--algorithm A] [--tau T] [--config FILE] [--pipelines J]\n"
-                 "                            [--executor single|multi] [--threads N]\n"
-                 "Several runs can share a machine: give each its own --domain (or --ns).\n";
+                 "                            [--executor single|multi] [--threads N] [--security DIR]\n"
+                 "Several runs can share a machine: give each its own --domain (or --ns).\n"
+                 "--security DIR (or run.security): DDS Security, each process as the identity of its name\n"
+                 "(credentials: launch_scripts/mosaic security make DIR).\n";
     return argc < 2 ? 2 : 0;
   }
   const std::string file = argv[1];
@@ -104,6 +107,10 @@ int main(int argc, char** argv) {
     const bool takes_value = run_option_takes_value(a);
     if (!takes_value && a != "--quick") {
       std::cerr << "mosaic launch: unknown option '" << a << "'\n";
+      return 2;
+    }
+    if (a == "--identity") {
+      std::cerr << "mosaic launch: --identity: each process runs as the identity of its name; give --identity to mosaic_container\n";
       return 2;
     }
     pass.push_back(a);

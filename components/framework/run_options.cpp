@@ -9,6 +9,8 @@
 
 #include <unistd.h>
 
+#include "mosaic/bridge/security.hpp"
+
 namespace mosaic {
 
 namespace {
@@ -38,7 +40,7 @@ std::string positive_finite(const std::string& option, const std::string& v, dou
 bool run_option_takes_value(const std::string& a) {
   return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
          a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
-         a == "--executor" || a == "--threads";
+         a == "--executor" || a == "--threads" || a == "--security" || a == "--identity";
 }
 
 std::string check_run_option(const std::string& a, const std::string& v) {
@@ -54,6 +56,11 @@ std::string check_run_option(const std::string& a, const std::string& v) {
   if (a == "--algorithm" && v != "mosaic-mr" && v != "flat" && v != "mmrl")
     return a + ": expected mosaic-mr, flat or mmrl, got '" + v + "'";
   if ((a == "--out" || a == "--config" || a == "--ns") && v.empty()) return a + ": must not be empty";
+  if (a == "--security") {
+    if (const std::string problem = bridge::check_security_dir(v); !problem.empty()) return a + ": " + problem;
+  }
+  if (a == "--identity" && (v.empty() || v.find('/') != std::string::npos))
+    return a + ": expected a name (a folder of the --security folder), got '" + v + "'";
   if (a == "--config") {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(v, ec)) return a + ": " + v + " is not a readable file";

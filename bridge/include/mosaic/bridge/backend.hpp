@@ -16,6 +16,17 @@
 
 namespace mosaic::bridge {
 
+/// DDS Security of one participant with the vendors' builtin plugins
+/// (authentication PKI-DH, access control Permissions, crypto AES-GCM-GMAC):
+/// absolute paths of the PEM files and the S/MIME-signed documents (made by
+/// launch_scripts/make_security; see bridge/include/mosaic/bridge/security.hpp).
+/// Off when identity_certificate is empty: the participant is exactly as without it.
+struct SecurityConfig {
+  std::string identity_ca, identity_certificate, private_key;
+  std::string permissions_ca, governance, permissions;
+  bool enabled() const { return !identity_certificate.empty(); }
+};
+
 /// Discovery and transport of one participant (from the launch YAML).
 struct TransportConfig {
   int domain_id = 0;
@@ -28,6 +39,8 @@ struct TransportConfig {
   /// Use the vendor's own file (CYCLONEDDS_URI / FASTRTPS_DEFAULT_PROFILES_FILE)
   /// instead of the settings above when that variable is set.
   bool honour_vendor_environment = true;
+  /// Authentication, access control and encryption (off by default).
+  SecurityConfig security;
   /// loopback and unicast: discovery by unicast to `peers` on `interfaces` only.
   bool unicast() const { return profile == "loopback" || profile == "unicast"; }
 };
