@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "launch_file.hpp"
+#include "mosaic/bridge/node.hpp"
 #include "run_options.hpp"
 
 extern char** environ;
@@ -133,6 +134,42 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << e.what() << '\n';
     return 2;
+  }
+  // DDS Security across vendors: Cyclone DDS 0.10 fails to answer Fast DDS
+  // 2.9's authentication handshake ("Begin handshake reply failed: Failed to
+  // convert octet sequence to ASN1 integer"; cyclonedds#701, #1547,
+  // Fast-DDS#3259), with EC and RSA identities alike. Which pairs of
+  // participants meet it depends on their GUIDs: measured here, the shipped
+  // mixed-vendor file (plant on Fast DDS) authenticated in 8 of 8 runs, the
+  // same layout with the vendors swapped in 0 of 8, and a stalled run waits
+  // for its ready timeout. So a secure run is refused unless every process
+  // uses one vendor (README "DDS Security").
+  {
+    std::string security = lf.security, dds_flag;
+    for (size_t i = 0; i + 1 < pass.size(); ++i) {
+      if (pass[i] == "--security") security = pass[i + 1];
+      if (pass[i] == "--dds") dds_flag = pass[i + 1];
+    }
+    if (!security.empty() && dds_flag.empty()) {
+      std::string first, other;
+      for (const auto& p : lf.processes) {
+        std::string v = p.dds.empty() ? lf.dds : p.dds;
+        try {
+          v = bridge::select_vendor(v);
+        } catch (const std::exception& e) {
+          std::cerr << "mosaic launch: " << e.what() << '\n';
+          return 2;
+        }
+        if (first.empty()) first = p.name + " on " + v;
+        else if (first.substr(first.rfind(' ') + 1) != v && other.empty()) other = p.name + " on " + v;
+      }
+      if (!other.empty()) {
+        std::cerr << "mosaic launch: --security with mixed vendors (" << first << ", " << other
+                  << ") is refused: Cyclone DDS 0.10 cannot answer Fast DDS 2.9's authentication handshake "
+                     "(cyclonedds#1547, Fast-DDS#3259); give --dds to run every process on one vendor\n";
+        return 2;
+      }
+    }
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
