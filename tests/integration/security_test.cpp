@@ -21,6 +21,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -200,6 +202,17 @@ std::string capture_run(const std::string& name, const std::string& extra, int d
   return bytes;
 }
 
+/// Packets in a pcap file's bytes (24-byte file header; each record a 16-byte header, its length at offset 8).
+size_t packets(const std::string& pcap) {
+  size_t n = 0;
+  for (size_t at = 24; at + 16 <= pcap.size(); ++n) {
+    uint32_t len = 0;
+    std::memcpy(&len, pcap.data() + at + 8, 4);
+    at += 16 + len;
+  }
+  return n;
+}
+
 size_t count(const std::string& haystack, const std::string& needle) {
   size_t n = 0;
   for (size_t at = haystack.find(needle); at != std::string::npos; at = haystack.find(needle, at + 1)) ++n;
@@ -223,11 +236,11 @@ TEST(Security, NoPlaintextSampleOrTopicNameOnTheWire) {
   const std::string run_id("\x09\x00\x00\x00pendulum\x00", 13);
   for (const std::string vendor : {"cyclonedds", "fastdds"}) {
     const std::string plain = capture_run("plain-" + vendor, "--dds " + vendor, 96);
-    ASSERT_GT(plain.size(), 1000u) << vendor;
+    ASSERT_EQ(packets(plain), 20000u) << vendor;  // all of them: the run was under way, not only starting
     EXPECT_NE(plain.find(run_id), std::string::npos) << vendor << ": the plain run's State samples were not found";
     EXPECT_GT(count(plain, ns()), count(plain, "<topic>rt/" + ns())) << vendor << ": the plain run's topic names were not found";
     const std::string secure = capture_run("secure-" + vendor, "--dds " + vendor + " --security " + credentials("ec").string(), 97);
-    ASSERT_GT(secure.size(), 1000u) << vendor;
+    ASSERT_EQ(packets(secure), 20000u) << vendor;
     EXPECT_EQ(secure.find(run_id), std::string::npos) << vendor << ": a State sample in plaintext";
     EXPECT_EQ(count(secure, ns()), count(secure, "<topic>rt/" + ns())) << vendor << ": the namespace in plaintext outside the permissions";
     EXPECT_GT(count(secure, "<topic>rt/" + ns()), 0u) << vendor << ": no handshake captured";
