@@ -13,7 +13,8 @@
 //    plain run's packets and in none of the secure run's (skipped with a
 //    message when not root or tshark is missing);
 //  - a secure mixed-vendor launch is refused with one line naming the reason;
-//  - one of the runs takes its credentials from the launch file's run.security.
+//  - one of the runs takes its credentials from the launch file's run.security;
+//  - a process whose identity the folder lacks stops naming the file.
 // Each test has its own domain (90-97) and namespace, and ends every process it starts.
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -265,4 +266,20 @@ TEST(Security, ASecureMixedVendorLaunchIsRefusedNamingTheReason) {
   EXPECT_EQ(std::count(got.begin(), got.end(), '\n'), 1) << got;
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain 92"), 0);
+}
+
+// A process whose identity the credentials do not have stops before it
+// makes a participant, naming the file it looked for (exit 2, one line).
+TEST(Security, AProcessWithoutAnIdentityIsRefusedNamingTheFile) {
+  const fs::path out = temp("no-identity");
+  const std::string log = (out / "container.log").string();
+  const std::string creds = credentials("ec").string();
+  const int rc = sh("timeout 30 " + std::string(MOSAIC_CONTAINER_BIN) + " --launch " + kSource +
+                    "/launch_scripts/pendulum_single_process.yaml --process all --security " + creds +
+                    " --quick --seeds 1 --domain 92 --out " + out.string() + " > " + log + " 2>&1");
+  const std::string got = slurp(log);
+  EXPECT_EQ(rc, 2) << got;
+  EXPECT_EQ(got, "mosaic_container: security: " + creds + "/all/cert.pem is not a readable file (no identity 'all' in " + creds +
+                     ": make_security makes one per process name)\n");
+  EXPECT_FALSE(fs::exists(out / "trials.csv"));
 }
