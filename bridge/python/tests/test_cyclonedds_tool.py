@@ -5,6 +5,8 @@ type name on both vendors; `cyclonedds typeof` prints the responsibility
 topic's type on the Cyclone backend, learned from the XTypes type
 information Cyclone announces. (Fast DDS 2.9: see the README, "Watching a
 run": its type information is off by default because Cyclone rejects it.)
+Against a run with DDS Security the tool, having no credentials, lists none
+of the run's topics, on both vendors.
 """
 import subprocess
 import sys
@@ -69,3 +71,29 @@ def test_typeof_prints_the_responsibility_type_on_cyclone(children, tmp_path):
     for field in ("string run_id;", "unsigned long long step;", "double sim_time;", "string layer;",
                   "sequence<string> module_ids;", "sequence<double> responsibility;", "sequence<double> next_prior;"):
         assert field in idl, field + "\n" + r.stdout
+
+
+@pytest.mark.parametrize("vendor,domain", [("cyclonedds", 67), ("fastdds", 68)])
+def test_ls_sees_no_topic_of_a_secure_run(children, tmp_path, vendor, domain):
+    """A run with DDS Security (README "DDS Security"): the tool, a participant
+    without credentials, lists none of its topics (the test above is the
+    control: the same tool lists every topic of a plain run)."""
+    import os
+
+    ns = "pendulum_ls%d" % os.getpid()
+    creds = tmp_path / "creds"
+    made = subprocess.run(["/usr/bin/python3", str(SOURCE / "launch_scripts" / "make_security"), str(creds), "--ns", ns,
+                           "--launch", str(SOURCE / "launch_scripts" / "pendulum_distributed.yaml")],
+                          capture_output=True, text=True, timeout=60)
+    assert made.returncode == 0, made.stdout + made.stderr
+    run = children.start([BIN / "mosaic_launch", SOURCE / "launch_scripts" / "pendulum_distributed.yaml", "--dds", vendor,
+                          "--domain", domain, "--ns", ns, "--seeds", 1, "--security", creds, "--out", tmp_path / "run"],
+                         tmp_path / "run.log")
+    end = time.monotonic() + 60
+    while (tmp_path / "run.log").read_text().count("ready on") < 4:  # every process authenticated and started
+        assert run.poll() is None and time.monotonic() < end, (tmp_path / "run.log").read_text()
+        time.sleep(0.1)
+    r = tool("ls", "--id", domain, "-r", 3)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "rt/" + ns not in r.stdout, r.stdout
+    assert run.poll() is None, (tmp_path / "run.log").read_text()  # the run was there all along
