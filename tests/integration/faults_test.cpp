@@ -86,7 +86,7 @@ void clean_up(int domain) {
 }  // namespace
 
 TEST(Faults, ALearnerStoppedPastItsLeaseRejoinsAndTheBytesDoNotChange) {
-  const int domain = 91;
+  const int domain = 81;
   const fs::path out = temp("stopped");
   const std::string log = (out / "launch.log").string();
   const fs::path ref = out / "library";
@@ -120,7 +120,7 @@ TEST(Faults, ALearnerStoppedPastItsLeaseRejoinsAndTheBytesDoNotChange) {
 }
 
 TEST(Faults, AFrozenLearnerEndsTheRunAfterKMissedDeadlinesInARow) {
-  const int domain = 92;
+  const int domain = 82;
   const fs::path out = temp("frozen");
   const std::string log = (out / "launch.log").string();
   const fs::path file = variant(out, "{action_deadline: 0.2, deadline_misses_to_fail: 5}");
@@ -145,7 +145,7 @@ TEST(Faults, AFrozenLearnerEndsTheRunAfterKMissedDeadlinesInARow) {
 }
 
 TEST(Faults, ContainersEndWhenTheirLauncherIsKilled) {
-  const int domain = 93;
+  const int domain = 83;
   const fs::path out = temp("orphans");
   const std::string log = (out / "launch.log").string();
   const std::string cmd = std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_distributed.yaml --seeds 1 --domain " +
@@ -163,7 +163,7 @@ TEST(Faults, ContainersEndWhenTheirLauncherIsKilled) {
 }
 
 TEST(Isolation, ASecondRunInTheSameNamespaceIsRefusedAndTheFirstIsUnharmed) {
-  const int domain = 94;
+  const int domain = 84;
   const fs::path out = temp("second");
   const std::string log_a = (out / "a.log").string(), log_b = (out / "b.log").string();
   const fs::path ref = out / "library";
@@ -191,7 +191,7 @@ TEST(Isolation, ASecondRunInTheSameNamespaceIsRefusedAndTheFirstIsUnharmed) {
 TEST(Isolation, AStrangerAnsweringEveryStateEndsTheRunInsteadOfChangingIt) {
   // The stranger copies the run id from the State it reads, so only the
   // second, different answer for a step gives it away (AnswerCheck).
-  const int domain = 95;
+  const int domain = 85;
   const fs::path out = temp("stranger");
   const std::string log = (out / "launch.log").string();
   int rc = -1;
@@ -199,7 +199,7 @@ TEST(Isolation, AStrangerAnsweringEveryStateEndsTheRunInsteadOfChangingIt) {
     rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_distributed.yaml --quick --seeds 2 --domain " +
             std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
   });
-  const std::string probe = std::string(MOSAIC_DDS_PROBE) + " stranger --dds cyclonedds --qos lockstep --timeout 40 --domain " +
+  const std::string probe = std::string(MOSAIC_DDS_PROBE) + " intrude --dds cyclonedds --timeout 40 --domain " +
                             std::to_string(domain) + " --ns " + ns() + " > " + (out / "stranger.log").string() + " 2>&1";
   std::thread stranger([&] { sh(probe); });
   launcher.join();
