@@ -101,7 +101,7 @@ TEST(LockStep, MixedVendorMatchesTheLibraryRunner) { expect_identical_launch("pe
 TEST(LockStep, KillingTheArbiterEndsTheRunNamingIt) {
   const fs::path out = temp("killed");
   const std::string log = (out / "launch.log").string();
-  const std::string cmd = std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/tests/integration/pendulum_killed.yaml --domain 45 --seeds 1 --out " +
+  const std::string cmd = std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/tests/integration/pendulum_killed.yaml --domain 45 --ns killed_t" + std::to_string(getpid()) + " --seeds 1 --out " +
                           out.string() + " > " + log + " 2>&1";
   std::thread launcher([&] { EXPECT_NE(sh("timeout 120 " + cmd), 0); });
   // Wait until the run is under way, then kill the arbiter's container.
@@ -168,7 +168,7 @@ TEST(LockStep, PipelinesOnAMultiThreadedExecutorMatchTheLibraryRunner) {
   const std::string log = (out / "run.log").string();
   ASSERT_EQ(sh("timeout 120 " + std::string(MOSAIC_CONTAINER_BIN) + " --launch " + kSource +
                "/launch_scripts/pendulum_single_process.yaml --process all --quick --seeds 3 --pipelines 2 --executor multi "
-               "--threads 2 --domain 48 --out " + out.string() + " > " + log + " 2>&1"), 0) << slurp(log);
+               "--threads 2 --domain 48 --ns pipelines_t" + std::to_string(getpid()) + " --out " + out.string() + " > " + log + " 2>&1"), 0) << slurp(log);
   expect_same_files(ref, out);
 }
 
@@ -213,7 +213,8 @@ TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
     const fs::path out = temp("walker-" + std::to_string(c.domain));
     const std::string log = (out / "launch.log").string();
     ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/" + c.file +
-                 " --quick --seeds 2 --domain " + std::to_string(c.domain) + " --out " + out.string() + " " + c.extra + " > " +
+                 " --quick --seeds 2 --domain " + std::to_string(c.domain) + " --ns walker_t" + std::to_string(getpid()) +
+                 " --out " + out.string() + " " + c.extra + " > " +
                  log + " 2>&1"),
               0)
         << slurp(log);

@@ -52,8 +52,11 @@ const std::string& reference() {
 void expect_identical_launch(const std::string& file, const std::string& extra, int domain) {
   const fs::path out = temp("launch-" + std::to_string(domain));
   const std::string log = (out / "launch.log").string();
+  // A namespace of this process's own: the same test of another checkout on
+  // this machine (same domain) must not share the run's topics.
   const int rc = sh("timeout 200 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kDir + "/" + file + " --domain " +
-                    std::to_string(domain) + " --out " + out.string() + " " + extra + " > " + log + " 2>&1");
+                    std::to_string(domain) + " --ns point_mass_t" + std::to_string(getpid()) + " --out " + out.string() + " " + extra +
+                    " > " + log + " 2>&1");
   ASSERT_EQ(rc, 0) << slurp(log);
   ASSERT_FALSE(reference().empty());
   EXPECT_EQ(slurp(out / "trials.csv"), reference()) << file << " " << extra << " differs from mosaic_point_mass";

@@ -56,9 +56,12 @@ def test_python_plant_equals_the_cpp_plant_byte_for_byte(children, tmp_path):
     ref = tmp_path / "reference"
     subprocess.run([os.environ.get("POINT_MASS_BIN", BIN / "mosaic_point_mass"), "--config", config, "--out", ref],
                    check=True, capture_output=True, timeout=120)
+    # A namespace of this process's own (another checkout's test may run on the same domain);
+    # the run id stays the launch file's, "point_mass", as for any container started by hand.
+    ns = f"point_mass_t{os.getpid()}"
     learners = children([BIN / "mosaic_container", "--launch", HERE / "point_mass_learners.yaml", "--process", "learners",
-                         "--domain", DOMAIN], tmp_path / "learners.log")
-    plant = children([sys.executable, HERE / "python_plant.py", "--config", config, "--domain", DOMAIN,
+                         "--domain", DOMAIN, "--ns", ns], tmp_path / "learners.log")
+    plant = children([sys.executable, HERE / "python_plant.py", "--config", config, "--domain", DOMAIN, "--namespace", ns,
                       "--out", tmp_path / "python"], tmp_path / "plant.log")
     try:
         rc = plant.wait(240)
