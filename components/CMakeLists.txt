@@ -32,7 +32,8 @@ add_library(mosaic_task_support STATIC
   task/src/yaml_reader.cpp
   task/src/experiment_io.cpp
   task/src/pretraining_data.cpp
-  task/src/modules_file.cpp)
+  task/src/modules_file.cpp
+  task/src/checkpoint.cpp)
 target_include_directories(mosaic_task_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/task/include)
 target_link_libraries(mosaic_task_support PUBLIC mosaic_core yaml-cpp)
 
@@ -49,7 +50,8 @@ add_library(mosaic_framework SHARED
   framework/run_options.cpp
   framework/launch_file.cpp
   framework/qos_config.cpp
-  framework/start_barrier.cpp)
+  framework/start_barrier.cpp
+  framework/checkpoints.cpp)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_task_support PRIVATE ${CMAKE_DL_LIBS})
 

@@ -6,7 +6,8 @@ add_library(mosaic_task_pendulum STATIC
   pendulum_config.cpp
   pendulum_experiment.cpp
   pendulum_results.cpp
-  pendulum_agents.cpp)
+  pendulum_agents.cpp
+  pendulum_checkpoint.cpp)
 target_include_directories(mosaic_task_pendulum PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mosaic_task_pendulum PUBLIC mosaic_task_support)
 

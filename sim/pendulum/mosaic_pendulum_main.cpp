@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "mosaic/task/cli_args.hpp"
+#include "pendulum_checkpoint.hpp"
 #include "pendulum_results.hpp"
 
 using namespace mosaic;
@@ -40,6 +41,11 @@ options:
   --quick              short schedule and pretraining for smoke tests
   --study              the paper's full comparison: mosaic-mr, flat and mmrl
                        at tau 1, and mosaic-mr at tau 0.5 (Section 3.4)
+  --checkpoint-every N write each seed's checkpoint every N blocks (and after
+                       its last) into OUT/checkpoints (default 1; 0: none)
+  --resume DIR         continue the run in DIR (its --out) from each seed's last
+                       checkpoint, with the options it was started with; the
+                       outputs are those of an uninterrupted run
   -h, --help           this text
 exit status: 0 success, 1 a run failed (e.g. a non-finite state), 2 bad input
 )";
@@ -67,11 +73,28 @@ struct RunOutcome {
   RunSummary summary;
 };
 
-RunSummary run(const PendulumExperimentConfig& base, const RunSpec& spec, bool quick, int jobs) {
+struct CheckpointOptions {
+  std::string config_path;
+  int every = 1;
+  bool resume = false;
+};
+
+RunSummary run(const PendulumExperimentConfig& base, const RunSpec& spec, bool quick, int jobs, const CheckpointOptions& co) {
   PendulumExperimentConfig c = base;
   c.agent.algorithm = spec.algorithm;
   c.agent.rl.tau = spec.tau;
   c.propagate();
+  SeedCheckpointing ck;
+  ck.dir = (spec.out / "checkpoints").string();
+  ck.every = co.every;
+  ck.resume = co.resume;
+  try {
+    ck.key = pendulum_checkpoint_key(co.config_path, spec.algorithm, spec.tau, quick);
+    if (ck.every > 0) std::filesystem::create_directories(ck.dir);
+  } catch (const std::exception& e) {
+    std::cerr << "mosaic run pendulum: " << ck.dir << ": " << e.what() << '\n';
+    std::exit(2);
+  }
   const Schedule& schedule = quick ? c.quick_schedule : c.schedule;
   const PretrainingParams& pre = quick ? c.quick_pretraining : c.pretraining;
   std::vector<SeedResult> results(c.seeds);
@@ -85,7 +108,8 @@ RunSummary run(const PendulumExperimentConfig& base, const RunSpec& spec, bool q
     pool.emplace_back([&] {
       for (int i; (i = next.fetch_add(1)) < c.seeds;) {
         try {
-          results[i] = run_pendulum_seed(c, schedule, pre, c.first_seed + i, &blocks_done);
+          results[i] = run_pendulum_seed(c, schedule, pre, c.first_seed + i, &blocks_done,
+                                         ck.every > 0 || ck.resume ? &ck : nullptr);
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(error_mutex);
           if (!error) error = e.what();
@@ -172,6 +196,8 @@ int main(int argc, char** argv) {
   std::optional<int> seeds;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool quick = false, study = false;
+  CheckpointOptions checkpoints;
+  std::optional<std::string> resume, out_arg;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> std::string {
@@ -186,11 +212,24 @@ int main(int argc, char** argv) {
     else if (a == "--tau") tau = parse_positive(a, value());
     else if (a == "--seeds") seeds = parse_int(a, value(), 1);
     else if (a == "--jobs") jobs = parse_int(a, value(), 1);
-    else if (a == "--out") out = value();
+    else if (a == "--out") out_arg = value();
+    else if (a == "--checkpoint-every") checkpoints.every = parse_int(a, value(), 0);
+    else if (a == "--resume") resume = value();
     else if (a == "--quick") quick = true;
     else if (a == "--study") study = true;
     else usage_error("unknown option '" + a + "'");
   }
+  if (resume) {
+    if (out_arg && std::filesystem::path(*out_arg) != std::filesystem::path(*resume))
+      usage_error("--resume " + *resume + " continues the run in that folder; drop --out or give the same folder");
+    std::error_code ec;
+    if (!std::filesystem::is_directory(*resume, ec)) usage_error("--resume " + *resume + ": no such folder");
+    out = *resume;
+    checkpoints.resume = true;
+  } else if (out_arg) {
+    out = *out_arg;
+  }
+  checkpoints.config_path = config_path;
   PendulumExperimentConfig config;
   if (!config_path.empty()) {
     try {
@@ -227,7 +266,7 @@ int main(int argc, char** argv) {
     check_output_dir(s.out);
   }
   std::vector<RunOutcome> outcomes;
-  for (const auto& s : specs) outcomes.push_back({s, run(config, s, quick, jobs)});
+  for (const auto& s : specs) outcomes.push_back({s, run(config, s, quick, jobs, checkpoints)});
   print_tables(outcomes);
   return 0;
 }

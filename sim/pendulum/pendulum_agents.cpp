@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include "mosaic/task/checkpoint.hpp"
+
 namespace mosaic {
 
 const char* name(Algorithm a) {
@@ -41,6 +43,25 @@ class MosaicMrAgent final : public PendulumAgent {
   const Eigen::VectorXd& rl_responsibility() const override { return learner_.rl_responsibility(); }
   const Eigen::VectorXd& td_errors() const override { return learner_.td_errors(); }
   const RLModuleBank& rl() const override { return static_cast<const NgnetValueModules&>(learner_.rl()).bank(); }
+  void save_learned(Checkpoint& c) const override {
+    put_bank(c, "agent.reward", learner_.reward().bank());
+    put_bank(c, "agent.forward", learner_.forward().bank());
+    put_value_modules(c, "agent.rl", learner_.rl());
+    put_arbiter(c, "agent.arbiter", learner_.arbiter());
+  }
+  void restore_learned(const Checkpoint& c) override {
+    // Stage the banks and the arbiter on copies; the value modules check
+    // every module before changing one. Nothing changes unless all fit.
+    LocalModelBank reward = learner_.reward().bank(), forward = learner_.forward().bank();
+    Arbiter arbiter = learner_.arbiter();
+    restore_bank(c, "agent.reward", reward);
+    restore_bank(c, "agent.forward", forward);
+    restore_arbiter(c, "agent.arbiter", arbiter);
+    restore_value_modules(c, "agent.rl", learner_.rl_for_restore());
+    learner_.reward_for_restore().bank_for_test() = std::move(reward);
+    learner_.forward_for_restore().bank_for_test() = std::move(forward);
+    learner_.arbiter_for_restore() = std::move(arbiter);
+  }
 
  private:
   MosaicMrLearner learner_;
@@ -68,6 +89,16 @@ class FlatAgent final : public PendulumAgent {
   const Eigen::VectorXd& rl_responsibility() const override { return one_; }
   const Eigen::VectorXd& td_errors() const override { return rl_.last_td_errors(); }
   const RLModuleBank& rl() const override { return rl_; }
+  void save_learned(Checkpoint& c) const override { put_model(c, "agent.rl", rl_.model()); }
+  void restore_learned(const Checkpoint& c) override { restore_rl(c, rl_); }
+
+  static void restore_rl(const Checkpoint& c, RLModuleBank& rl) {
+    try {
+      rl.set_model(get_model(c, "agent.rl"));  // checks every module before it changes one
+    } catch (const std::invalid_argument& e) {
+      c.fail(std::string("'agent.rl': ") + e.what());
+    }
+  }
 
   static RLModuleBankParams with_modules(RLModuleBankParams p, int k) {
     p.modules = k;
@@ -113,6 +144,16 @@ class MmrlAgent final : public PendulumAgent {
   const Eigen::VectorXd& rl_responsibility() const override { return lambda_; }
   const Eigen::VectorXd& td_errors() const override { return rl_.last_td_errors(); }
   const RLModuleBank& rl() const override { return rl_; }
+  void save_learned(Checkpoint& c) const override {
+    put_bank(c, "agent.forward", forward_.bank());
+    put_model(c, "agent.rl", rl_.model());
+  }
+  void restore_learned(const Checkpoint& c) override {
+    LocalModelBank forward = forward_.bank();
+    restore_bank(c, "agent.forward", forward);
+    FlatAgent::restore_rl(c, rl_);
+    forward_.bank_for_test() = std::move(forward);
+  }
 
  private:
   double dt_;

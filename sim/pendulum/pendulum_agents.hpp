@@ -19,6 +19,8 @@
 
 namespace mosaic {
 
+class Checkpoint;
+
 /// The pendulum's learners see the core's Observation (x = [theta, theta_dot],
 /// u = [T]).
 using AgentObservation = Observation;
@@ -41,6 +43,13 @@ class PendulumAgent {
   /// TD error of each RL module for the last transition (Eq 20 / 18).
   virtual const Eigen::VectorXd& td_errors() const = 0;
   virtual const RLModuleBank& rl() const = 0;
+  /// The learned state as a whole (every bank's model, the arbiter's counts and
+  /// E^c), for checkpoints at a trial boundary: restored into an agent built
+  /// the same way, the run continues bit for bit. restore_learned throws
+  /// CheckpointError (mosaic/task/checkpoint.hpp) when a part does not fit;
+  /// each part is checked before it is changed.
+  virtual void save_learned(Checkpoint& c) const = 0;
+  virtual void restore_learned(const Checkpoint& c) = 0;
 };
 
 /// Everything an agent is built from. The reward and forward banks come

@@ -1,9 +1,12 @@
 #include "pendulum_experiment.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <optional>
 #include <string>
 
 #include "mosaic/task/pretraining_data.hpp"
+#include "pendulum_checkpoint.hpp"
 
 namespace mosaic {
 
@@ -78,14 +81,27 @@ PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& c, c
 }
 
 SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& schedule,
-                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done) {
+                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done,
+                             const SeedCheckpointing* checkpoints) {
   SeedResult result;
   result.seed = seed;
   std::mt19937_64 pretrain_rng = seed_stream(seed, 1), agent_rng = seed_stream(seed, 2), plant_rng = seed_stream(seed, 3);
-  try {
-    result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
-  } catch (const NonFiniteState& e) {
-    throw NonFiniteState("seed " + std::to_string(seed) + ", " + e.what());
+  // Resuming: the seed's last checkpoint, read and checked whole before anything is used.
+  std::optional<Checkpoint> resumed;
+  const CheckpointHeader expected{"pendulum", checkpoints ? checkpoints->key : "", "seed", seed, 0};
+  if (checkpoints && checkpoints->resume && std::filesystem::exists(seed_checkpoint_path(checkpoints->dir, seed))) {
+    resumed = read_checkpoint(seed_checkpoint_path(checkpoints->dir, seed), expected);
+    if (resumed->header.block > schedule.blocks())
+      resumed->fail("block " + std::to_string(resumed->header.block) + " is beyond this schedule's " + std::to_string(schedule.blocks()));
+    result.modules = PretrainedModules{RewardModuleBank(pendulum_state_space(), 1, c.reward),
+                                       ForwardModuleBank(pendulum_state_space(), 1, c.forward), {}, {}, 0.0, 0.0, 0};
+    restore_pretrained(*resumed, result.modules);  // Section 3.1 is not run again
+  } else {
+    try {
+      result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
+    } catch (const NonFiniteState& e) {
+      throw NonFiniteState("seed " + std::to_string(seed) + ", " + e.what());
+    }
   }
   auto agent = make_pendulum_agent(c.agent, result.modules.reward, result.modules.forward, agent_rng);
   const sim::Pendulum plant(c.plant);
@@ -93,8 +109,54 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
   const int K = agent->rl_modules();
   const OverRotationTerminal terminal = over_rotation_terminal(c.task, c.plant.dt);
   result.trials.reserve(static_cast<size_t>(schedule.blocks()) * schedule.trials_per_block);
+  int first_block = 1;
+  AppendLog trial_log;
+  if (resumed) {
+    const Checkpoint& ck = *resumed;
+    const long long trials = ck.integer("trials");
+    if (trials != static_cast<long long>(ck.header.block) * schedule.trials_per_block)
+      ck.fail(std::to_string(trials) + " trials for " + std::to_string(ck.header.block) + " blocks of " +
+              std::to_string(schedule.trials_per_block));
+    const std::string log_path = seed_trials_path(checkpoints->dir, seed);
+    const auto bytes = static_cast<std::uint64_t>(ck.integer("trials_bytes")), hash = static_cast<std::uint64_t>(ck.integer("trials_hash"));
+    const auto rows = parse_rows(read_log_prefix(log_path, bytes, hash), log_path, trial_row_width(K));
+    if (static_cast<long long>(rows.size()) != trials)
+      ck.fail(log_path + " holds " + std::to_string(rows.size()) + " trials, the checkpoint " + std::to_string(trials));
+    for (size_t i = 0; i < rows.size(); ++i) {
+      result.trials.push_back(trial_from_row(rows[i], K, log_path, i));
+      if (result.trials.back().seed != seed) ck.fail(log_path + ": row " + std::to_string(i + 1) + " is not of seed " + std::to_string(seed));
+    }
+    agent->restore_learned(ck);
+    agent_rng = ck.rng("agent_rng");
+    plant_rng = ck.rng("plant_rng");
+    result.control_steps = ck.integer("control_steps");
+    first_block = ck.header.block + 1;
+    if (first_block <= schedule.blocks()) trial_log.open(log_path, bytes, hash);
+    if (blocks_done) blocks_done->fetch_add(ck.header.block, std::memory_order_relaxed);
+  } else if (checkpoints && checkpoints->every > 0) {
+    trial_log.open(seed_trials_path(checkpoints->dir, seed));
+  }
+  // After block `block`: the trials of the blocks since the last cut go to the
+  // log (synced first), then the checkpoint that records the log's length.
+  size_t logged = result.trials.size();
+  const auto checkpoint = [&](int block) {
+    for (; logged < result.trials.size(); ++logged) trial_log.append(format_row(trial_row(result.trials[logged])));
+    trial_log.sync();
+    Checkpoint ck;
+    ck.header = expected;
+    ck.header.block = block;
+    put_pretrained(ck, result.modules);
+    agent->save_learned(ck);
+    ck.put_rng("agent_rng", agent_rng);
+    ck.put_rng("plant_rng", plant_rng);
+    ck.put_integer("control_steps", result.control_steps);
+    ck.put_integer("trials", static_cast<long long>(result.trials.size()));
+    ck.put_integer("trials_bytes", static_cast<long long>(trial_log.bytes()));
+    ck.put_integer("trials_hash", static_cast<long long>(trial_log.hash()));
+    write_checkpoint(seed_checkpoint_path(checkpoints->dir, seed), ck);
+  };
   Eigen::VectorXd lambda_sum(K), td2_sum(K);
-  for (int block = 1; block <= schedule.blocks(); ++block) {
+  for (int block = first_block; block <= schedule.blocks(); ++block) {
     const SubEnvironment env = schedule.at(block);
     const bool wind = sim::windy(env);
     for (int trial = 1; trial <= schedule.trials_per_block; ++trial) {
@@ -152,6 +214,8 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
       }
       result.trials.push_back(std::move(rec));
     }
+    if (checkpoints && checkpoints->every > 0 && (block % checkpoints->every == 0 || block == schedule.blocks()))
+      checkpoint(block);
     if (blocks_done) blocks_done->fetch_add(1, std::memory_order_relaxed);
   }
   return result;

@@ -65,8 +65,15 @@ OverRotationTerminal over_rotation_terminal(const sim::PendulumTaskParams& task,
 PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& config, const PretrainingParams& pretraining,
                                             std::mt19937_64& rng);
 
+struct SeedCheckpointing;  // pendulum_checkpoint.hpp
+
 /// Runs one seed. blocks_done (may be null) is incremented after each block.
+/// With `checkpoints` (may be null) the seed writes a checkpoint at block
+/// boundaries and, when resuming, continues from its last one (the numbers
+/// are those of an uninterrupted run); throws CheckpointError for a file that
+/// does not fit.
 SeedResult run_pendulum_seed(const PendulumExperimentConfig& config, const Schedule& schedule,
-                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done = nullptr);
+                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done = nullptr,
+                             const SeedCheckpointing* checkpoints = nullptr);
 
 }  // namespace mosaic

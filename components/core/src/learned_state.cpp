@@ -4,6 +4,7 @@
 #include <string>
 
 #include "mosaic/core/arbiter.hpp"
+#include "mosaic/core/responsibility.hpp"
 #include "mosaic/core/rl_module_bank.hpp"
 
 namespace mosaic {
@@ -29,6 +30,13 @@ void Arbiter::set_counts(const Eigen::MatrixXd& counts) {
   if (!counts.allFinite() || (counts.array() <= 0.0).any())
     throw std::invalid_argument("selection counts must be finite and positive");
   counts_ = counts;
+}
+
+void ResponsibilitySignal::set_low_passed_error(const Eigen::VectorXd& E) {
+  if (E.size() != E_.size())
+    throw std::invalid_argument("low-passed errors of " + std::to_string(E.size()) + " modules, the signal has " + std::to_string(E_.size()));
+  if (!E.allFinite() || (E.array() < 0.0).any()) throw std::invalid_argument("low-passed errors must be finite and >= 0");
+  E_ = E;
 }
 
 }  // namespace mosaic

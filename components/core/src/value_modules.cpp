@@ -1,6 +1,14 @@
 #include "mosaic/core/value_modules.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace mosaic {
+
+void ValueModules::set_learned_model(const std::vector<Eigen::MatrixXd>& W) {
+  if (!W.empty())
+    throw std::invalid_argument("these value modules learn nothing on-line, the model has " + std::to_string(W.size()) + " matrices");
+}
 
 const Eigen::VectorXd& NgnetValueModules::td_errors(const Eigen::Ref<const Eigen::VectorXd>& x, double r_hat,
                                                     const Eigen::Ref<const Eigen::MatrixXd>& xdot_hat) {

@@ -66,6 +66,10 @@ class Arbiter {
   /// reset_each_trial false, E^c (signal().low_passed_error()) carries over too.
   /// Throws std::invalid_argument when the shape differs or a count is not finite and positive.
   void set_counts(const Eigen::MatrixXd& counts);
+  /// E^c (Eq 24) as a whole, the part of the arbiter's state that crosses a
+  /// trial boundary when reset_each_trial is false (zero after reset() otherwise).
+  const Eigen::VectorXd& low_passed_error() const { return signal_.low_passed_error(); }
+  void set_low_passed_error(const Eigen::VectorXd& E) { signal_.set_low_passed_error(E); }
 
  private:
   void log_frequency(const Eigen::VectorXd& lambda_r, const Eigen::VectorXd& lambda_f);

@@ -113,6 +113,13 @@ class MosaicMrLearner {
   const ValueModules& rl() const { return *rl_; }
   const RewardModuleBank& reward() const { return reward_; }
   const ForwardModuleBank& forward() const { return forward_bank_; }
+  const Arbiter& arbiter() const { return arbiter_; }
+  /// The learned parts, for restoring a checkpoint at a trial boundary (the
+  /// stages' outputs are per-step scratch that a trial's first step derives afresh).
+  RewardModuleBank& reward_for_restore() { return reward_; }
+  ForwardModuleBank& forward_for_restore() { return forward_bank_; }
+  ValueModules& rl_for_restore() { return *rl_; }
+  Arbiter& arbiter_for_restore() { return arbiter_; }
 
  private:
   RewardModuleBank reward_;

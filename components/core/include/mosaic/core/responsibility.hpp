@@ -71,6 +71,10 @@ class ResponsibilitySignal {
   const Eigen::VectorXd& log_likelihood() const { return log_likelihood_; }
   /// Low-passed squared error E_m(t) (Eq 5 / 15 / 24).
   const Eigen::VectorXd& low_passed_error() const { return E_; }
+  /// Restores E_m(t) (a checkpoint of a bank whose temporal continuity
+  /// carries over trials); the next prior() derives from it. Throws
+  /// std::invalid_argument when the size differs or a value is not finite and >= 0.
+  void set_low_passed_error(const Eigen::VectorXd& E);
   /// log sum_m P(m) p(e | m): the log evidence of the last observation.
   double log_evidence() const { return log_evidence_; }
 

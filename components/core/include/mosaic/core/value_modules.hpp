@@ -14,6 +14,7 @@
 
 #include <Eigen/Dense>
 #include <memory>
+#include <vector>
 
 #include "mosaic/core/lqr.hpp"
 #include "mosaic/core/rl_module_bank.hpp"
@@ -56,6 +57,13 @@ class ValueModules {
   /// The trial ended in a terminal state x_T (see TerminalReward).
   virtual void terminal(const Eigen::Ref<const Eigen::VectorXd>& x_T, const TerminalReward& t,
                         const Eigen::VectorXd& lambda_c) = 0;
+
+  /// What the modules have learned, as a whole, for checkpoints: one matrix
+  /// per module (the NGNet weights W_k), empty for modules that do not learn
+  /// on-line. Restored at a trial boundary, a run continues bit for bit.
+  virtual std::vector<Eigen::MatrixXd> learned_model() const { return {}; }
+  /// Throws std::invalid_argument when the count or a shape differs from the modules'.
+  virtual void set_learned_model(const std::vector<Eigen::MatrixXd>& W);
 };
 
 /// NGNet value functions over a 2-D state learned by the TD rule (Eqs 20, 25-28).
@@ -75,6 +83,8 @@ class NgnetValueModules final : public ValueModules {
                 const Eigen::VectorXd& lambda_c) override;
 
   const RLModuleBank& bank() const { return bank_; }
+  std::vector<Eigen::MatrixXd> learned_model() const override { return bank_.model(); }
+  void set_learned_model(const std::vector<Eigen::MatrixXd>& W) override { bank_.set_model(W); }
 
  private:
   RLModuleBank bank_;

@@ -1,0 +1,157 @@
+// Checkpoints: the learned state of one part of a run (a library runner's
+// seed, or one component of a component run) at a block boundary, so that a
+// run killed at any point continues from its last completed block and gives
+// the same bytes as a run that was never stopped.
+//
+// Format "mosaic-checkpoint 1", one record per line; every number is written
+// in hexadecimal floating point (printf %a), so a file round-trips bit for bit
+// (the style of modules_file.hpp):
+//   mosaic-checkpoint 1
+//   task pendulum
+//   key 9f3c...                      content key of the run's configuration
+//   part agent                       who wrote it ("seed" for a library runner, else the component's name)
+//   seed 3
+//   block 12                         blocks of this seed completed
+//   integer next_step 480012         name, value
+//   rng plant 1234 5678 ...          name, std::mt19937_64 state (operator<<)
+//   matrix rl.0 225 1 0x1.9p-1 ...   name, rows, cols, values (column-major), every one finite
+//   end 17                           how many records came before
+// Writing is atomic: a temporary file in the same folder, fsync of the file,
+// rename, fsync of the folder. Reading parses and checks the whole file
+// (version, task, key, part, seed, every size bounded before anything is
+// allocated, every number parses and is finite) before it returns: a file
+// that does not fit is one CheckpointError naming the file, the line and the
+// problem, and the caller gets nothing from it.
+//
+// Rows a run has produced so far (trial records) do not go into every
+// checkpoint (that would cost O(blocks^2)): they are appended to a log beside
+// it (AppendLog), and each checkpoint records the log's length and FNV-1a hash
+// at its cut, so a resume reads exactly that prefix and checks it.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mosaic/core/arbiter.hpp"
+#include "mosaic/core/local_model_bank.hpp"
+#include "mosaic/core/value_modules.hpp"
+
+namespace mosaic {
+
+struct CheckpointError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct CheckpointHeader {
+  std::string task;
+  std::string key;   // checkpoint_key(...)
+  std::string part;  // "seed" (library runner) or the component's name
+  int seed = 0;
+  int block = 0;     // blocks of `seed` completed
+};
+
+/// One checkpoint's contents: named integers, random-number states and
+/// matrices. Names are single words (no white space).
+class Checkpoint {
+ public:
+  CheckpointHeader header;
+  /// The file it was read from ("" when made in memory), for error messages.
+  std::string source;
+
+  void put_integer(const std::string& name, long long v);
+  void put_rng(const std::string& name, const std::mt19937_64& rng);
+  void put_matrix(const std::string& name, const Eigen::MatrixXd& M);
+
+  bool has(const std::string& name) const;
+  /// Each throws CheckpointError naming the source and the record when it is missing.
+  long long integer(const std::string& name) const;
+  std::mt19937_64 rng(const std::string& name) const;
+  const Eigen::MatrixXd& matrix(const std::string& name) const;
+  /// matrix(name), checked to be rows x cols.
+  const Eigen::MatrixXd& matrix(const std::string& name, Eigen::Index rows, Eigen::Index cols) const;
+
+  /// Throws CheckpointError "<source>: <what>".
+  [[noreturn]] void fail(const std::string& what) const;
+
+  const std::map<std::string, long long>& integers() const { return integers_; }
+  const std::map<std::string, std::string>& rngs() const { return rngs_; }
+  const std::map<std::string, Eigen::MatrixXd>& matrices() const { return matrices_; }
+
+ private:
+  friend Checkpoint read_checkpoint(const std::string&, const CheckpointHeader&);
+  std::map<std::string, long long> integers_;
+  std::map<std::string, std::string> rngs_;  // operator<< text
+  std::map<std::string, Eigen::MatrixXd> matrices_;
+};
+
+/// The 64-bit FNV-1a key, in hex, of a run's configuration: the task and
+/// every field that changes the numbers (the experiment file's bytes, the
+/// algorithm, tau, the schedule in use, ...), in order.
+std::string checkpoint_key(const std::vector<std::string>& fields);
+/// The bytes of `path` (for checkpoint_key); "" for an empty path (built-in
+/// values). Throws CheckpointError naming the file if it cannot be read.
+std::string file_bytes(const std::string& path);
+
+/// Writes `text` to `path` atomically: a temporary file in the same folder,
+/// fsync, rename, fsync of the folder. Throws CheckpointError naming the file.
+void write_file_atomically(const std::string& path, const std::string& text);
+
+void write_checkpoint(const std::string& path, const Checkpoint& c);
+/// Reads and checks the whole file; `expected` gives the task, key, part and
+/// seed the file must have (its block is the file's own). Throws CheckpointError.
+Checkpoint read_checkpoint(const std::string& path, const CheckpointHeader& expected);
+
+/// An append-only text log with a running FNV-1a hash of its bytes.
+class AppendLog {
+ public:
+  AppendLog() = default;
+  AppendLog(const AppendLog&) = delete;
+  AppendLog& operator=(const AppendLog&) = delete;
+  ~AppendLog();
+  /// Starts `path` afresh (keep_bytes 0) or keeps exactly its first
+  /// keep_bytes bytes, which must hash to keep_hash (a checkpoint's cut);
+  /// anything after them (written after that checkpoint) is cut off.
+  void open(const std::string& path, std::uint64_t keep_bytes = 0, std::uint64_t keep_hash = kEmptyHash);
+  bool is_open() const { return fd_ >= 0; }
+  void append(const std::string& text);
+  /// Writes what was appended and fsyncs it: call before the checkpoint that records bytes() and hash().
+  void sync();
+  std::uint64_t bytes() const { return bytes_; }
+  std::uint64_t hash() const { return hash_; }
+  const std::string& path() const { return path_; }
+
+  static constexpr std::uint64_t kEmptyHash = 1469598103934665603ull;
+  static std::uint64_t extend(std::uint64_t h, const std::string& text);
+
+ private:
+  int fd_ = -1;
+  std::string path_, pending_;
+  std::uint64_t bytes_ = 0, hash_ = kEmptyHash;
+};
+
+/// The first `bytes` bytes of the log at `path`, checked against `hash`
+/// (throws CheckpointError naming the file when it is shorter or differs).
+std::string read_log_prefix(const std::string& path, std::uint64_t bytes, std::uint64_t hash);
+/// One line per row of hexadecimal floats, `width` values each.
+std::string format_row(const std::vector<double>& row);
+/// Parses rows written by format_row; every value finite. Throws CheckpointError "<path>:<line>: ...".
+std::vector<std::vector<double>> parse_rows(const std::string& text, const std::string& path, size_t width);
+
+/// The learned parts of the core's banks under a name prefix (e.g. "reward").
+/// put_* copies the learned model in; restore_* checks every shape on a copy
+/// first and changes the target only when all of it fits (else CheckpointError).
+void put_bank(Checkpoint& c, const std::string& prefix, const LocalModelBank& bank);
+void restore_bank(const Checkpoint& c, const std::string& prefix, LocalModelBank& bank);
+void put_value_modules(Checkpoint& c, const std::string& prefix, const ValueModules& rl);
+void restore_value_modules(const Checkpoint& c, const std::string& prefix, ValueModules& rl);
+void put_model(Checkpoint& c, const std::string& prefix, const std::vector<Eigen::MatrixXd>& W);
+std::vector<Eigen::MatrixXd> get_model(const Checkpoint& c, const std::string& prefix);
+void put_arbiter(Checkpoint& c, const std::string& prefix, const Arbiter& a);
+void restore_arbiter(const Checkpoint& c, const std::string& prefix, Arbiter& a);
+
+}  // namespace mosaic

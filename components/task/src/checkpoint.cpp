@@ -1,0 +1,514 @@
+#include "mosaic/task/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace mosaic {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kMagic = "mosaic-checkpoint";
+constexpr int kVersion = 1;
+/// No checkpoint of this project comes near these (the largest matrix is an
+/// arbiter's (reward x forward) x RL counts, 256^3 at the banks' stated
+/// bounds): checked before anything is allocated, as is the line's length.
+constexpr long long kMaxEntries = 1ll << 24;
+constexpr long long kMaxRecords = 1ll << 20;
+/// A file larger than this is refused before it is read.
+constexpr std::uintmax_t kMaxFileBytes = 1ull << 30;
+
+std::string hex(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+
+void check_name(const std::string& name) {
+  if (name.empty() || name.find_first_of(" \t\r\n") != std::string::npos)
+    throw CheckpointError("checkpoint record name '" + name + "' must be one word");
+}
+
+std::string slurp(const std::string& path, const char* what) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw CheckpointError(path + ": is a folder, not " + what);
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw CheckpointError(path + ": cannot read " + what + ": " + ec.message());
+  if (size > kMaxFileBytes) throw CheckpointError(path + ": " + std::to_string(size) + " bytes, more than any " + what);
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw CheckpointError(path + ": cannot read " + what + ": " + std::strerror(errno));
+  std::ostringstream all;
+  all << f.rdbuf();
+  return all.str();
+}
+
+struct Reader {
+  std::string path;
+  const std::string* text = nullptr;
+  size_t pos = 0;
+  int line_no = 0;
+  std::string_view line;
+  size_t col = 0;
+
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw CheckpointError(path + ":" + std::to_string(line_no) + ": " + problem);
+  }
+  bool next() {
+    while (pos < text->size()) {
+      const size_t end = text->find('\n', pos);
+      if (end == std::string::npos) {
+        ++line_no;
+        fail("the last line has no end (cut short?)");
+      }
+      line = std::string_view(*text).substr(pos, end - pos);
+      pos = end + 1;
+      ++line_no;
+      col = 0;
+      if (!line.empty()) return true;
+    }
+    return false;
+  }
+  size_t remaining() const { return line.size() - col; }
+  bool at_end() {
+    while (col < line.size() && line[col] == ' ') ++col;
+    return col == line.size();
+  }
+  std::string word(const std::string& what) {
+    if (at_end()) fail("expected " + what);
+    const size_t start = col;
+    while (col < line.size() && line[col] != ' ') ++col;
+    return std::string(line.substr(start, col - start));
+  }
+  std::string rest() {
+    at_end();
+    const std::string r(line.substr(col));
+    col = line.size();
+    return r;
+  }
+  long long integer(const std::string& what) {
+    const std::string w = word(what);
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(w.c_str(), &end, 10);
+    if (errno || *end || end == w.c_str()) fail(what + ": not an integer: '" + w + "'");
+    return v;
+  }
+  double number(const std::string& what) {
+    const std::string w = word("a value of " + what);
+    char* end = nullptr;
+    const double v = std::strtod(w.c_str(), &end);
+    if (*end || end == w.c_str()) fail(what + ": not a number: '" + w + "'");
+    if (!std::isfinite(v)) fail(what + ": a value is not finite ('" + w + "')");
+    return v;
+  }
+  void finish(const std::string& what) {
+    if (!at_end()) fail(what + ": unexpected '" + std::string(line.substr(col)) + "' at the end of the line");
+  }
+};
+
+}  // namespace
+
+void Checkpoint::put_integer(const std::string& name, long long v) {
+  check_name(name);
+  integers_[name] = v;
+}
+
+void Checkpoint::put_rng(const std::string& name, const std::mt19937_64& rng) {
+  check_name(name);
+  std::ostringstream o;
+  o << rng;
+  rngs_[name] = o.str();
+}
+
+void Checkpoint::put_matrix(const std::string& name, const Eigen::MatrixXd& M) {
+  check_name(name);
+  if (!M.allFinite()) throw CheckpointError("checkpoint matrix '" + name + "': a value is not finite");
+  matrices_[name] = M;
+}
+
+bool Checkpoint::has(const std::string& name) const {
+  return integers_.count(name) || rngs_.count(name) || matrices_.count(name);
+}
+
+void Checkpoint::fail(const std::string& what) const {
+  throw CheckpointError((source.empty() ? std::string("checkpoint") : source) + ": " + what);
+}
+
+long long Checkpoint::integer(const std::string& name) const {
+  const auto it = integers_.find(name);
+  if (it == integers_.end()) fail("has no integer '" + name + "'");
+  return it->second;
+}
+
+std::mt19937_64 Checkpoint::rng(const std::string& name) const {
+  const auto it = rngs_.find(name);
+  if (it == rngs_.end()) fail("has no random-number state '" + name + "'");
+  std::istringstream in(it->second);
+  std::mt19937_64 r;
+  in >> r;
+  return r;  // checked when read (read_checkpoint) or made (put_rng)
+}
+
+const Eigen::MatrixXd& Checkpoint::matrix(const std::string& name) const {
+  const auto it = matrices_.find(name);
+  if (it == matrices_.end()) fail("has no matrix '" + name + "'");
+  return it->second;
+}
+
+const Eigen::MatrixXd& Checkpoint::matrix(const std::string& name, Eigen::Index rows, Eigen::Index cols) const {
+  const Eigen::MatrixXd& M = matrix(name);
+  if (M.rows() != rows || M.cols() != cols)
+    fail("matrix '" + name + "' is " + std::to_string(M.rows()) + " x " + std::to_string(M.cols()) + ", this run needs " +
+         std::to_string(rows) + " x " + std::to_string(cols));
+  return M;
+}
+
+std::string checkpoint_key(const std::vector<std::string>& fields) {
+  std::uint64_t h = AppendLog::kEmptyHash;
+  for (const auto& f : fields) {
+    h = AppendLog::extend(h, f);
+    h ^= 0xff;  // field separator
+    h *= 1099511628211ull;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, h);
+  return buf;
+}
+
+std::string file_bytes(const std::string& path) {
+  if (path.empty()) return "";
+  return slurp(path, "the experiment file (for the checkpoints' content key)");
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const fs::path final_path(path);
+  const fs::path dir = final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
+  const fs::path tmp = dir / ("." + final_path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw CheckpointError(tmp.string() + ": cannot write: " + std::strerror(errno));
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw CheckpointError(tmp.string() + ": write failed: " + err);
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const std::string err = std::strerror(errno);
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw CheckpointError(tmp.string() + ": fsync failed: " + err);
+  }
+  if (::close(fd) != 0 || ::rename(tmp.c_str(), final_path.c_str()) != 0) {
+    const std::string err = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw CheckpointError(path + ": rename failed: " + err);
+  }
+  // The rename itself is durable only once the folder is synced.
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) throw CheckpointError(dir.string() + ": cannot open the folder to sync it: " + std::strerror(errno));
+  const int rc = ::fsync(dfd);
+  const std::string err = rc ? std::strerror(errno) : "";
+  ::close(dfd);
+  if (rc) throw CheckpointError(dir.string() + ": fsync of the folder failed: " + err);
+}
+
+void write_checkpoint(const std::string& path, const Checkpoint& c) {
+  std::string o;
+  o.reserve(4096);
+  const auto line = [&o](const std::string& s) {
+    o += s;
+    o += '\n';
+  };
+  const auto& h = c.header;
+  for (const std::string* s : {&h.task, &h.key, &h.part}) check_name(*s);
+  line(std::string(kMagic) + ' ' + std::to_string(kVersion));
+  line("task " + h.task);
+  line("key " + h.key);
+  line("part " + h.part);
+  line("seed " + std::to_string(h.seed));
+  line("block " + std::to_string(h.block));
+  long long records = 0;
+  for (const auto& [name, v] : c.integers()) {
+    line("integer " + name + ' ' + std::to_string(v));
+    ++records;
+  }
+  for (const auto& [name, text] : c.rngs()) {
+    line("rng " + name + ' ' + text);
+    ++records;
+  }
+  for (const auto& [name, M] : c.matrices()) {
+    o += "matrix " + name + ' ' + std::to_string(M.rows()) + ' ' + std::to_string(M.cols());
+    for (Eigen::Index i = 0; i < M.size(); ++i) {
+      o += ' ';
+      o += hex(M.data()[i]);
+    }
+    o += '\n';
+    ++records;
+  }
+  line("end " + std::to_string(records));
+  write_file_atomically(path, o);
+}
+
+Checkpoint read_checkpoint(const std::string& path, const CheckpointHeader& expected) {
+  const std::string text = slurp(path, "a checkpoint");
+  Reader r;
+  r.path = path;
+  r.text = &text;
+  if (!r.next() || r.word("the header") != kMagic) r.fail(std::string("not a checkpoint (no '") + kMagic + "' header)");
+  if (const long long v = r.integer("the version"); v != kVersion)
+    r.fail("checkpoint format version " + std::to_string(v) + ", this build reads version " + std::to_string(kVersion));
+  const auto field = [&](const char* key) {
+    if (!r.next() || r.word(key) != key) r.fail(std::string("expected '") + key + "'");
+    std::string v = r.word(key);
+    r.finish(key);
+    return v;
+  };
+  Checkpoint c;
+  c.source = path;
+  c.header.task = field("task");
+  if (c.header.task != expected.task) r.fail("a checkpoint of task '" + c.header.task + "', this run is task '" + expected.task + "'");
+  c.header.key = field("key");
+  if (c.header.key != expected.key)
+    r.fail("content key " + c.header.key + ", this run's is " + expected.key +
+           " (the experiment file or the run's options differ from the run that wrote it)");
+  c.header.part = field("part");
+  if (c.header.part != expected.part) r.fail("a checkpoint of '" + c.header.part + "', expected one of '" + expected.part + "'");
+  const std::string seed = field("seed");
+  if (seed != std::to_string(expected.seed)) r.fail("a checkpoint of seed " + seed + ", expected seed " + std::to_string(expected.seed));
+  c.header.seed = expected.seed;
+  {
+    const std::string b = field("block");
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(b.c_str(), &end, 10);
+    if (errno || *end || end == b.c_str() || v < 0 || v > 1000000) r.fail("block: not a count of blocks: '" + b + "'");
+    c.header.block = static_cast<int>(v);
+  }
+  long long records = 0;
+  bool ended = false;
+  while (r.next()) {
+    const std::string kind = r.word("a record");
+    if (kind == "end") {
+      const long long n = r.integer("the record count");
+      r.finish("end");
+      if (n != records) r.fail("the file says " + std::to_string(n) + " records, it has " + std::to_string(records));
+      ended = true;
+      break;
+    }
+    if (++records > kMaxRecords) r.fail("more than " + std::to_string(kMaxRecords) + " records");
+    const std::string name = r.word("a name");
+    if (c.has(name)) r.fail("'" + name + "' appears twice");
+    if (kind == "integer") {
+      c.integers_[name] = r.integer(name);
+      r.finish(name);
+    } else if (kind == "rng") {
+      std::istringstream in(r.rest());
+      std::mt19937_64 g;
+      in >> g;
+      std::string extra;
+      if (in.fail() || (in >> extra)) r.fail(name + ": not a std::mt19937_64 state");
+      std::ostringstream o;
+      o << g;
+      c.rngs_[name] = o.str();
+    } else if (kind == "matrix") {
+      const long long rows = r.integer(name + " rows"), cols = r.integer(name + " cols");
+      // Every value takes at least two characters ("0 "): a size beyond the
+      // line's own length is a corrupt file, refused before allocating.
+      if (rows < 0 || cols < 0 || rows > kMaxEntries || cols > kMaxEntries || rows * cols > kMaxEntries ||
+          static_cast<unsigned long long>(rows * cols) > r.remaining() / 2 + 1)
+        r.fail(name + ": " + std::to_string(rows) + " x " + std::to_string(cols) + " is out of range for this line");
+      Eigen::MatrixXd M(rows, cols);
+      for (long long i = 0; i < rows * cols; ++i) M.data()[i] = r.number(name);
+      r.finish(name + " (more values than " + std::to_string(rows) + " x " + std::to_string(cols) + ")");
+      c.matrices_[name] = std::move(M);
+    } else {
+      r.fail("unknown record '" + kind + "'");
+    }
+  }
+  if (!ended) r.fail("the file ends without 'end' (cut short?)");
+  if (r.next()) r.fail("more after 'end'");
+  return c;
+}
+
+// ---- the append-only log ----
+
+std::uint64_t AppendLog::extend(std::uint64_t h, const std::string& text) {
+  for (unsigned char ch : text) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+AppendLog::~AppendLog() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void AppendLog::open(const std::string& path, std::uint64_t keep_bytes, std::uint64_t keep_hash) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  pending_.clear();
+  path_ = path;
+  if (keep_bytes) read_log_prefix(path, keep_bytes, keep_hash);  // throws unless the prefix is the checkpoint's
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (keep_bytes ? 0 : O_TRUNC), 0644);
+  if (fd < 0) throw CheckpointError(path + ": cannot write the log: " + std::strerror(errno));
+  if (::ftruncate(fd, static_cast<off_t>(keep_bytes)) != 0 || ::lseek(fd, 0, SEEK_END) < 0) {
+    const std::string err = std::strerror(errno);
+    ::close(fd);
+    throw CheckpointError(path + ": cannot cut the log to its checkpoint: " + err);
+  }
+  fd_ = fd;
+  bytes_ = keep_bytes;
+  hash_ = keep_hash;
+}
+
+void AppendLog::append(const std::string& text) {
+  pending_ += text;
+  bytes_ += text.size();
+  hash_ = extend(hash_, text);
+}
+
+void AppendLog::sync() {
+  if (fd_ < 0) throw CheckpointError("a log that is not open");
+  size_t done = 0;
+  while (done < pending_.size()) {
+    const ssize_t n = ::write(fd_, pending_.data() + done, pending_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw CheckpointError(path_ + ": write failed: " + std::strerror(errno));
+    done += static_cast<size_t>(n);
+  }
+  pending_.clear();
+  if (::fsync(fd_) != 0) throw CheckpointError(path_ + ": fsync failed: " + std::strerror(errno));
+}
+
+std::string read_log_prefix(const std::string& path, std::uint64_t bytes, std::uint64_t hash) {
+  std::string text = slurp(path, "a checkpoint's log");
+  if (text.size() < bytes)
+    throw CheckpointError(path + ": " + std::to_string(text.size()) + " bytes, its checkpoint needs the first " + std::to_string(bytes));
+  text.resize(bytes);
+  if (AppendLog::extend(AppendLog::kEmptyHash, text) != hash)
+    throw CheckpointError(path + ": the first " + std::to_string(bytes) + " bytes are not the ones its checkpoint recorded (hash differs)");
+  return text;
+}
+
+std::string format_row(const std::vector<double>& row) {
+  std::string o;
+  for (size_t i = 0; i < row.size(); ++i) {
+    if (i) o += ' ';
+    o += hex(row[i]);
+  }
+  o += '\n';
+  return o;
+}
+
+std::vector<std::vector<double>> parse_rows(const std::string& text, const std::string& path, size_t width) {
+  Reader r;
+  r.path = path;
+  r.text = &text;
+  std::vector<std::vector<double>> rows;
+  while (r.next()) {
+    std::vector<double> row(width);
+    for (size_t i = 0; i < width; ++i) row[i] = r.number("row " + std::to_string(rows.size() + 1));
+    r.finish("row " + std::to_string(rows.size() + 1) + " (more than " + std::to_string(width) + " values)");
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// ---- the core's learned parts ----
+
+void put_bank(Checkpoint& c, const std::string& prefix, const LocalModelBank& bank) {
+  c.put_integer(prefix + ".modules", bank.modules());
+  for (int m = 0; m < bank.modules(); ++m) {
+    const LocalModelBank::ModuleState s = bank.module_state(m);
+    const std::string p = prefix + "." + std::to_string(m) + ".";
+    c.put_matrix(p + "centre", s.centre);
+    c.put_matrix(p + "covariance", s.covariance);
+    c.put_matrix(p + "W", s.W);
+    c.put_matrix(p + "Szz", s.Szz);
+    c.put_matrix(p + "Syz", s.Syz);
+  }
+}
+
+void restore_bank(const Checkpoint& c, const std::string& prefix, LocalModelBank& bank) {
+  if (const long long n = c.integer(prefix + ".modules"); n != bank.modules())
+    c.fail("'" + prefix + "' has " + std::to_string(n) + " modules, this run's bank " + std::to_string(bank.modules()));
+  LocalModelBank staged = bank;
+  for (int m = 0; m < bank.modules(); ++m) {
+    const std::string p = prefix + "." + std::to_string(m) + ".";
+    LocalModelBank::ModuleState s;
+    const Eigen::MatrixXd& centre = c.matrix(p + "centre");
+    if (centre.cols() != 1) c.fail("'" + p + "centre' is not a column");
+    s.centre = centre;
+    s.covariance = c.matrix(p + "covariance");
+    s.W = c.matrix(p + "W");
+    s.Szz = c.matrix(p + "Szz");
+    s.Syz = c.matrix(p + "Syz");
+    try {
+      staged.set_module_state(m, s);
+    } catch (const std::invalid_argument& e) {
+      c.fail("'" + prefix + "', module " + std::to_string(m) + ": " + e.what());
+    }
+  }
+  bank = std::move(staged);
+}
+
+void put_model(Checkpoint& c, const std::string& prefix, const std::vector<Eigen::MatrixXd>& W) {
+  c.put_integer(prefix + ".modules", static_cast<long long>(W.size()));
+  for (size_t k = 0; k < W.size(); ++k) c.put_matrix(prefix + "." + std::to_string(k) + ".W", W[k]);
+}
+
+std::vector<Eigen::MatrixXd> get_model(const Checkpoint& c, const std::string& prefix) {
+  const long long n = c.integer(prefix + ".modules");
+  if (n < 0 || n > 4096) c.fail("'" + prefix + "': " + std::to_string(n) + " modules is out of range");
+  std::vector<Eigen::MatrixXd> W;
+  for (long long k = 0; k < n; ++k) W.push_back(c.matrix(prefix + "." + std::to_string(k) + ".W"));
+  return W;
+}
+
+void put_value_modules(Checkpoint& c, const std::string& prefix, const ValueModules& rl) {
+  put_model(c, prefix, rl.learned_model());
+}
+
+void restore_value_modules(const Checkpoint& c, const std::string& prefix, ValueModules& rl) {
+  try {
+    rl.set_learned_model(get_model(c, prefix));  // checks every module before it changes one
+  } catch (const std::invalid_argument& e) {
+    c.fail("'" + prefix + "': " + e.what());
+  }
+}
+
+void put_arbiter(Checkpoint& c, const std::string& prefix, const Arbiter& a) {
+  c.put_matrix(prefix + ".counts", a.counts());
+  c.put_matrix(prefix + ".low_passed_error", a.low_passed_error());
+}
+
+void restore_arbiter(const Checkpoint& c, const std::string& prefix, Arbiter& a) {
+  Arbiter staged = a;
+  try {
+    staged.set_counts(c.matrix(prefix + ".counts"));
+    staged.set_low_passed_error(c.matrix(prefix + ".low_passed_error", a.modules(), 1));
+  } catch (const std::invalid_argument& e) {
+    c.fail("'" + prefix + "': " + e.what());
+  }
+  a = std::move(staged);
+}
+
+}  // namespace mosaic
