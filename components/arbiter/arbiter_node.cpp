@@ -9,6 +9,7 @@
 // core's arbiter_stage (control_step.hpp), the one the library learner runs.
 #include <map>
 
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
@@ -60,6 +61,18 @@ class ArbiterNode final : public Component {
     require_writers(s2_);
     require_writers(s3_);
     require_writers(s4_);
+    // Resuming: the cut's selection counts (and E^c).
+    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      const Checkpoint c = ckpt_.read(cut);
+      seed_ = cut.seed;
+      arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
+      restore_arbiter(c, "arbiter", *arbiter_);
+      next_step_ = static_cast<uint64_t>(c.integer("next_step"));
+      blocks_.resume(cut);
+    } else {
+      ckpt_.clear();
+    }
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
@@ -84,6 +97,13 @@ class ArbiterNode final : public Component {
   }
 
   void step(const msg::State& s, const msg::RlCandidates& c, const msg::Responsibility& r, const msg::Responsibility& f) {
+    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
+        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
+      Checkpoint ck;
+      put_arbiter(ck, "arbiter", *arbiter_);
+      ck.put_integer("next_step", static_cast<long long>(s.step));
+      ckpt_.write(std::move(ck), ended);
+    }
     if (!arbiter_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
@@ -114,6 +134,8 @@ class ArbiterNode final : public Component {
     done_ = s.run_end;
   }
 
+  ComponentCheckpoints ckpt_;
+  BlockTracker blocks_;
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<Arbiter> arbiter_;
   int seed_ = -1, n_ = 0, m_ = 0, R_ = 0, F_ = 0;

@@ -10,6 +10,7 @@
 // Parameters: config, run_id, task (else the experiment file's). Runs the
 // core's forward_stage (control_step.hpp), the one the library learner runs;
 // the Jacobian only when the task's value modules read it.
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
@@ -33,6 +34,18 @@ class ForwardNode final : public Component {
     require_readers(pred_pub_, 1);
     require_readers(resp_pub_, task_->responsibility_readers());
     require_writers(sub_);
+    // Resuming: the bank of the cut's seed as it was at the cut's end.
+    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      const Checkpoint c = ckpt_.read(cut);
+      use_seed(cut.seed);
+      restore_bank(c, "forward", bank_->bank_for_test());
+      started_ = true;
+      last_step_ = static_cast<uint64_t>(c.integer("next_step")) - 1;
+      blocks_.resume(cut);
+    } else {
+      ckpt_.clear();
+    }
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
@@ -45,12 +58,15 @@ class ForwardNode final : public Component {
     if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
     started_ = true;
     last_step_ = s.step;
-    if (!bank_ || static_cast<int>(s.seed) != seed_) {
-      seed_ = static_cast<int>(s.seed);
-      bank_ = std::make_unique<ForwardModuleBank>(task_->forward_modules(seed_));
-      ids_.clear();
-      for (int i = 0; i < bank_->modules(); ++i) ids_.push_back("f_" + std::to_string(i + 1));
+    // A block has ended: the bank as it is now (after the block's last state) is the cut's.
+    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
+        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
+      Checkpoint c;
+      put_bank(c, "forward", bank_->bank());
+      c.put_integer("next_step", static_cast<long long>(s.step));
+      ckpt_.write(std::move(c), ended);
     }
+    if (!bank_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     const Observation o = observation_of(s);
     forward_stage(*bank_, o, stage_);  // Eqs 11-16, 22 and d xdot_hat / d u at x(k)
     msg::ForwardPrediction p;
@@ -81,7 +97,15 @@ class ForwardNode final : public Component {
     resp_pub_->publish(std::move(r));
     done_ = s.run_end;
   }
+  void use_seed(int seed) {
+    seed_ = seed;
+    bank_ = std::make_unique<ForwardModuleBank>(task_->forward_modules(seed_));
+    ids_.clear();
+    for (int i = 0; i < bank_->modules(); ++i) ids_.push_back("f_" + std::to_string(i + 1));
+  }
 
+  ComponentCheckpoints ckpt_;
+  BlockTracker blocks_;
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<ForwardModuleBank> bank_;
   ForwardStage stage_;

@@ -22,6 +22,7 @@
 #include <set>
 #include <thread>
 
+#include "checkpoints.hpp"
 #include "component.hpp"
 #include "launch_file.hpp"
 #include "parameters.hpp"
@@ -85,6 +86,8 @@ int main(int argc, char** argv) {
   int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 1;
   double ready_timeout = 60.0;
   bool quick = false;
+  std::string resume;         // --resume DIR: the run's --out, continued from its checkpoints
+  int checkpoint_every = -1;  // blocks (0: no checkpoints; -1: the launch file's, else 1)
   std::vector<std::string> component_args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -112,6 +115,8 @@ int main(int argc, char** argv) {
     else if (a == "--pipelines") pipelines = int_arg(a, next());
     else if (a == "--config") config = next();
     else if (a == "--algorithm") algorithm = next();
+    else if (a == "--resume") resume = next();
+    else if (a == "--checkpoint-every") checkpoint_every = int_arg(a, next());
     else if (a == "--tau") {
       tau = double_arg(a, next());
       if (!(tau > 0.0)) fail(2, "--tau: must be > 0 [s]");
@@ -121,6 +126,11 @@ int main(int argc, char** argv) {
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
                    "       [--ready-timeout S] [--executor single|multi] [--threads N]\n"
+                   "       [--checkpoint-every N] [--resume DIR]\n"
+                   "  --checkpoint-every N: each component writes its part of the run's state every N\n"
+                   "  blocks into OUT/checkpoints (default 1 when --out is given; 0: none)\n"
+                   "  --resume DIR: continue the run whose --out was DIR from the last block every\n"
+                   "  component of the launch file checkpointed (same options as the first start)\n"
                    "  --executor multi: N worker threads (default: the cores) run the components'\n"
                    "  callbacks, each component's one at a time (single: all on the main thread)\n"
                    "  --pipelines J: J copies of the run (the recorder once), each on its share of\n"
@@ -152,6 +162,7 @@ int main(int argc, char** argv) {
       install_qos_profiles(lf.qos);
       if (algorithm.empty()) algorithm = lf.algorithm;
       if (tau <= 0.0) tau = lf.tau;
+      if (checkpoint_every < 0) checkpoint_every = lf.checkpoint_every;
       for (const auto& c : p->components) specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
       for (const auto& q : lf.processes) launch_processes.push_back(q.name);
     } else {
@@ -182,6 +193,36 @@ int main(int argc, char** argv) {
     fail(2, e.what());
   }
   if (specs.empty()) fail(2, "no components to run (give --launch and --process, or --component)");
+  // Checkpoints go to OUT/checkpoints; a resume finds, per pipeline, the last
+  // block every component of the run (every process of the launch file) has.
+  if (!resume.empty()) {
+    if (!out.empty() && std::filesystem::path(out) != std::filesystem::path(resume))
+      fail(2, "--resume " + resume + " continues the run whose --out was that folder; drop --out or give the same folder");
+    out = resume;
+  }
+  if (checkpoint_every < 0) checkpoint_every = 1;
+  std::string checkpoint_dir, cuts;
+  if (!out.empty() && checkpoint_every > 0) checkpoint_dir = (std::filesystem::path(out) / "checkpoints").string();
+  if (!resume.empty()) {
+    checkpoint_dir = (std::filesystem::path(out) / "checkpoints").string();
+    std::vector<std::string> run_components;
+    if (!launch.empty()) {
+      for (const auto& q : load_launch_file(launch).processes)
+        for (const auto& c : q.components) run_components.push_back(c.name);
+    } else {
+      for (const auto& sp : specs) run_components.push_back(sp.name);
+    }
+    const std::vector<ResumeCut> found = resume_cuts(checkpoint_dir, run_components, pipelines);
+    for (size_t j = 0; j < found.size(); ++j) {
+      if (found[j].valid())
+        std::fprintf(stderr, "%s: pipeline %zu resumes after seed %d, block %d (%s)\n", process.empty() ? "container" : process.c_str(),
+                     j, found[j].seed, found[j].block, checkpoint_dir.c_str());
+      else
+        std::fprintf(stderr, "%s: pipeline %zu has no block that every component checkpointed in %s: it starts afresh\n",
+                     process.empty() ? "container" : process.c_str(), j, checkpoint_dir.c_str());
+    }
+    cuts = format_cuts(found);
+  }
   if (domain < 0) domain = 0;
 
   // Only the libraries of the plug-ins asked for are loaded (plugin_manifest.hpp).
@@ -244,6 +285,9 @@ int main(int argc, char** argv) {
       run.tau = tau;
       run.pipelines = pipelines;
       run.pipeline = pipelines == 1 ? 0 : replicate ? j : -1;
+      run.checkpoint_dir = checkpoint_dir;
+      run.checkpoint_every = checkpoint_every;
+      run.resume_cuts = cuts;
       YAML::Node params = s.parameters ? YAML::Clone(s.parameters) : YAML::Node(YAML::NodeType::Map);
       for (const auto& kv : run_parameter_overrides(run, !config.empty(), !out.empty()))
         params[kv.first.as<std::string>()] = kv.second;

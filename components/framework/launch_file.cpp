@@ -32,6 +32,7 @@ LaunchFile load_launch_file(const std::string& path) {
     if (!lf.algorithm.empty() && lf.algorithm != "mosaic-mr" && lf.algorithm != "flat" && lf.algorithm != "mmrl")
       run.fail("algorithm", "expected mosaic-mr, flat or mmrl, got '" + lf.algorithm + "'");
     run.number("tau", lf.tau, positive);
+    run.integer("checkpoint_every", lf.checkpoint_every, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in 0..1000000 blocks"; });
     if (!lf.dds.empty() && lf.dds != "fastdds" && lf.dds != "cyclonedds")
       run.fail("dds", "expected fastdds or cyclonedds, got '" + lf.dds + "'");
     const std::filesystem::path base = std::filesystem::path(path).parent_path();

@@ -10,6 +10,8 @@
 //     parameters: pendulum.yaml  # experiment file, relative to this file
 //     algorithm: flat            # for every component (else the experiment file's); --algorithm wins
 //     tau: 0.5                   # likewise; --tau wins
+//     checkpoint_every: 5        # blocks between checkpoints into OUT/checkpoints (default 1, 0 none);
+//                                #   --checkpoint-every wins (framework/checkpoints.hpp)
 //     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
 //     qos_overrides:             # ROS 2 shape, for every component (qos_config.hpp)
 //       /pendulum/state: {publisher: {depth: 200}}
@@ -56,6 +58,7 @@ struct LaunchFile {
   QosFile qos;                        // run.qos, profiles to install in every container
   std::string algorithm;              // run.algorithm ("" : the experiment file's)
   double tau = 0.0;                   // run.tau (0: the experiment file's)
+  int checkpoint_every = -1;          // run.checkpoint_every (-1: the container's default)
   int domain_id = 0;
   bool intra_process = true;
   std::vector<LaunchProcess> processes;

@@ -93,6 +93,9 @@ int main(int argc, char** argv) {
                  "                            [--first-seed N] [--domain D] [--ns NS] [--ready-timeout S]\n"
                  "                            [--algorithm A] [--tau T] [--config FILE] [--pipelines J]\n"
                  "                            [--executor single|multi] [--threads N]\n"
+                 "                            [--checkpoint-every N] [--resume DIR]\n"
+                 "--resume DIR continues a run whose --out was DIR (killed, or stopped) from the last\n"
+                 "block that every component checkpointed; give the options it was started with.\n"
                  "Several runs can share a machine: give each its own --domain (or --ns).\n";
     return argc < 2 ? 2 : 0;
   }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "framework/component.hpp"
+#include "framework/parameters.hpp"
 #include "mosaic/core/arbiter.hpp"
 #include "mosaic/core/forward_module_bank.hpp"
 #include "mosaic/core/reward_module_bank.hpp"
@@ -57,6 +58,9 @@ class LearnerTask {
   /// Labels of the RL modules in messages and files (e.g. A, B, ...); their
   /// count is the number of RL modules.
   virtual std::vector<std::string> rl_module_ids() const = 0;
+  /// The run-wide parameters the component was given (checkpoint folder,
+  /// resume cuts, ...); a task that does not override it has no checkpoints.
+  virtual RunParameters run_parameters() const { return {}; }
 };
 
 using LearnerTaskFactory = std::unique_ptr<LearnerTask> (*)(const ComponentContext&);

@@ -92,6 +92,9 @@ RunParameters declare_run_parameters(Parameters& p) {
   r.tau = p.number("tau", 0.0, [](double v) { return v > 0.0 && v < 1e6 ? "" : "must be > 0 [s]"; });
   r.pipelines = p.integer("pipelines", 1, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
   r.pipeline = p.integer("pipeline", 0, [&](int v) { return v >= -1 && v < r.pipelines ? "" : "must be -1 or below pipelines"; });
+  r.checkpoint_dir = p.string("checkpoint_dir", "");
+  r.checkpoint_every = p.integer("checkpoint_every", 1, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in [0, 1000000] blocks"; });
+  r.resume_cuts = p.string("resume_cuts", "");
   p.known("task");  // read by make_learner_task
   return r;
 }
@@ -107,6 +110,11 @@ YAML::Node run_parameter_overrides(const RunParameters& r, bool has_config, bool
   if (r.tau > 0.0) o["tau"] = r.tau;
   o["pipeline"] = r.pipeline;
   o["pipelines"] = r.pipelines;
+  if (!r.checkpoint_dir.empty()) {
+    o["checkpoint_dir"] = r.checkpoint_dir;
+    o["checkpoint_every"] = r.checkpoint_every;
+  }
+  if (!r.resume_cuts.empty()) o["resume_cuts"] = r.resume_cuts;
   return o;
 }
 

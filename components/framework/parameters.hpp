@@ -56,6 +56,12 @@ struct RunParameters {
   double tau = 0.0;       // > 0: overrides the experiment file's tau [s]
   int pipeline = 0;       // this copy's pipeline; -1: made once, reads every pipeline
   int pipelines = 1;
+  // Checkpoints (framework/checkpoints.hpp): the folder ("" none), every how
+  // many blocks, and the cuts to resume from ("" start afresh; one "seed:block"
+  // per pipeline, ";"-separated).
+  std::string checkpoint_dir;
+  int checkpoint_every = 1;
+  std::string resume_cuts;
 };
 RunParameters declare_run_parameters(Parameters& p);
 

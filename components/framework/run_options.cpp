@@ -38,7 +38,7 @@ std::string positive_finite(const std::string& option, const std::string& v, dou
 bool run_option_takes_value(const std::string& a) {
   return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
          a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
-         a == "--executor" || a == "--threads";
+         a == "--executor" || a == "--threads" || a == "--resume" || a == "--checkpoint-every";
 }
 
 std::string check_run_option(const std::string& a, const std::string& v) {
@@ -47,6 +47,11 @@ std::string check_run_option(const std::string& a, const std::string& v) {
   if (a == "--domain") return whole(a, v, 0, kMaxDomain);
   if (a == "--pipelines") return whole(a, v, 1, kMaxPipelines);
   if (a == "--threads") return whole(a, v, 1, kMaxThreads);
+  if (a == "--checkpoint-every") return whole(a, v, 0, 1000000);
+  if (a == "--resume") {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(v, ec)) return a + ": " + v + " is not a folder (the --out of the run to continue)";
+  }
   if (a == "--tau") return positive_finite(a, v, 1e4, "[s]");
   if (a == "--ready-timeout") return positive_finite(a, v, 3600, "[s]");
   if (a == "--dds" && v != "fastdds" && v != "cyclonedds") return a + ": expected fastdds or cyclonedds, got '" + v + "'";

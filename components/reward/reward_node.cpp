@@ -8,6 +8,7 @@
 //                                     prior at x(k) on a trial's first state
 // Parameters: config, run_id, task (else the experiment file's). Runs the
 // core's reward_stage (control_step.hpp), the one the library learner runs.
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
@@ -28,6 +29,18 @@ class RewardNode final : public Component {
     require_readers(estimate_pub_, 1);
     require_readers(resp_pub_, task_->responsibility_readers());
     require_writers(sub_);
+    // Resuming: the bank of the cut's seed as it was at the cut's end.
+    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      const Checkpoint c = ckpt_.read(cut);
+      use_seed(cut.seed);
+      restore_bank(c, "reward", bank_->bank_for_test());
+      started_ = true;
+      last_step_ = static_cast<uint64_t>(c.integer("next_step")) - 1;
+      blocks_.resume(cut);
+    } else {
+      ckpt_.clear();
+    }
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
@@ -39,12 +52,15 @@ class RewardNode final : public Component {
     if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
     started_ = true;
     last_step_ = s.step;
-    if (!bank_ || static_cast<int>(s.seed) != seed_) {
-      seed_ = static_cast<int>(s.seed);
-      bank_ = std::make_unique<RewardModuleBank>(task_->reward_modules(seed_));
-      ids_.clear();
-      for (int j = 0; j < bank_->modules(); ++j) ids_.push_back("r_" + std::to_string(j + 1));
+    // A block has ended: the bank as it is now (after the block's last state) is the cut's.
+    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
+        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
+      Checkpoint c;
+      put_bank(c, "reward", bank_->bank());
+      c.put_integer("next_step", static_cast<long long>(s.step));
+      ckpt_.write(std::move(c), ended);
     }
+    if (!bank_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     const Observation o = observation_of(s);
     const RewardStageOutput out = reward_stage(*bank_, o);  // Eqs 1-5, 21 (or the prior at x(k))
     msg::RewardEstimate e;
@@ -68,7 +84,15 @@ class RewardNode final : public Component {
     resp_pub_->publish(std::move(r));
     done_ = s.run_end;
   }
+  void use_seed(int seed) {
+    seed_ = seed;
+    bank_ = std::make_unique<RewardModuleBank>(task_->reward_modules(seed_));
+    ids_.clear();
+    for (int j = 0; j < bank_->modules(); ++j) ids_.push_back("r_" + std::to_string(j + 1));
+  }
 
+  ComponentCheckpoints ckpt_;
+  BlockTracker blocks_;
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<RewardModuleBank> bank_;
   int seed_ = -1, n_ = 0, m_ = 0;

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <map>
 
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
@@ -65,6 +66,18 @@ class RlNode final : public Component {
     require_writers(s2_);
     require_writers(s3_);
     require_writers(s4_);
+    // Resuming: the value modules of the cut's seed as they were at the cut's end.
+    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      const Checkpoint c = ckpt_.read(cut);
+      seed_ = cut.seed;
+      rl_ = task_->value_modules(seed_);
+      restore_value_modules(c, "rl", *rl_);
+      next_step_ = static_cast<uint64_t>(c.integer("next_step"));
+      blocks_.resume(cut);
+    } else {
+      ckpt_.clear();
+    }
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
@@ -100,6 +113,14 @@ class RlNode final : public Component {
   }
 
   void step(const msg::State& s, const msg::RewardEstimate& r, const msg::ForwardPrediction& p) {
+    // A block has ended (its last learning, and any terminal update, is done): the cut's model.
+    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
+        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
+      Checkpoint c;
+      put_value_modules(c, "rl", *rl_);
+      c.put_integer("next_step", static_cast<long long>(s.step));
+      ckpt_.write(std::move(c), ended);
+    }
     if (!rl_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       rl_ = task_->value_modules(seed_);
@@ -123,6 +144,8 @@ class RlNode final : public Component {
     learning_pending_ = true;
   }
 
+  ComponentCheckpoints ckpt_;
+  BlockTracker blocks_;
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<ValueModules> rl_;
   TerminalReward terminal_;

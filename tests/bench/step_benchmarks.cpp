@@ -5,6 +5,11 @@
 
 #include <cmath>
 
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "pendulum_checkpoint.hpp"
 #include "pendulum_experiment.hpp"
 #include "walker_experiment.hpp"
 
@@ -105,10 +110,46 @@ void BM_PretrainModules(benchmark::State& state) {
 
 }  // namespace
 
+/// One block's checkpoint of a library-runner seed (MOSAIC-MR): its 100
+/// trial rows appended to the log and synced, then the checkpoint (pretrained
+/// modules, the agent's learned state, the random-number states) formatted,
+/// written beside its name, fsynced, renamed, and the folder fsynced.
+void BM_PendulumBlockCheckpoint(benchmark::State& state) {
+  PendulumExperimentConfig c;
+  c.propagate();
+  std::mt19937_64 pre_rng = seed_stream(0, 1), agent_rng = seed_stream(0, 2), plant_rng = seed_stream(0, 3);
+  const PretrainedModules modules = pretrain_pendulum_modules(c, c.quick_pretraining, pre_rng);
+  auto agent = make_pendulum_agent(c.agent, modules.reward, modules.forward, agent_rng);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("mosaic-bench-ckpt-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  AppendLog log;
+  log.open((dir / "seed_0.trials").string());
+  TrialRecord t;
+  t.mean_lambda_c.assign(4, 0.25);
+  t.mean_td2.assign(4, 0.123456789);
+  t.cumulative_reward = 8.123456789;
+  t.steps = 200;
+  for (auto _ : state) {
+    for (int i = 0; i < c.schedule.trials_per_block; ++i) log.append(format_row(trial_row(t)));
+    log.sync();
+    Checkpoint ck;
+    ck.header = {"pendulum", "0123456789abcdef", "seed", 0, 1};
+    put_pretrained(ck, modules);
+    agent->save_learned(ck);
+    ck.put_rng("agent_rng", agent_rng);
+    ck.put_rng("plant_rng", plant_rng);
+    ck.put_integer("trials_bytes", static_cast<long long>(log.bytes()));
+    write_checkpoint((dir / "seed_0.ckpt").string(), ck);
+  }
+  state.counters["ckpt_bytes"] = static_cast<double>(std::filesystem::file_size(dir / "seed_0.ckpt"));
+  std::filesystem::remove_all(dir);
+}
+
 BENCHMARK(BM_MosaicMrControlStep)->MinTime(2.0);
 BENCHMARK(BM_FlatRlControlStep)->MinTime(2.0);
 BENCHMARK(BM_MmrlControlStep)->MinTime(2.0);
 BENCHMARK(BM_MosaicMrControlStepRlModules)->Arg(4)->Arg(8)->Arg(16)->Arg(40)->MinTime(2.0);
 BENCHMARK(BM_WalkerControlStep)->MinTime(2.0);
 BENCHMARK(BM_PretrainModules)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_PendulumBlockCheckpoint)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_MAIN();

@@ -14,6 +14,7 @@
 // numbers are the same.
 #include "pendulum_agents.hpp"
 #include "pendulum_results.hpp"
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "pendulum_run.hpp"
 #include "mosaic/msg/all.hpp"
@@ -34,19 +35,39 @@ class AgentNode final : public Component {
     require_readers(action_pub_, 1);
     require_readers(resp_pub_, 1);
     require_writers(sub_);
+    // Resuming: the cut's learner, built for its seed as a run builds it, then its learned state.
+    ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      const Checkpoint c = ckpt_.read(cut);
+      use_seed(cut.seed);
+      agent_->restore_learned(c);
+      rng_ = c.rng("rng");
+      blocks_.resume(cut);
+    } else {
+      ckpt_.clear();
+    }
   }
   bool done() const override { return done_; }
 
  private:
+  void use_seed(int seed) {
+    seed_ = seed;
+    modules_ = pretrained_modules(run_, seed_);
+    rng_ = seed_stream(seed_, 2);
+    agent_ = make_pendulum_agent(run_.config.agent, modules_.reward, modules_.forward, rng_);
+    ids_.clear();
+    for (int k = 0; k < agent_->rl_modules(); ++k) ids_.push_back(module_letter(k));
+  }
   void on_state(const msg::State& s) {
-    if (!agent_ || static_cast<int>(s.seed) != seed_) {
-      seed_ = static_cast<int>(s.seed);
-      modules_ = pretrained_modules(run_, seed_);
-      rng_ = seed_stream(seed_, 2);
-      agent_ = make_pendulum_agent(run_.config.agent, modules_.reward, modules_.forward, rng_);
-      ids_.clear();
-      for (int k = 0; k < agent_->rl_modules(); ++k) ids_.push_back(module_letter(k));
+    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
+        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
+      Checkpoint c;
+      agent_->save_learned(c);
+      c.put_rng("rng", rng_);
+      c.put_integer("next_step", static_cast<long long>(s.step));
+      ckpt_.write(std::move(c), ended);
     }
+    if (!agent_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     if (s.trial_start) agent_->begin_trial();
     const Observation obs = observation_of(s);
     const double u = agent_->step(obs);
@@ -68,6 +89,8 @@ class AgentNode final : public Component {
   }
 
   PendulumRun run_;
+  ComponentCheckpoints ckpt_;
+  BlockTracker blocks_;
   PretrainedModules modules_;
   std::mt19937_64 rng_;
   std::unique_ptr<PendulumAgent> agent_;

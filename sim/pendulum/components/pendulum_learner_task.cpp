@@ -35,6 +35,7 @@ class PendulumLearnerTask final : public LearnerTask {
     return over_rotation_terminal(run_.config.task, run_.config.plant.dt);
   }
   std::string run_id() const override { return run_.run_id; }
+  RunParameters run_parameters() const override { return run_.params; }
   std::vector<std::string> rl_module_ids() const override {
     std::vector<std::string> ids;
     for (int k = 0; k < run_.config.agent.rl.modules; ++k) ids.push_back(module_letter(k));

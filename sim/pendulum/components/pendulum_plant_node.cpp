@@ -17,6 +17,7 @@
 #include <map>
 #include <optional>
 
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "pendulum_run.hpp"
 #include "pendulum_experiment.hpp"
@@ -64,8 +65,36 @@ class PendulumPlant final : public Component {
     require_readers(summary_pub_, 1);
     require_writers(action_sub_);
     require_writers(resp_sub_);
+    // Resuming: where the schedule stood after the cut, read and checked now
+    // (a bad file stops the container before the run starts).
+    ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      resumed_ = ckpt_.read(cut);
+      const long long index = resumed_->integer("next_seed_index"), block = resumed_->integer("next_block");
+      if (index < 0 || index >= run_.config.seeds || block < 1 || block > run_.schedule.blocks())
+        resumed_->fail("the next seed index " + std::to_string(index) + " / block " + std::to_string(block) +
+                       " lies outside this run's " + std::to_string(run_.config.seeds) + " seeds x " +
+                       std::to_string(run_.schedule.blocks()) + " blocks");
+      resumed_->rng("rng");
+    } else {
+      ckpt_.clear();
+    }
   }
   void start() override {
+    if (resumed_) {
+      // The cut's next block: the plant's random stream, step count and deadline misses as they were.
+      const Checkpoint& c = *resumed_;
+      seed_index_ = static_cast<int>(c.integer("next_seed_index"));
+      seed_ = run_.config.first_seed + seed_index_;
+      block_ = static_cast<int>(c.integer("next_block"));
+      trial_ = 1;
+      rng_ = block_ == 1 ? seed_stream(seed_, 3) : c.rng("rng");
+      next_step_ = static_cast<uint64_t>(c.integer("next_step"));
+      misses_ = static_cast<int>(c.integer("deadline_misses"));
+      resumed_.reset();
+      begin_trial();
+      return;
+    }
     seed_index_ = 0;
     begin_seed();
   }
@@ -221,6 +250,18 @@ class PendulumPlant final : public Component {
     }
     if (++trial_ > run_.schedule.trials_per_block) {
       trial_ = 1;
+      const ResumeCut ended{seed_, block_};
+      const bool seed_ends = block_ == run_.schedule.blocks();
+      if (ckpt_.due(ended.block, seed_ends)) {
+        // Before the next block's first draw: the state a resume continues from.
+        Checkpoint c;
+        c.put_integer("next_seed_index", seed_ends ? seed_index_ + 1 : seed_index_);
+        c.put_integer("next_block", seed_ends ? 1 : block_ + 1);
+        c.put_rng("rng", rng_);
+        c.put_integer("next_step", static_cast<long long>(next_step_));
+        c.put_integer("deadline_misses", misses_);
+        ckpt_.write(std::move(c), ended);
+      }
       if (++block_ > run_.schedule.blocks()) {
         ++seed_index_;
         begin_seed();
@@ -231,6 +272,8 @@ class PendulumPlant final : public Component {
   }
 
   PendulumRun run_;
+  ComponentCheckpoints ckpt_;
+  std::optional<Checkpoint> resumed_;
   std::optional<sim::Pendulum> plant_;
   std::shared_ptr<bridge::Publisher<msg::State>> state_pub_;
   std::shared_ptr<bridge::Publisher<msg::TrialSummary>> summary_pub_;

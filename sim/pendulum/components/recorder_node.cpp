@@ -10,8 +10,13 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <optional>
+#include <set>
+#include <tuple>
 
+#include "pendulum_checkpoint.hpp"
 #include "pendulum_results.hpp"
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "pendulum_run.hpp"
 #include "mosaic/msg/all.hpp"
@@ -32,6 +37,15 @@ class RecorderNode final : public Component {
                                                                   lockstep_qos(), [this, j](const msg::TrialSummary& t) { on_trial(t, j); }));
       require_writers(subs_.back());
     }
+    ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
+    ckpt_.set_lanes([this](int seed) {
+      int j = 0;
+      while (j + 1 < run_.params.pipelines &&
+             seed >= pipeline_seeds(run_.config.first_seed, run_.config.seeds, j + 1, run_.params.pipelines).first)
+        ++j;
+      return j;
+    });
+    if (ckpt_.enabled() || !ckpt_.resume_cuts().empty()) resume();
   }
   bool aggregates_pipelines() const override { return true; }
   void start() override { t0_ = std::chrono::steady_clock::now(); }
@@ -55,8 +69,20 @@ class RecorderNode final : public Component {
     rec.mean_lambda_c = t.mean_lambda_c;
     rec.mean_td2 = t.mean_td2;
     seed.control_steps += rec.steps;
-    seed.trials.push_back(std::move(rec));
     misses_[j] = t.deadline_misses;  // each pipeline's plant counts its own, over all its seeds
+    if (log_.is_open()) {
+      log_.append(format_row(trial_row(rec)));
+      if (rec.trial == run_.schedule.trials_per_block && ckpt_.due(rec.block, rec.block == run_.schedule.blocks())) {
+        // The rows so far (synced first), then the cut's file that records how many.
+        log_.sync();
+        Checkpoint c;
+        c.put_integer("trials_bytes", static_cast<long long>(log_.bytes()));
+        c.put_integer("trials_hash", static_cast<long long>(log_.hash()));
+        for (size_t p = 0; p < misses_.size(); ++p) c.put_integer("deadline_misses." + std::to_string(p), misses_[p]);
+        ckpt_.write(std::move(c), {rec.seed, rec.block});
+      }
+    }
+    seed.trials.push_back(std::move(rec));
     if (++received_ == expected_) finish();
   }
   void finish() {
@@ -82,7 +108,62 @@ class RecorderNode final : public Component {
     done_ = true;
   }
 
+  /// Starting afresh: a new log. Resuming: the rows of every pipeline up to
+  /// its cut (from the recorder's latest file among the cuts; rows past a
+  /// cut are left out: that pipeline's plant sends them again).
+  void resume() {
+    const std::string log_path = ckpt_.dir() + "/" + ckpt_.component() + ".trials";
+    const std::vector<ResumeCut>& cuts = ckpt_.resume_cuts();
+    std::vector<std::vector<double>> rows;
+    std::uint64_t log_bytes = 0, log_hash = AppendLog::kEmptyHash;
+    if (!cuts.empty()) {
+      if (static_cast<int>(cuts.size()) != run_.params.pipelines)
+        throw CheckpointError("resume_cuts has " + std::to_string(cuts.size()) + " cuts for " +
+                              std::to_string(run_.params.pipelines) + " pipelines");
+      std::optional<Checkpoint> latest;
+      for (const ResumeCut& cut : cuts) {
+        if (!cut.valid()) continue;
+        Checkpoint c = ckpt_.read(cut);
+        if (!latest || c.integer("trials_bytes") > latest->integer("trials_bytes")) latest = std::move(c);
+      }
+      if (latest) {
+        const Checkpoint& c = *latest;
+        const auto bytes = static_cast<std::uint64_t>(c.integer("trials_bytes")), hash = static_cast<std::uint64_t>(c.integer("trials_hash"));
+        const int K = run_.config.agent.algorithm == Algorithm::flat   ? 1
+                      : run_.config.agent.algorithm == Algorithm::mmrl ? run_.config.forward.bank.modules
+                                                                       : run_.config.agent.rl.modules;
+        rows = parse_rows(read_log_prefix(log_path, bytes, hash), log_path, trial_row_width(K));
+        // The log is kept as it is and appended to: a row past a cut comes
+        // again (the same numbers) and is taken once.
+        log_bytes = bytes;
+        log_hash = hash;
+        std::set<std::tuple<int, int, int>> taken;
+        for (size_t p = 0; p < misses_.size(); ++p) misses_[p] = static_cast<unsigned>(c.integer("deadline_misses." + std::to_string(p)));
+        for (size_t i = 0; i < rows.size(); ++i) {
+          TrialRecord rec = trial_from_row(rows[i], K, log_path, i);
+          int j = 0;
+          while (j + 1 < run_.params.pipelines &&
+                 rec.seed >= pipeline_seeds(run_.config.first_seed, run_.config.seeds, j + 1, run_.params.pipelines).first)
+            ++j;
+          const ResumeCut cut = cuts[static_cast<size_t>(j)];
+          if (!cut.valid() || rec.seed > cut.seed || (rec.seed == cut.seed && rec.block > cut.block)) continue;
+          if (!taken.insert({rec.seed, rec.block, rec.trial}).second) continue;
+          auto& seed = seeds_[rec.seed];
+          seed.seed = rec.seed;
+          seed.control_steps += rec.steps;
+          seed.trials.push_back(std::move(rec));
+          ++received_;
+        }
+      }
+    } else {
+      ckpt_.clear();
+    }
+    if (ckpt_.enabled()) log_.open(log_path, log_bytes, log_hash);
+  }
+
   PendulumRun run_;
+  ComponentCheckpoints ckpt_;
+  AppendLog log_;
   std::string out_, error_;
   long long expected_ = 0, received_ = 0;
   std::vector<unsigned> misses_;  // the latest count of each pipeline's plant

@@ -1,0 +1,162 @@
+// Checkpoint and resume (issue 14, item 4): a run killed with SIGKILL at a
+// random point and resumed from its checkpoints writes the same bytes as a
+// run that was never stopped, for the library runner and for a distributed
+// run (launcher and every container killed). A resume with other options is
+// refused naming the checkpoint and the mismatch. Each test ends every
+// process it starts; DDS runs are on loopback in a namespace of their own.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../support/child_process.hpp"
+#include "../support/shell.hpp"
+
+namespace fs = std::filesystem;
+using mosaic::test::count_processes;
+using mosaic::test::sh;
+using mosaic::test::slurp;
+
+namespace {
+
+const std::string kSource = MOSAIC_SOURCE_DIR;
+const std::string kConfig = kSource + "/launch_scripts/pendulum.yaml";
+fs::path temp(const std::string& name) { return mosaic::test::temp("mosaic-checkpoint", name); }
+
+/// A random delay in [0, max_ms] ms; the seed is printed so a failure can be replayed.
+std::chrono::milliseconds random_delay(int max_ms) {
+  const unsigned seed = std::random_device{}();
+  std::printf("random kill delay seed %u\n", seed);
+  std::mt19937 g(seed);
+  return std::chrono::milliseconds(std::uniform_int_distribution<int>(0, max_ms)(g));
+}
+
+bool wait_for_file(const fs::path& p, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!fs::exists(p)) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+/// The pids of the children of `parent` (from /proc).
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = slurp(e.path() / "stat");
+    const size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    int ppid = 0;
+    char state = 0;
+    if (std::sscanf(stat.c_str() + close + 1, " %c %d", &state, &ppid) == 2 && ppid == parent) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(CheckpointResume, LibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
+  const std::string bin = MOSAIC_PENDULUM_BIN;
+  const fs::path plain = temp("plain"), killed = temp("killed"), logs = temp("logs");
+  const std::string common = " --config " + kConfig + " --seeds 2 --jobs 2";
+  ASSERT_EQ(sh(bin + common + " --checkpoint-every 0 --out " + plain.string() + " > /dev/null 2>&1"), 0);
+  // The run to kill: after its first checkpoint, at a random moment of the next second.
+  mosaic::testing::ChildProcess run =
+      mosaic::testing::spawn({bin, "--config", kConfig, "--seeds", "2", "--jobs", "2", "--out", killed.string()},
+                             (logs / "killed.log").string());
+  ASSERT_GT(run.pid, 0);
+  const bool started = wait_for_file(killed / "checkpoints" / "seed_0.ckpt", 120);
+  if (started) std::this_thread::sleep_for(random_delay(1000));
+  ::kill(run.pid, SIGKILL);
+  mosaic::testing::wait_for(run, 10);
+  ASSERT_TRUE(started) << slurp(run.out_file);
+  ASSERT_FALSE(fs::exists(killed / "trials.csv")) << "the run ended before it was killed: nothing was resumed";
+  // Another tau is another run: refused, naming the checkpoint and the key.
+  const std::string wrong_log = (logs / "wrong.log").string();
+  EXPECT_EQ(sh(bin + common + " --tau 0.5 --resume " + killed.string() + " > " + wrong_log + " 2>&1"), 1);
+  const std::string wrong = slurp(wrong_log);
+  EXPECT_NE(wrong.find((killed / "checkpoints" / "seed_").string()), std::string::npos) << wrong;
+  EXPECT_NE(wrong.find("content key"), std::string::npos) << wrong;
+  EXPECT_FALSE(fs::exists(killed / "trials.csv"));
+  // The resume itself.
+  const std::string log = (logs / "resume.log").string();
+  ASSERT_EQ(sh(bin + common + " --resume " + killed.string() + " > " + log + " 2>&1"), 0) << slurp(log);
+  for (const char* f : {"trials.csv", "blocks.csv", "modules.json"})
+    EXPECT_TRUE(slurp(plain / f) == slurp(killed / f)) << f << " differs after the resume";
+}
+
+// A corrupt checkpoint stops a resume with one line naming the file; nothing is written.
+TEST(CheckpointResume, LibraryRunnerRefusesACorruptCheckpoint) {
+  const std::string bin = MOSAIC_PENDULUM_BIN;
+  const fs::path out = temp("corrupt"), logs = temp("corrupt-logs");
+  const std::string common = " --config " + kConfig + " --quick --seeds 1";
+  ASSERT_EQ(sh(bin + common + " --out " + out.string() + " > /dev/null 2>&1"), 0);
+  fs::remove(out / "trials.csv");
+  const fs::path ckpt = out / "checkpoints" / "seed_0.ckpt";
+  const std::string text = slurp(ckpt);
+  std::ofstream(ckpt, std::ios::binary) << text.substr(0, text.size() / 3);
+  const std::string log = (logs / "corrupt.log").string();
+  EXPECT_EQ(sh(bin + common + " --resume " + out.string() + " > " + log + " 2>&1"), 1);
+  const std::string msg = slurp(log);
+  EXPECT_NE(msg.find(ckpt.string()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nothing was written"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(out / "trials.csv"));
+}
+
+// The distributed launch (four processes on Cyclone DDS): the launcher and
+// every container killed with SIGKILL at a random step, then `--resume`:
+// trials.csv is the uninterrupted run's, byte for byte.
+TEST(CheckpointResume, DistributedRunKilledAtARandomStepResumesToTheSameTrials) {
+  const fs::path plain = temp("dist-plain"), killed = temp("dist-killed"), logs = temp("dist-logs");
+  const std::string ns = "ckpt_t" + std::to_string(::getpid());
+  const std::string launch = MOSAIC_LAUNCH_BIN;
+  const std::string file = kSource + "/launch_scripts/pendulum_distributed.yaml";
+  const auto args = [&](const fs::path& out) {
+    return std::vector<std::string>{launch, file, "--quick", "--seeds", "2", "--domain", "73", "--ns", ns, "--config", kConfig,
+                                    "--out", out.string()};
+  };
+  {
+    mosaic::testing::ChildProcess p = mosaic::testing::spawn(args(plain), (logs / "dist-plain.log").string());
+    ASSERT_EQ(mosaic::testing::wait_for(p, 150), 0) << slurp(p.out_file);
+  }
+  mosaic::testing::ChildProcess run = mosaic::testing::spawn(args(killed), (logs / "dist-killed.log").string());
+  ASSERT_GT(run.pid, 0);
+  // After every component's first block (so a cut exists), at a random moment of the next 1.5 s.
+  bool started = true;
+  for (const char* c : {"plant", "reward", "forward", "rl", "arbiter", "recorder"})
+    started = started && wait_for_file(killed / "checkpoints" / (std::string(c) + "_seed0_block1.ckpt"), 120);
+  if (started) std::this_thread::sleep_for(random_delay(1500));
+  std::vector<pid_t> containers = children_of(run.pid);
+  ::kill(run.pid, SIGKILL);
+  for (pid_t c : containers) ::kill(c, SIGKILL);
+  mosaic::testing::wait_for(run, 10);
+  for (int i = 0; i < 200 && count_processes("[m]osaic_container.*--ns " + ns) > 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(started) << slurp(run.out_file);
+  EXPECT_EQ(containers.size(), 4u);
+  EXPECT_EQ(count_processes("[m]osaic_container.*--ns " + ns), 0);
+  ASSERT_FALSE(fs::exists(killed / "trials.csv")) << "the run ended before it was killed: nothing was resumed";
+  std::vector<std::string> resume = args(killed);
+  resume.insert(resume.end(), {"--resume", killed.string()});
+  mosaic::testing::ChildProcess again = mosaic::testing::spawn(resume, (logs / "dist-resume.log").string());
+  ASSERT_EQ(mosaic::testing::wait_for(again, 150), 0) << slurp(again.out_file);
+  const std::string log = slurp(again.out_file);
+  EXPECT_NE(log.find("resumes after seed"), std::string::npos) << log;
+  const std::string trials = slurp(killed / "trials.csv");
+  ASSERT_FALSE(trials.empty());
+  EXPECT_TRUE(trials == slurp(plain / "trials.csv")) << "trials.csv differs after the resume";
+  EXPECT_TRUE(slurp(killed / "blocks.csv") == slurp(plain / "blocks.csv"));
+  EXPECT_EQ(count_processes("[m]osaic_container.*--ns " + ns), 0);
+}
