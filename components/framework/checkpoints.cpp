@@ -111,18 +111,22 @@ ResumeCut ComponentCheckpoints::resume_cut() const {
   return cuts_[static_cast<size_t>(pipeline_)];
 }
 
-void ComponentCheckpoints::write(Checkpoint c, ResumeCut cut) const {
+void ComponentCheckpoints::write(Checkpoint c, ResumeCut cut, std::function<void()> before) const {
   c.header = {task_, key_, component_, cut.seed, cut.block};
-  write_checkpoint(component_checkpoint_path(dir_, component_, cut), c);
-  const auto lane = [this](int seed) { return lane_of_ ? lane_of_(seed) : 0; };
-  const std::vector<ResumeCut> mine = component_cuts(dir_, component_);  // in run order
-  int newer = 0;
-  for (auto it = mine.rbegin(); it != mine.rend(); ++it) {
-    if (lane(it->seed) != lane(cut.seed)) continue;
-    if (++newer <= kKeep) continue;
-    std::error_code ec;
-    fs::remove(component_checkpoint_path(dir_, component_, *it), ec);
-  }
+  CheckpointWriter::instance().post([dir = dir_, component = component_, lane_of = lane_of_, c = std::move(c), cut,
+                                     before = std::move(before)] {
+    if (before) before();
+    write_checkpoint(component_checkpoint_path(dir, component, cut), c);
+    const auto lane = [&lane_of](int seed) { return lane_of ? lane_of(seed) : 0; };
+    const std::vector<ResumeCut> mine = component_cuts(dir, component);  // in run order
+    int newer = 0;
+    for (auto it = mine.rbegin(); it != mine.rend(); ++it) {
+      if (lane(it->seed) != lane(cut.seed)) continue;
+      if (++newer <= kKeep) continue;
+      std::error_code ec;
+      fs::remove(component_checkpoint_path(dir, component, *it), ec);
+    }
+  });
 }
 
 Checkpoint ComponentCheckpoints::read(ResumeCut cut) const {

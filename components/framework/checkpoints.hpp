@@ -65,7 +65,10 @@ class ComponentCheckpoints {
   /// lane (the pipeline its seed runs in, lane_of; one lane by default): in
   /// lock-step no component is more than one block ahead of another, so the
   /// consistent cut is always among every component's last kKeep files.
-  void write(Checkpoint c, ResumeCut cut) const;
+  /// The file is written by the process's CheckpointWriter (in order, off the
+  /// lock-step path); `before` (may be empty) runs there first (the recorder
+  /// fsyncs its log).
+  void write(Checkpoint c, ResumeCut cut, std::function<void()> before = {}) const;
   static constexpr int kKeep = 3;
   /// For a component that sees several pipelines (the recorder): the lane of a seed.
   void set_lanes(std::function<int(int seed)> lane_of) { lane_of_ = std::move(lane_of); }

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   double ready_timeout = 60.0;
   bool quick = false;
   std::string resume;         // --resume DIR: the run's --out, continued from its checkpoints
-  int checkpoint_every = -1;  // blocks (0: no checkpoints; -1: the launch file's, else 1)
+  int checkpoint_every = -1;  // blocks (0: no checkpoints; -1: the launch file's, else 10: see README)
   std::vector<std::string> component_args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
                    "       [--ready-timeout S] [--executor single|multi] [--threads N]\n"
                    "       [--checkpoint-every N] [--resume DIR]\n"
                    "  --checkpoint-every N: each component writes its part of the run's state every N\n"
-                   "  blocks into OUT/checkpoints (default 1 when --out is given; 0: none)\n"
+                   "  blocks into OUT/checkpoints (default 10 when --out is given; 0: none)\n"
                    "  --resume DIR: continue the run whose --out was DIR from the last block every\n"
                    "  component of the launch file checkpointed (same options as the first start)\n"
                    "  --executor multi: N worker threads (default: the cores) run the components'\n"
@@ -200,7 +200,7 @@ int main(int argc, char** argv) {
       fail(2, "--resume " + resume + " continues the run whose --out was that folder; drop --out or give the same folder");
     out = resume;
   }
-  if (checkpoint_every < 0) checkpoint_every = 1;
+  if (checkpoint_every < 0) checkpoint_every = 10;
   std::string checkpoint_dir, cuts;
   if (!out.empty() && checkpoint_every > 0) checkpoint_dir = (std::filesystem::path(out) / "checkpoints").string();
   if (!resume.empty()) {

@@ -10,7 +10,7 @@
 //     parameters: pendulum.yaml  # experiment file, relative to this file
 //     algorithm: flat            # for every component (else the experiment file's); --algorithm wins
 //     tau: 0.5                   # likewise; --tau wins
-//     checkpoint_every: 5        # blocks between checkpoints into OUT/checkpoints (default 1, 0 none);
+//     checkpoint_every: 5        # blocks between checkpoints into OUT/checkpoints (default 10, 0 none);
 //                                #   --checkpoint-every wins (framework/checkpoints.hpp)
 //     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
 //     qos_overrides:             # ROS 2 shape, for every component (qos_config.hpp)

@@ -93,7 +93,7 @@ RunParameters declare_run_parameters(Parameters& p) {
   r.pipelines = p.integer("pipelines", 1, [](int v) { return v >= 1 ? "" : "must be >= 1"; });
   r.pipeline = p.integer("pipeline", 0, [&](int v) { return v >= -1 && v < r.pipelines ? "" : "must be -1 or below pipelines"; });
   r.checkpoint_dir = p.string("checkpoint_dir", "");
-  r.checkpoint_every = p.integer("checkpoint_every", 1, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in [0, 1000000] blocks"; });
+  r.checkpoint_every = p.integer("checkpoint_every", 10, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in [0, 1000000] blocks"; });
   r.resume_cuts = p.string("resume_cuts", "");
   p.known("task");  // read by make_learner_task
   return r;

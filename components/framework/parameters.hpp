@@ -60,7 +60,7 @@ struct RunParameters {
   // many blocks, and the cuts to resume from ("" start afresh; one "seed:block"
   // per pipeline, ";"-separated).
   std::string checkpoint_dir;
-  int checkpoint_every = 1;
+  int checkpoint_every = 10;
   std::string resume_cuts;
 };
 RunParameters declare_run_parameters(Parameters& p);

@@ -42,7 +42,7 @@ options:
   --study              the paper's full comparison: mosaic-mr, flat and mmrl
                        at tau 1, and mosaic-mr at tau 0.5 (Section 3.4)
   --checkpoint-every N write each seed's checkpoint every N blocks (and after
-                       its last) into OUT/checkpoints (default 1; 0: none)
+                       its last) into OUT/checkpoints (default 5; 0: none)
   --resume DIR         continue the run in DIR (its --out) from each seed's last
                        checkpoint, with the options it was started with; the
                        outputs are those of an uninterrupted run
@@ -75,7 +75,7 @@ struct RunOutcome {
 
 struct CheckpointOptions {
   std::string config_path;
-  int every = 1;
+  int every = 5;  // blocks: 1.008x the CPU time of no checkpoints, every block 1.024x (README)
   bool resume = false;
 };
 
@@ -135,6 +135,14 @@ RunSummary run(const PendulumExperimentConfig& base, const RunSpec& spec, bool q
   done = true;
   progress.join();
   if (error) {
+    // A run that failed (not one that was killed) leaves nothing, not even
+    // its checkpoints: it would fail again where it failed. A resume's
+    // checkpoints are the user's and stay.
+    CheckpointWriter::instance().drain();
+    if (!co.resume) {
+      std::error_code ec;
+      std::filesystem::remove_all(ck.dir, ec);
+    }
     std::cerr << "mosaic run pendulum: " << *error << "; nothing was written\n";
     std::exit(1);
   }

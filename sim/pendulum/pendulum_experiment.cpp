@@ -137,11 +137,11 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
     trial_log.open(seed_trials_path(checkpoints->dir, seed));
   }
   // After block `block`: the trials of the blocks since the last cut go to the
-  // log (synced first), then the checkpoint that records the log's length.
+  // log, then (on the background writer, in order) the log is fsynced and the
+  // checkpoint that records its length is written.
   size_t logged = result.trials.size();
   const auto checkpoint = [&](int block) {
     for (; logged < result.trials.size(); ++logged) trial_log.append(format_row(trial_row(result.trials[logged])));
-    trial_log.sync();
     Checkpoint ck;
     ck.header = expected;
     ck.header.block = block;
@@ -153,7 +153,11 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
     ck.put_integer("trials", static_cast<long long>(result.trials.size()));
     ck.put_integer("trials_bytes", static_cast<long long>(trial_log.bytes()));
     ck.put_integer("trials_hash", static_cast<long long>(trial_log.hash()));
-    write_checkpoint(seed_checkpoint_path(checkpoints->dir, seed), ck);
+    CheckpointWriter::instance().post([fd = trial_log.dup_fd(), log = trial_log.path(),
+                                       path = seed_checkpoint_path(checkpoints->dir, seed), ck = std::move(ck)] {
+      AppendLog::fsync_and_close(fd, log);
+      write_checkpoint(path, ck);
+    });
   };
   Eigen::VectorXd lambda_sum(K), td2_sum(K);
   for (int block = first_block; block <= schedule.blocks(); ++block) {

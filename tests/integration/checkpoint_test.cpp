@@ -125,7 +125,7 @@ TEST(CheckpointResume, DistributedRunKilledAtARandomStepResumesToTheSameTrials) 
   const std::string file = kSource + "/launch_scripts/pendulum_distributed.yaml";
   const auto args = [&](const fs::path& out) {
     return std::vector<std::string>{launch, file, "--quick", "--seeds", "2", "--domain", "73", "--ns", ns, "--config", kConfig,
-                                    "--out", out.string()};
+                                    "--checkpoint-every", "1", "--out", out.string()};
   };
   {
     mosaic::testing::ChildProcess p = mosaic::testing::spawn(args(plain), (logs / "dist-plain.log").string());

@@ -364,7 +364,6 @@ AppendLog::~AppendLog() {
 void AppendLog::open(const std::string& path, std::uint64_t keep_bytes, std::uint64_t keep_hash) {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  pending_.clear();
   path_ = path;
   if (keep_bytes) read_log_prefix(path, keep_bytes, keep_hash);  // throws unless the prefix is the checkpoint's
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (keep_bytes ? 0 : O_TRUNC), 0644);
@@ -380,22 +379,82 @@ void AppendLog::open(const std::string& path, std::uint64_t keep_bytes, std::uin
 }
 
 void AppendLog::append(const std::string& text) {
-  pending_ += text;
+  if (fd_ < 0) throw CheckpointError("a log that is not open");
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw CheckpointError(path_ + ": write failed: " + std::strerror(errno));
+    done += static_cast<size_t>(n);
+  }
   bytes_ += text.size();
   hash_ = extend(hash_, text);
 }
 
 void AppendLog::sync() {
   if (fd_ < 0) throw CheckpointError("a log that is not open");
-  size_t done = 0;
-  while (done < pending_.size()) {
-    const ssize_t n = ::write(fd_, pending_.data() + done, pending_.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw CheckpointError(path_ + ": write failed: " + std::strerror(errno));
-    done += static_cast<size_t>(n);
-  }
-  pending_.clear();
   if (::fsync(fd_) != 0) throw CheckpointError(path_ + ": fsync failed: " + std::strerror(errno));
+}
+
+int AppendLog::dup_fd() const {
+  const int fd = fd_ >= 0 ? ::fcntl(fd_, F_DUPFD_CLOEXEC, 0) : -1;
+  if (fd < 0) throw CheckpointError(path_ + ": cannot duplicate the log's descriptor: " + std::strerror(errno));
+  return fd;
+}
+
+void AppendLog::fsync_and_close(int fd, const std::string& path) {
+  const int rc = ::fsync(fd);
+  const std::string err = rc ? std::strerror(errno) : "";
+  ::close(fd);
+  if (rc) throw CheckpointError(path + ": fsync failed: " + err);
+}
+
+// ---- the background writer ----
+
+CheckpointWriter& CheckpointWriter::instance() {
+  static CheckpointWriter w;
+  return w;
+}
+
+void CheckpointWriter::post(std::function<void()> job) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
+  jobs_.push_back(std::move(job));
+  wake_.notify_one();
+}
+
+void CheckpointWriter::drain() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  idle_.wait(lock, [this] { return jobs_.empty() && !busy_; });
+}
+
+void CheckpointWriter::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
+    if (jobs_.empty()) return;  // stop_ and nothing left
+    std::function<void()> job = std::move(jobs_.front());
+    jobs_.pop_front();
+    busy_ = true;
+    lock.unlock();
+    try {
+      job();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "checkpoint: %s\n", e.what());
+    }
+    lock.lock();
+    busy_ = false;
+    if (jobs_.empty()) idle_.notify_all();
+  }
+}
+
+CheckpointWriter::~CheckpointWriter() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    wake_.notify_one();
+  }
+  if (thread_.joinable()) thread_.join();
 }
 
 std::string read_log_prefix(const std::string& path, std::uint64_t bytes, std::uint64_t hash) {

@@ -38,11 +38,10 @@ class RecorderNode final : public Component {
       require_writers(subs_.back());
     }
     ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
-    ckpt_.set_lanes([this](int seed) {
+    // Values, not this: the writer's jobs may outlive the component.
+    ckpt_.set_lanes([first = run_.config.first_seed, seeds = run_.config.seeds, pipelines = run_.params.pipelines](int seed) {
       int j = 0;
-      while (j + 1 < run_.params.pipelines &&
-             seed >= pipeline_seeds(run_.config.first_seed, run_.config.seeds, j + 1, run_.params.pipelines).first)
-        ++j;
+      while (j + 1 < pipelines && seed >= pipeline_seeds(first, seeds, j + 1, pipelines).first) ++j;
       return j;
     });
     if (ckpt_.enabled() || !ckpt_.resume_cuts().empty()) resume();
@@ -73,13 +72,13 @@ class RecorderNode final : public Component {
     if (log_.is_open()) {
       log_.append(format_row(trial_row(rec)));
       if (rec.trial == run_.schedule.trials_per_block && ckpt_.due(rec.block, rec.block == run_.schedule.blocks())) {
-        // The rows so far (synced first), then the cut's file that records how many.
-        log_.sync();
+        // The rows so far (fsynced first, by the writer), then the cut's file that records how many.
         Checkpoint c;
         c.put_integer("trials_bytes", static_cast<long long>(log_.bytes()));
         c.put_integer("trials_hash", static_cast<long long>(log_.hash()));
         for (size_t p = 0; p < misses_.size(); ++p) c.put_integer("deadline_misses." + std::to_string(p), misses_[p]);
-        ckpt_.write(std::move(c), {rec.seed, rec.block});
+        ckpt_.write(std::move(c), {rec.seed, rec.block},
+                    [fd = log_.dup_fd(), path = log_.path()] { AppendLog::fsync_and_close(fd, path); });
       }
     }
     seed.trials.push_back(std::move(rec));

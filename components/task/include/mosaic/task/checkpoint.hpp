@@ -30,11 +30,16 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <functional>
 #include <map>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "mosaic/core/arbiter.hpp"
@@ -106,6 +111,31 @@ void write_checkpoint(const std::string& path, const Checkpoint& c);
 /// seed the file must have (its block is the file's own). Throws CheckpointError.
 Checkpoint read_checkpoint(const std::string& path, const CheckpointHeader& expected);
 
+/// The process's one background writer of checkpoints: jobs run one at a
+/// time in the order they were posted, off the caller's thread, so the fsyncs
+/// of a checkpoint (about 9 ms on this project's disk) do not stall a
+/// lock-step run or a seed's loop. A job that throws is reported on stderr
+/// in one line ("checkpoint: ..."); the run goes on and a resume uses an
+/// earlier checkpoint. Jobs still queued at exit are finished first; a job
+/// lost to SIGKILL leaves no file (each file is written atomically).
+class CheckpointWriter {
+ public:
+  static CheckpointWriter& instance();
+  void post(std::function<void()> job);
+  /// Waits until every job posted so far has run.
+  void drain();
+  ~CheckpointWriter();
+
+ private:
+  CheckpointWriter() = default;
+  void run();
+  std::mutex mutex_;
+  std::condition_variable wake_, idle_;
+  std::deque<std::function<void()>> jobs_;
+  bool stop_ = false, busy_ = false;
+  std::thread thread_;
+};
+
 /// An append-only text log with a running FNV-1a hash of its bytes.
 class AppendLog {
  public:
@@ -118,9 +148,14 @@ class AppendLog {
   /// anything after them (written after that checkpoint) is cut off.
   void open(const std::string& path, std::uint64_t keep_bytes = 0, std::uint64_t keep_hash = kEmptyHash);
   bool is_open() const { return fd_ >= 0; }
+  /// Writes `text` at the end (no fsync).
   void append(const std::string& text);
-  /// Writes what was appended and fsyncs it: call before the checkpoint that records bytes() and hash().
+  /// fsyncs what was appended: before the checkpoint that records bytes() and hash() is written.
   void sync();
+  /// A duplicate of the log's descriptor, for a CheckpointWriter job that
+  /// fsyncs it (fsync_and_close) before writing the checkpoint.
+  int dup_fd() const;
+  static void fsync_and_close(int fd, const std::string& path);
   std::uint64_t bytes() const { return bytes_; }
   std::uint64_t hash() const { return hash_; }
   const std::string& path() const { return path_; }
@@ -130,7 +165,7 @@ class AppendLog {
 
  private:
   int fd_ = -1;
-  std::string path_, pending_;
+  std::string path_;
   std::uint64_t bytes_ = 0, hash_ = kEmptyHash;
 };
 
