@@ -417,8 +417,9 @@ CheckpointWriter& CheckpointWriter::instance() {
 }
 
 void CheckpointWriter::post(std::function<void()> job) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::unique_lock<std::mutex> lock(mutex_);
   if (!thread_.joinable()) thread_ = std::thread([this] { run(); });
+  room_.wait(lock, [this] { return jobs_.size() < kMaxQueued; });
   jobs_.push_back(std::move(job));
   wake_.notify_one();
 }
@@ -435,6 +436,7 @@ void CheckpointWriter::run() {
     if (jobs_.empty()) return;  // stop_ and nothing left
     std::function<void()> job = std::move(jobs_.front());
     jobs_.pop_front();
+    room_.notify_all();
     busy_ = true;
     lock.unlock();
     try {

@@ -121,7 +121,10 @@ Checkpoint read_checkpoint(const std::string& path, const CheckpointHeader& expe
 class CheckpointWriter {
  public:
   static CheckpointWriter& instance();
+  /// Queues `job`; when kMaxQueued jobs wait already (a disk slower than the
+  /// run), waits for room, so memory stays bounded and the run slows to the disk.
   void post(std::function<void()> job);
+  static constexpr size_t kMaxQueued = 64;
   /// Waits until every job posted so far has run.
   void drain();
   ~CheckpointWriter();
@@ -130,7 +133,7 @@ class CheckpointWriter {
   CheckpointWriter() = default;
   void run();
   std::mutex mutex_;
-  std::condition_variable wake_, idle_;
+  std::condition_variable wake_, idle_, room_;
   std::deque<std::function<void()>> jobs_;
   bool stop_ = false, busy_ = false;
   std::thread thread_;
