@@ -10,6 +10,8 @@
 //     parameters: pendulum.yaml  # experiment file, relative to this file
 //     algorithm: flat            # for every component (else the experiment file's); --algorithm wins
 //     tau: 0.5                   # likewise; --tau wins
+//     checkpoint_every: 5        # blocks between checkpoints into OUT/checkpoints (default 10, 0 none);
+//                                #   --checkpoint-every wins (framework/checkpoints.hpp)
 //     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
 //     security: creds            # DDS Security credentials (launch_scripts/make_security), relative
 //                                #   to this file; --security wins; absent: no security
@@ -58,6 +60,7 @@ struct LaunchFile {
   QosFile qos;                        // run.qos, profiles to install in every container
   std::string algorithm;              // run.algorithm ("" : the experiment file's)
   double tau = 0.0;                   // run.tau (0: the experiment file's)
+  int checkpoint_every = -1;          // run.checkpoint_every (-1: the container's default)
   int domain_id = 0;
   bool intra_process = true;
   std::string security;               // run.security, resolved ("" : off unless --security)

@@ -146,6 +146,8 @@ class StepDeadline {
     return ++in_a_row_ >= limit_ ? Verdict::fail : Verdict::resend;
   }
   int misses() const { return misses_; }
+  /// A resumed run's count so far (checkpoints).
+  void set_misses(int misses) { misses_ = misses; }
   int in_a_row() const { return in_a_row_; }
   double seconds() const { return seconds_; }
   int limit() const { return limit_; }

@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <numbers>
+#include <filesystem>
+#include <optional>
 #include <string>
 
 #include "mosaic/task/pretraining_data.hpp"
+#include "pendulum_checkpoint.hpp"
 
 namespace mosaic {
 
@@ -101,15 +104,79 @@ PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& c, c
   return out;
 }
 
+namespace {
+
+/// Figure 8's panels of the blocks before a checkpoint, so that a resumed run
+/// writes the same figure8.json as one that was never stopped.
+void put_value_panels(Checkpoint& ck, const std::vector<ValueFunctionPanel>& panels) {
+  ck.put_integer("value_panels", static_cast<long long>(panels.size()));
+  for (size_t i = 0; i < panels.size(); ++i) {
+    const ValueFunctionPanel& p = panels[i];
+    const std::string at = "value_panel." + std::to_string(i) + ".";
+    ck.put_integer(at + "sub_environment", static_cast<long long>(p.sub_environment));
+    ck.put_integer(at + "block", p.block);
+    ck.put_integer(at + "module", p.module);
+    ck.put_matrix(at + "module_lambda", Eigen::MatrixXd::Constant(1, 1, p.module_lambda));
+    ck.put_matrix(at + "theta", Eigen::Map<const Eigen::VectorXd>(p.theta.data(), static_cast<Eigen::Index>(p.theta.size())));
+    ck.put_matrix(at + "theta_dot", Eigen::Map<const Eigen::VectorXd>(p.theta_dot.data(), static_cast<Eigen::Index>(p.theta_dot.size())));
+    ck.put_matrix(at + "value", p.value);
+    Eigen::MatrixXd path(static_cast<Eigen::Index>(p.trajectory.size()), 2);
+    for (size_t k = 0; k < p.trajectory.size(); ++k) path.row(static_cast<Eigen::Index>(k)) = p.trajectory[k].transpose();
+    ck.put_matrix(at + "trajectory", path);
+  }
+}
+
+std::vector<ValueFunctionPanel> restore_value_panels(const Checkpoint& ck) {
+  std::vector<ValueFunctionPanel> panels;
+  if (!ck.has("value_panels")) return panels;
+  const long long n = ck.integer("value_panels");
+  if (n < 0 || n > 2 * 1000) ck.fail("value_panels " + std::to_string(n) + " is out of range");
+  for (long long i = 0; i < n; ++i) {
+    const std::string at = "value_panel." + std::to_string(i) + ".";
+    ValueFunctionPanel p;
+    const long long env = ck.integer(at + "sub_environment");
+    if (env < 0 || env >= sim::kSubEnvironments) ck.fail(at + "sub_environment " + std::to_string(env) + " is out of range");
+    p.sub_environment = static_cast<sim::SubEnvironment>(env);
+    p.block = static_cast<int>(ck.integer(at + "block"));
+    p.module = static_cast<int>(ck.integer(at + "module"));
+    p.module_lambda = ck.matrix(at + "module_lambda")(0, 0);
+    const Eigen::MatrixXd& th = ck.matrix(at + "theta");
+    const Eigen::MatrixXd& om = ck.matrix(at + "theta_dot");
+    p.theta.assign(th.data(), th.data() + th.size());
+    p.theta_dot.assign(om.data(), om.data() + om.size());
+    p.value = ck.matrix(at + "value");
+    const Eigen::MatrixXd& path = ck.matrix(at + "trajectory");
+    if (path.cols() != 2 && path.size() != 0) ck.fail(at + "trajectory has " + std::to_string(path.cols()) + " columns, not 2");
+    for (Eigen::Index k = 0; k < path.rows(); ++k) p.trajectory.emplace_back(path(k, 0), path(k, 1));
+    panels.push_back(std::move(p));
+  }
+  return panels;
+}
+
+}  // namespace
+
 SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& schedule,
-                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done) {
+                             const PretrainingParams& pretraining, int seed, std::atomic<int>* blocks_done,
+                             const SeedCheckpointing* checkpoints) {
   SeedResult result;
   result.seed = seed;
   std::mt19937_64 pretrain_rng = seed_stream(seed, 1), agent_rng = seed_stream(seed, 2), plant_rng = seed_stream(seed, 3);
-  try {
-    result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
-  } catch (const NonFiniteState& e) {
-    throw NonFiniteState("seed " + std::to_string(seed) + ", " + e.what());
+  // Resuming: the seed's last checkpoint, read and checked whole before anything is used.
+  std::optional<Checkpoint> resumed;
+  const CheckpointHeader expected{"pendulum", checkpoints ? checkpoints->key : "", "seed", seed, 0};
+  if (checkpoints && checkpoints->resume && std::filesystem::exists(seed_checkpoint_path(checkpoints->dir, seed))) {
+    resumed = read_checkpoint(seed_checkpoint_path(checkpoints->dir, seed), expected);
+    if (resumed->header.block > schedule.blocks())
+      resumed->fail("block " + std::to_string(resumed->header.block) + " is beyond this schedule's " + std::to_string(schedule.blocks()));
+    result.modules = PretrainedModules{RewardModuleBank(pendulum_state_space(), 1, c.reward),
+                                       ForwardModuleBank(pendulum_state_space(), 1, c.forward), {}, {}, 0.0, 0.0, 0};
+    restore_pretrained(*resumed, result.modules);  // Section 3.1 is not run again
+  } else {
+    try {
+      result.modules = pretrain_pendulum_modules(c, pretraining, pretrain_rng);
+    } catch (const NonFiniteState& e) {
+      throw NonFiniteState("seed " + std::to_string(seed) + ", " + e.what());
+    }
   }
   auto agent = make_pendulum_agent(c.agent, result.modules.reward, result.modules.forward, agent_rng);
   const sim::Pendulum plant(c.plant);
@@ -117,9 +184,61 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
   const int K = agent->rl_modules();
   const OverRotationTerminal terminal = over_rotation_terminal(c.task, c.plant.dt);
   result.trials.reserve(static_cast<size_t>(schedule.blocks()) * schedule.trials_per_block);
+  int first_block = 1;
+  AppendLog trial_log;
+  if (resumed) {
+    const Checkpoint& ck = *resumed;
+    const long long trials = ck.integer("trials");
+    if (trials != static_cast<long long>(ck.header.block) * schedule.trials_per_block)
+      ck.fail(std::to_string(trials) + " trials for " + std::to_string(ck.header.block) + " blocks of " +
+              std::to_string(schedule.trials_per_block));
+    const std::string log_path = seed_trials_path(checkpoints->dir, seed);
+    const auto bytes = static_cast<std::uint64_t>(ck.integer("trials_bytes")), hash = static_cast<std::uint64_t>(ck.integer("trials_hash"));
+    const auto rows = parse_rows(read_log_prefix(log_path, bytes, hash), log_path, trial_row_width(K));
+    if (static_cast<long long>(rows.size()) != trials)
+      ck.fail(log_path + " holds " + std::to_string(rows.size()) + " trials, the checkpoint " + std::to_string(trials));
+    for (size_t i = 0; i < rows.size(); ++i) {
+      result.trials.push_back(trial_from_row(rows[i], K, log_path, i));
+      if (result.trials.back().seed != seed) ck.fail(log_path + ": row " + std::to_string(i + 1) + " is not of seed " + std::to_string(seed));
+    }
+    agent->restore_learned(ck);
+    result.value_panels = restore_value_panels(ck);
+    agent_rng = ck.rng("agent_rng");
+    plant_rng = ck.rng("plant_rng");
+    result.control_steps = ck.integer("control_steps");
+    first_block = ck.header.block + 1;
+    if (first_block <= schedule.blocks()) trial_log.open(log_path, bytes, hash);
+    if (blocks_done) blocks_done->fetch_add(ck.header.block, std::memory_order_relaxed);
+  } else if (checkpoints && checkpoints->every > 0) {
+    trial_log.open(seed_trials_path(checkpoints->dir, seed));
+  }
+  // After block `block`: the trials of the blocks since the last cut go to the
+  // log, then (on the background writer, in order) the log is fsynced and the
+  // checkpoint that records its length is written.
+  size_t logged = result.trials.size();
+  const auto checkpoint = [&](int block) {
+    for (; logged < result.trials.size(); ++logged) trial_log.append(format_row(trial_row(result.trials[logged])));
+    Checkpoint ck;
+    ck.header = expected;
+    ck.header.block = block;
+    put_pretrained(ck, result.modules);
+    agent->save_learned(ck);
+    ck.put_rng("agent_rng", agent_rng);
+    ck.put_rng("plant_rng", plant_rng);
+    ck.put_integer("control_steps", result.control_steps);
+    ck.put_integer("trials", static_cast<long long>(result.trials.size()));
+    ck.put_integer("trials_bytes", static_cast<long long>(trial_log.bytes()));
+    ck.put_integer("trials_hash", static_cast<long long>(trial_log.hash()));
+    put_value_panels(ck, result.value_panels);
+    CheckpointWriter::instance().post([fd = trial_log.dup_fd(), log = trial_log.path(),
+                                       path = seed_checkpoint_path(checkpoints->dir, seed), ck = std::move(ck)] {
+      AppendLog::fsync_and_close(fd, log);
+      write_checkpoint(path, ck);
+    });
+  };
   Eigen::VectorXd lambda_sum(K), td2_sum(K);
   std::vector<Eigen::Vector2d> path;  // Figure 8: the last trial of a comparison block
-  for (int block = 1; block <= schedule.blocks(); ++block) {
+  for (int block = first_block; block <= schedule.blocks(); ++block) {
     const SubEnvironment env = schedule.at(block);
     const bool wind = sim::windy(env);
     const bool figure8 = (env == SubEnvironment::purple || env == SubEnvironment::blue) && block == schedule.compare_block(env);
@@ -183,6 +302,8 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
       result.trials.push_back(std::move(rec));
     }
     if (figure8) result.value_panels.push_back(value_panel(*agent, result.trials, env, block, schedule.trials_per_block, path));
+    if (checkpoints && checkpoints->every > 0 && (block % checkpoints->every == 0 || block == schedule.blocks()))
+      checkpoint(block);
     if (blocks_done) blocks_done->fetch_add(1, std::memory_order_relaxed);
   }
   return result;

@@ -14,6 +14,7 @@
 // numbers are the same.
 #include "pendulum_agents.hpp"
 #include "pendulum_results.hpp"
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
 #include "pendulum_run.hpp"
@@ -35,11 +36,30 @@ class AgentNode final : public Component {
     require_readers(action_pub_.publisher(), 1);
     require_readers(resp_pub_.publisher(), 1);
     require_writers(sub_);
+    // Resuming: the cut's learner, built for its seed as a run builds it, then its learned state.
+    ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      const Checkpoint c = ckpt_.read(cut);
+      use_seed(cut.seed);
+      agent_->restore_learned(c);
+      rng_ = c.rng("rng");
+      blocks_.resume(cut);
+    } else {
+      ckpt_.clear();
+    }
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
 
  private:
+  void use_seed(int seed) {
+    seed_ = seed;
+    modules_ = pretrained_modules(run_, seed_);
+    rng_ = seed_stream(seed_, 2);
+    agent_ = make_pendulum_agent(run_.config.agent, modules_.reward, modules_.forward, rng_);
+    ids_.clear();
+    for (int k = 0; k < agent_->rl_modules(); ++k) ids_.push_back(module_letter(k));
+  }
   void on_state(const msg::State& s) {
     // Input from another process: this run's, the next step, the pendulum's sizes.
     if (std::string why = state_misfit(s, run_.run_id, 2, 1); !why.empty()) return drops_.drop("state", s.step, why);
@@ -51,14 +71,15 @@ class AgentNode final : public Component {
     if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
     started_ = true;
     last_step_ = s.step;
-    if (!agent_ || static_cast<int>(s.seed) != seed_) {
-      seed_ = static_cast<int>(s.seed);
-      modules_ = pretrained_modules(run_, seed_);
-      rng_ = seed_stream(seed_, 2);
-      agent_ = make_pendulum_agent(run_.config.agent, modules_.reward, modules_.forward, rng_);
-      ids_.clear();
-      for (int k = 0; k < agent_->rl_modules(); ++k) ids_.push_back(module_letter(k));
+    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
+        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
+      Checkpoint c;
+      agent_->save_learned(c);
+      c.put_rng("rng", rng_);
+      c.put_integer("next_step", static_cast<long long>(s.step));
+      ckpt_.write(std::move(c), ended);
     }
+    if (!agent_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     if (s.trial_start) agent_->begin_trial();
     const Observation obs = observation_of(s);
     const double u = agent_->step(obs);
@@ -80,6 +101,8 @@ class AgentNode final : public Component {
   }
 
   PendulumRun run_;
+  ComponentCheckpoints ckpt_;
+  BlockTracker blocks_;
   PretrainedModules modules_;
   std::mt19937_64 rng_;
   std::unique_ptr<PendulumAgent> agent_;
