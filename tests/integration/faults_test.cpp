@@ -208,7 +208,7 @@ TEST(Isolation, AStrangerAnsweringEveryStateEndsTheRunInsteadOfChangingIt) {
   EXPECT_NE(text.find("with this run's id: a participant outside the run publishes on its action topic; ending the run"), std::string::npos)
       << text;
   EXPECT_FALSE(fs::exists(out / "run" / "trials.csv"));
-  sh("pkill -f -- '[m]osaic_dds_probe stranger .*--domain " + std::to_string(domain) + " '");
+  sh("pkill -f -- '[m]osaic_dds_probe intrude .*--domain " + std::to_string(domain) + " '");
   stranger.join();
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
   clean_up(domain);
