@@ -12,8 +12,12 @@
 
 namespace mosaic {
 
+/// s with its control characters escaped (\n, \t, \x01): a message quoting
+/// a file's key or value stays one line whatever the file holds.
+std::string one_line(const std::string& s);
+
 struct YamlError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit YamlError(const std::string& what) : std::runtime_error(one_line(what)) {}
 };
 
 class YamlMap {
