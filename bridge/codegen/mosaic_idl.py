@@ -215,8 +215,25 @@ def fastdds_converters(types):
     for name, _ in types:
         out.append('#include "%sPubSubTypes.h"' % name)
         out.append('#include "%sTypeObject.h"' % name)
-    out += ["", "#include <fastrtps/types/TypeObjectFactory.h>",
-            "", "namespace mosaic::bridge::fastdds {", "namespace {", ""]
+    out += ["", "#include <fastcdr/exceptions/Exception.h>", "#include <fastrtps/types/TypeObjectFactory.h>",
+            "", "namespace mosaic::bridge::fastdds {", "namespace {", "",
+            "/// fastddsgen's PubSubType, except that deserialize() refuses the bytes Fast",
+            "/// CDR throws on (an unknown encapsulation, a boolean other than 0 or 1):",
+            "/// the generated one catches only NotEnoughMemoryException, and anything",
+            "/// else escapes from DataReader::take into the listener thread, so one",
+            "/// malformed sample from any participant on the domain ended the process",
+            "/// (found by tests/fuzz/fuzz_wire_fastdds). The reader drops a refused sample.",
+            "template <class PubSubType>",
+            "class Checked final : public PubSubType {",
+            " public:",
+            "  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {",
+            "    try {",
+            "      return PubSubType::deserialize(payload, data);",
+            "    } catch (const eprosima::fastcdr::exception::Exception&) {",
+            "      return false;",
+            "    }",
+            "  }",
+            "};", ""]
     for name, fields in types:
         f = "::mosaic_msgs::msg::%s" % name
         out.append("void %s_to_dds(const void* in_, void* out_) {" % name)
@@ -250,7 +267,7 @@ def fastdds_converters(types):
     for name, _ in types:
         f = "::mosaic_msgs::msg::%s" % name
         out.append('      {"%s", "mosaic_msgs::msg::dds_::%s_",' % (name, name))
-        out.append("       [] { return eprosima::fastdds::dds::TypeSupport(new ::mosaic_msgs::msg::%sPubSubType()); }," % name)
+        out.append("       [] { return eprosima::fastdds::dds::TypeSupport(new Checked<::mosaic_msgs::msg::%sPubSubType>()); }," % name)
         out.append("       [] { return static_cast<void*>(new %s()); }," % f)
         out.append("       [](void* p) { delete static_cast<%s*>(p); }," % f)
         out.append("       &%s_to_dds, &%s_from_dds, &%s_register_type_object}," % (name, name, name))
