@@ -98,3 +98,29 @@ endif()
 
 add_executable(mosaic_dds_probe tools/mosaic_dds_probe.cpp)
 target_link_libraries(mosaic_dds_probe PRIVATE mosaic_bridge)
+
+# One sample's wire bytes outside a participant (fuzz/wire.hpp), with the
+# backends' own generated type support: the decoders the fuzz targets drive
+# (tests/fuzz, a clang build with MOSAIC_FUZZ=ON only).
+if(MOSAIC_FUZZ)
+  add_library(mosaic_bridge_wire STATIC fuzz/wire.cpp)
+  target_include_directories(mosaic_bridge_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fuzz ${GEN}/neutral)
+  add_dependencies(mosaic_bridge_wire mosaic_msgs_neutral)
+  if(MOSAIC_WITH_CYCLONEDDS)
+    target_sources(mosaic_bridge_wire PRIVATE fuzz/wire_cyclonedds.cpp ${CY_SRC})
+    target_include_directories(mosaic_bridge_wire PRIVATE ${CY} ${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds)
+    target_compile_definitions(mosaic_bridge_wire PRIVATE MOSAIC_WIRE_CYCLONEDDS)
+    target_link_libraries(mosaic_bridge_wire PRIVATE CycloneDDS::ddsc)
+  endif()
+  if(MOSAIC_WITH_FASTDDS)
+    target_sources(mosaic_bridge_wire PRIVATE fuzz/wire_fastdds.cpp ${FD_SRC})
+    # fastddsgen's sources with clang 14 in C++20: Fast CDR's Endianness
+    # comparisons turn ambiguous against TypesBase.h's reversed operator==.
+    list(FILTER FD_SRC INCLUDE REGEX "[.]cxx$")
+    set_source_files_properties(${FD_SRC} PROPERTIES COMPILE_OPTIONS -std=c++17)
+    target_include_directories(mosaic_bridge_wire PRIVATE ${FD} ${CMAKE_CURRENT_SOURCE_DIR}/fastdds)
+    target_compile_definitions(mosaic_bridge_wire PRIVATE MOSAIC_WIRE_FASTDDS)
+    target_compile_options(mosaic_bridge_wire PRIVATE -Wno-unused-variable -Wno-deprecated-declarations)
+    target_link_libraries(mosaic_bridge_wire PRIVATE fastrtps fastcdr)
+  endif()
+endif()

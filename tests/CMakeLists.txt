@@ -65,6 +65,9 @@ if(MOSAIC_BUILD_TESTS)
 
   # A third task in one folder, through the generic components (README "Adding your own plant").
   add_subdirectory(tasks/point_mass)
+
+  # The libFuzzer targets, built by clang in build/fuzz (label fuzz).
+  include(fuzz/ctest.cmake)
 endif()
 if(MOSAIC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
