@@ -33,6 +33,7 @@ LaunchFile load_launch_file(const std::string& path) {
     if (!lf.algorithm.empty() && lf.algorithm != "mosaic-mr" && lf.algorithm != "flat" && lf.algorithm != "mmrl")
       run.fail("algorithm", "expected mosaic-mr, flat or mmrl, got '" + lf.algorithm + "'");
     run.number("tau", lf.tau, positive);
+    run.integer("restart_limit", lf.restart_limit, [](int v) { return v >= 0 && v <= 100 ? "" : "must lie in 0..100"; });
     run.integer("checkpoint_every", lf.checkpoint_every, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in 0..1000000 blocks"; });
     if (!lf.dds.empty() && lf.dds != "fastdds" && lf.dds != "cyclonedds")
       run.fail("dds", "expected fastdds or cyclonedds, got '" + lf.dds + "'");
@@ -59,6 +60,10 @@ LaunchFile load_launch_file(const std::string& path) {
       LaunchProcess p;
       pm.string("name", p.name);
       pm.string("dds", p.dds);
+      std::string restart = "never";
+      pm.string("restart", restart);
+      if (restart != "never" && restart != "on-failure") pm.fail("restart", "expected never or on-failure, got '" + restart + "'");
+      p.restart_on_failure = restart == "on-failure";
       if (p.name.empty()) pm.fail("name", "every process needs a name");
       if (!process_names.insert(p.name).second) pm.fail("name", "duplicate process name '" + p.name + "'");
       if (!p.dds.empty() && p.dds != "fastdds" && p.dds != "cyclonedds")

@@ -13,6 +13,7 @@
 //     checkpoint_every: 5        # blocks between checkpoints into OUT/checkpoints (default 10, 0 none);
 //                                #   --checkpoint-every wins (framework/checkpoints.hpp)
 //     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
+//     restart_limit: 3           # restarts of the run a failing `restart: on-failure` process may cause
 //     security: creds            # DDS Security credentials (launch_scripts/make_security), relative
 //                                #   to this file; --security wins; absent: no security
 //     qos_overrides:             # ROS 2 shape, for every component (qos_config.hpp)
@@ -25,6 +26,8 @@
 //   processes:
 //     - name: learners
 //       dds: fastdds             # optional, per process
+//       restart: on-failure      # never (default) | on-failure: when it fails, mosaic_launch
+//                                #   restarts the whole run from its last checkpoint (--resume OUT)
 //       components:
 //         - {plugin: mosaic::RewardModules, name: reward}
 //         - plugin: mosaic::Arbiter
@@ -51,6 +54,7 @@ struct LaunchComponent {
 
 struct LaunchProcess {
   std::string name, dds;
+  bool restart_on_failure = false;  // restart: on-failure
   std::vector<LaunchComponent> components;
 };
 
@@ -61,6 +65,7 @@ struct LaunchFile {
   std::string algorithm;              // run.algorithm ("" : the experiment file's)
   double tau = 0.0;                   // run.tau (0: the experiment file's)
   int checkpoint_every = -1;          // run.checkpoint_every (-1: the container's default)
+  int restart_limit = 3;              // run.restart_limit: restarts of the run, at most
   int domain_id = 0;
   bool intra_process = true;
   std::string security;               // run.security, resolved ("" : off unless --security)

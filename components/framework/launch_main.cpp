@@ -1,6 +1,8 @@
 // mosaic_launch: starts one mosaic_container per process group of a launch
 // YAML, prefixes and collects their output, forwards SIGINT/SIGTERM, and ends
-// the run with a non-zero status naming the process if one dies.
+// the run with a non-zero status naming the process if one dies; when that
+// process has `restart: on-failure`, restarts the whole run from its last
+// checkpoint instead (--resume OUT, with back-off, at most run.restart_limit times).
 //
 //   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
 //                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
@@ -13,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -43,6 +46,7 @@ struct Child {
   std::string pending;
   bool running = true;
   int status = 0;
+  bool restart_on_failure = false;
 };
 
 std::string exe_dir() {
@@ -88,7 +92,83 @@ void stop_all(std::vector<Child>& children, int sig) {
   }
 }
 
+/// How one start of the run ended.
+struct Outcome {
+  int exit_code = 0;
+  std::string failed;        // the first process that failed ("" if none)
+  bool restartable = false;  // it has restart: on-failure
+};
+
+/// Prefixes and prints the children's output until every one has ended;
+/// stops the others a grace second after the first failure, or on a signal.
+Outcome supervise(std::vector<Child>& children) {
+  Outcome o;
+  std::chrono::steady_clock::time_point grace_until{};
+  for (;;) {
+    std::vector<pollfd> fds;
+    for (auto& c : children)
+      if (c.fd >= 0) fds.push_back({c.fd, POLLIN, 0});
+    if (!fds.empty()) ::poll(fds.data(), fds.size(), 50);
+    for (auto& c : children) {
+      if (c.fd < 0) continue;
+      char buf[4096];
+      ssize_t n;
+      while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
+      flush_lines(c, false);
+      if (n == 0) {
+        ::close(c.fd);
+        c.fd = -1;
+        flush_lines(c, true);
+      }
+    }
+    bool any_running = false;
+    for (auto& c : children) {
+      if (!c.running) continue;
+      int st;
+      if (::waitpid(c.pid, &st, WNOHANG) == c.pid) {
+        c.running = false;
+        c.status = st;
+        const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        if (code != 0 && o.failed.empty()) {
+          o.failed = c.name;
+          o.restartable = c.restart_on_failure;
+          std::fprintf(stderr, "mosaic launch: process '%s' %s %d; stopping the run\n", c.name.c_str(),
+                       WIFEXITED(st) ? "exited with status" : "was killed by signal", WIFEXITED(st) ? code : WTERMSIG(st));
+          o.exit_code = 1;
+        }
+      }
+      any_running = any_running || c.running;
+    }
+    if (!o.failed.empty() && any_running) {
+      // A grace second first, so the survivors can report what they saw
+      // (the plant's deadline misses), then stop them.
+      if (grace_until == std::chrono::steady_clock::time_point{}) grace_until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+      if (std::chrono::steady_clock::now() >= grace_until) {
+        stop_all(children, SIGTERM);
+        any_running = false;
+      }
+    }
+    if (g_signal && any_running) {
+      stop_all(children, g_signal);
+      o.exit_code = 128 + g_signal;
+      o.restartable = false;
+      any_running = false;
+    }
+    if (!any_running) break;
+  }
+  for (auto& c : children)
+    if (c.fd >= 0) {
+      char buf[4096];
+      ssize_t n;
+      while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
+      flush_lines(c, true);
+      ::close(c.fd);
+    }
+  return o;
+}
+
 }  // namespace
+
 
 int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help") {
@@ -187,93 +267,66 @@ int main(int argc, char** argv) {
     std::snprintf(hex, sizeof hex, "%08x%08x", rd(), rd());
     ::setenv("MOSAIC_RUN_ID", (lf.ns + "-" + hex).c_str(), 1);
   }
-  std::vector<Child> children;
-  for (const auto& p : lf.processes) {
-    int pipefd[2];
-    if (::pipe(pipefd) != 0) return 1;
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_adddup2(&fa, pipefd[1], 1);
-    posix_spawn_file_actions_adddup2(&fa, pipefd[1], 2);
-    posix_spawn_file_actions_addclose(&fa, pipefd[0]);
-    std::vector<std::string> args = {container, "--launch", file, "--process", p.name};
-    args.insert(args.end(), pass.begin(), pass.end());
-    std::vector<char*> argvv;
-    for (auto& a : args) argvv.push_back(a.data());
-    argvv.push_back(nullptr);
-    Child c;
-    c.name = p.name;
-    if (posix_spawn(&c.pid, container.c_str(), &fa, nullptr, argvv.data(), environ) != 0) {
-      std::cerr << "mosaic launch: cannot start " << container << " for process '" << p.name << "'\n";
-      stop_all(children, SIGTERM);
-      return 1;
-    }
-    posix_spawn_file_actions_destroy(&fa);
-    ::close(pipefd[1]);
-    c.fd = pipefd[0];
-    ::fcntl(c.fd, F_SETFL, O_NONBLOCK);
-    children.push_back(std::move(c));
-  }
-  int exit_code = 0;
-  std::string failed;
-  std::chrono::steady_clock::time_point grace_until{};
+  // --out: where the run's checkpoints are, for a restart (restart: on-failure).
+  std::string out_dir;
+  for (size_t i = 0; i + 1 < pass.size(); ++i)
+    if (pass[i] == "--out") out_dir = pass[i + 1];
+  int restarts = 0;
   for (;;) {
-    std::vector<pollfd> fds;
-    for (auto& c : children)
-      if (c.fd >= 0) fds.push_back({c.fd, POLLIN, 0});
-    if (!fds.empty()) ::poll(fds.data(), fds.size(), 50);
-    for (auto& c : children) {
-      if (c.fd < 0) continue;
-      char buf[4096];
-      ssize_t n;
-      while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
-      flush_lines(c, false);
-      if (n == 0) {
-        ::close(c.fd);
-        c.fd = -1;
-        flush_lines(c, true);
-      }
-    }
-    bool any_running = false;
-    for (auto& c : children) {
-      if (!c.running) continue;
-      int st;
-      if (::waitpid(c.pid, &st, WNOHANG) == c.pid) {
-        c.running = false;
-        c.status = st;
-        const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        if (code != 0 && failed.empty()) {
-          failed = c.name;
-          std::fprintf(stderr, "mosaic launch: process '%s' %s %d; stopping the run\n", c.name.c_str(),
-                       WIFEXITED(st) ? "exited with status" : "was killed by signal", WIFEXITED(st) ? code : WTERMSIG(st));
-          exit_code = 1;
-        }
-      }
-      any_running = any_running || c.running;
-    }
-    if (!failed.empty() && any_running) {
-      // A grace second first, so the survivors can report what they saw
-      // (the plant's deadline misses), then stop them.
-      if (grace_until == std::chrono::steady_clock::time_point{}) grace_until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
-      if (std::chrono::steady_clock::now() >= grace_until) {
+    std::vector<Child> children;
+    for (const auto& p : lf.processes) {
+      int pipefd[2];
+      if (::pipe(pipefd) != 0) return 1;
+      posix_spawn_file_actions_t fa;
+      posix_spawn_file_actions_init(&fa);
+      posix_spawn_file_actions_adddup2(&fa, pipefd[1], 1);
+      posix_spawn_file_actions_adddup2(&fa, pipefd[1], 2);
+      posix_spawn_file_actions_addclose(&fa, pipefd[0]);
+      std::vector<std::string> args = {container, "--launch", file, "--process", p.name};
+      args.insert(args.end(), pass.begin(), pass.end());
+      std::vector<char*> argvv;
+      for (auto& a : args) argvv.push_back(a.data());
+      argvv.push_back(nullptr);
+      Child c;
+      c.name = p.name;
+      c.restart_on_failure = p.restart_on_failure;
+      if (posix_spawn(&c.pid, container.c_str(), &fa, nullptr, argvv.data(), environ) != 0) {
+        std::cerr << "mosaic launch: cannot start " << container << " for process '" << p.name << "'\n";
         stop_all(children, SIGTERM);
-        any_running = false;
+        return 1;
       }
+      posix_spawn_file_actions_destroy(&fa);
+      ::close(pipefd[1]);
+      c.fd = pipefd[0];
+      ::fcntl(c.fd, F_SETFL, O_NONBLOCK);
+      children.push_back(std::move(c));
     }
-    if (g_signal && any_running) {
-      stop_all(children, g_signal);
-      exit_code = 128 + g_signal;
-      any_running = false;
+    const Outcome o = supervise(children);
+    if (o.exit_code == 0 || !o.restartable || g_signal) return o.exit_code;
+    // restart: on-failure. The lock-step is one consistent cut, so the whole
+    // run goes back to the last block every component checkpointed (a single
+    // learner restarted alone would rejoin a run that has moved on, and the
+    // numbers would no longer be those of an uninterrupted run).
+    if (out_dir.empty()) {
+      std::fprintf(stderr, "mosaic launch: process '%s' has restart: on-failure, but without --out the run has no checkpoints to restart from\n",
+                   o.failed.c_str());
+      return o.exit_code;
     }
-    if (!any_running) break;
+    if (restarts == lf.restart_limit) {
+      std::fprintf(stderr, "mosaic launch: process '%s' failed again; %d restart(s) of at most %d (run.restart_limit) used, ending the run\n",
+                   o.failed.c_str(), restarts, lf.restart_limit);
+      return o.exit_code;
+    }
+    ++restarts;
+    const int wait = 1 << std::min(restarts - 1, 5);  // back-off: 1, 2, 4 ... 32 s
+    std::fprintf(stderr, "mosaic launch: restarting the run in %d s from its last checkpoint in %s (restart %d of at most %d)\n", wait,
+                 out_dir.c_str(), restarts, lf.restart_limit);
+    std::fflush(stderr);
+    for (int t = 0; t < wait * 10 && !g_signal; ++t) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (g_signal) return 128 + g_signal;
+    if (std::find(pass.begin(), pass.end(), "--resume") == pass.end()) {
+      pass.push_back("--resume");
+      pass.push_back(out_dir);
+    }
   }
-  for (auto& c : children)
-    if (c.fd >= 0) {
-      char buf[4096];
-      ssize_t n;
-      while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
-      flush_lines(c, true);
-      ::close(c.fd);
-    }
-  return exit_code;
 }

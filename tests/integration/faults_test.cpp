@@ -213,3 +213,55 @@ TEST(Isolation, AStrangerAnsweringEveryStateEndsTheRunInsteadOfChangingIt) {
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
   clean_up(domain);
 }
+
+TEST(Faults, AProcessWithRestartOnFailureRestartsTheRunFromItsLastCheckpoint) {
+  // kill -9 of the rl container once it has written a checkpoint: the
+  // launcher stops the others, waits its back-off (1 s) and starts the whole
+  // run again with --resume OUT; the files equal the library runner's.
+  const int domain = 79;
+  const fs::path out = temp("restart");
+  const std::string log = (out / "launch.log").string();
+  const fs::path ref = out / "library";
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
+               ref.string() + " > /dev/null"),
+            0);
+  std::string text = slurp(kSource + "/launch_scripts/pendulum_distributed.yaml");
+  for (const auto& [a, b] : {std::pair<std::string, std::string>{"  - name: rl\n", "  - name: rl\n    restart: on-failure\n"},
+                             {"parameters: pendulum.yaml", "parameters: " + kSource + "/launch_scripts/pendulum.yaml"},
+                             {"qos: qos.yaml", "qos: " + kSource + "/launch_scripts/qos.yaml"}}) {
+    const auto at = text.find(a);
+    ASSERT_NE(at, std::string::npos) << a;
+    text.replace(at, a.size(), b);
+  }
+  const fs::path file = out / "restart.yaml";
+  std::ofstream(file) << text;
+  const fs::path run = out / "run";
+  int rc = -1;
+  std::thread launcher([&] {
+    rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --checkpoint-every 1 --domain " +
+            std::to_string(domain) + " --ns " + ns() + " --out " + run.string() + " > " + log + " 2>&1");
+  });
+  ASSERT_TRUE(wait_ready(log, std::chrono::seconds(60))) << slurp(log);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool checkpointed = false;
+  while (!checkpointed && std::chrono::steady_clock::now() < end) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run / "checkpoints", ec))
+      if (e.path().filename().string().rfind("rl_seed", 0) == 0) checkpointed = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(checkpointed) << slurp(log);
+  const int rl = container_pid("rl", domain);
+  ASSERT_GT(rl, 0);
+  ASSERT_EQ(::kill(rl, SIGKILL), 0);
+  launcher.join();
+  const std::string got = slurp(log);
+  ASSERT_EQ(rc, 0) << got;
+  EXPECT_NE(got.find("process 'rl' was killed by signal 9; stopping the run"), std::string::npos) << got;
+  EXPECT_NE(got.find("restarting the run in 1 s from its last checkpoint in " + run.string() + " (restart 1 of at most 3)"),
+            std::string::npos)
+      << got;
+  EXPECT_EQ(slurp(run / "trials.csv"), slurp(ref / "trials.csv")) << "the restarted run differs from the library runner";
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
