@@ -57,6 +57,23 @@ std::string StepDeadline::describe(uint64_t step, const std::string& missing) co
   return head;
 }
 
+std::string StepDeadline::on_tick(std::chrono::steady_clock::time_point now, uint64_t step, const std::function<std::string()>& missing,
+                                  const char* who, bridge::Publisher<msg::State>& pub, const msg::State& last) {
+  const Verdict v = check(now);
+  if (v == Verdict::wait) return "";
+  const std::string what = describe(step, missing());
+  if (v == Verdict::fail) return what + "; ending the run (their publishers are gone or frozen)";
+  std::fprintf(stderr, "%s: %s; publishing State(%llu) again\n", who, what.c_str(), static_cast<unsigned long long>(step));
+  pub.publish(last);
+  return "";
+}
+
+std::string action_misfit(const msg::Action& a, const std::string& run_id, size_t action_dim) {
+  if (a.run_id != run_id) return "another run's";
+  const std::string why = size_or_why(a.u, action_dim, "u");
+  return why.empty() ? finite_or_why(a.u, "u") : why;
+}
+
 std::string pipeline_topic(const std::string& name, int j, int pipelines) {
   return pipelines > 1 ? "p" + std::to_string(j) + "/" + name : name;
 }

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <memory>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -66,6 +68,8 @@ inline std::string size_or_why(const std::vector<double>& v, size_t size, const 
 }
 /// A State of this run for a learner of an n-state, m-action task.
 std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m);
+/// An Action of this run with `action_dim` finite values.
+std::string action_misfit(const msg::Action& a, const std::string& run_id, size_t action_dim);
 /// A Responsibility of this run over `modules` modules, every value finite.
 std::string responsibility_misfit(const msg::Responsibility& r, const std::string& run_id, size_t modules);
 /// Messages a component dropped, with the first few reasons logged to stderr.
@@ -151,8 +155,13 @@ class StepDeadline {
   int in_a_row() const { return in_a_row_; }
   double seconds() const { return seconds_; }
   int limit() const { return limit_; }
-  /// "Action(k) missed its 5 s deadline (3 in a row of at most 12, 7 misses)" for the plant's log.
+  /// "step 17: action missed the 5 s deadline (3 in a row of at most 12, 7 misses)" for the plant's log.
   std::string describe(uint64_t step, const std::string& missing) const;
+  /// A plant's tick while it waits for step `step`: after a miss, logs it as
+  /// `who` and publishes `last` (State(step)) again, or, at the limit, returns
+  /// why the run has failed (else ""). `missing` names the inputs not there.
+  std::string on_tick(std::chrono::steady_clock::time_point now, uint64_t step, const std::function<std::string()>& missing,
+                      const char* who, bridge::Publisher<msg::State>& pub, const msg::State& last);
 
  private:
   double seconds_;
@@ -169,6 +178,11 @@ class StepDeadline {
 /// authenticates the publisher, keeps such a participant out altogether).
 class AnswerCheck {
  public:
+  /// "" or the conflict, for an Action that fits, given the ones held by step.
+  std::string check(const msg::Action& a, const std::map<uint64_t, msg::Action>& held) const {
+    const auto it = held.find(a.step);
+    return check(a, it == held.end() ? nullptr : &it->second);
+  }
   /// "" or the conflict, for an Action that fits, given the one held for its step (null if none).
   std::string check(const msg::Action& a, const msg::Action* held) const {
     const std::vector<double>* first = held ? &held->u : (has_ && a.step == step_ ? &u_ : nullptr);

@@ -43,13 +43,9 @@ class PointMassPlant final : public Component {
     steps_per_trial_ = c().steps_per_trial();
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
     action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a) {
-      std::string why = a.run_id != run_.run_id ? "another run's" : size_or_why(a.u, 1, "u");
-      if (why.empty()) why = finite_or_why(a.u, "u");
-      if (why.empty() && !done_) {
-        const auto held = actions_.find(a.step);
-        const std::string c = answers_.check(a, held == actions_.end() ? nullptr : &held->second);
-        if (!c.empty()) return fail(c);
-      }
+      const std::string why = action_misfit(a, run_.run_id, 1);
+      if (why.empty() && !done_)
+        if (const std::string c = answers_.check(a, actions_); !c.empty()) return fail(c);
       if (drops_.admit("action", a.step, step_, why)) actions_[a.step] = a;
       advance();
     });
@@ -75,15 +71,13 @@ class PointMassPlant final : public Component {
   }
   void tick(std::chrono::steady_clock::time_point now) override {
     if (done_ || !waiting_) return;
-    const StepDeadline::Verdict v = deadline_.check(now);
-    if (v == StepDeadline::Verdict::wait) return;
-    std::string missing;
-    if (waiting_action_ && !actions_.count(step_)) missing = "action";
-    if (!rl_.count(step_)) missing += missing.empty() ? "rl/responsibility" : " and rl/responsibility";
-    const std::string what = deadline_.describe(step_, missing);
-    if (v == StepDeadline::Verdict::fail) return fail(what + "; ending the run (their publishers are gone or frozen)");
-    std::fprintf(stderr, "point-mass plant: %s; publishing State(%llu) again\n", what.c_str(), static_cast<unsigned long long>(step_));
-    state_pub_->publish(static_cast<const msg::State&>(last_state_));
+    const auto missing = [&] {
+      std::string m = waiting_action_ && !actions_.count(step_) ? "action" : "";
+      if (!rl_.count(step_)) m += m.empty() ? "rl/responsibility" : " and rl/responsibility";
+      return m;
+    };
+    if (const std::string failed = deadline_.on_tick(now, step_, missing, "point-mass plant", *state_pub_, last_state_); !failed.empty())
+      fail(failed);
   }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
