@@ -78,7 +78,7 @@ LaunchFile load_launch_file(const std::string& path) {
         YAML::Node params = cm.raw("ros__parameters");
         if (params && !params.IsMap()) cm.fail("ros__parameters", "expected a map");
         c.parameters = params ? YAML::Clone(params) : YAML::Node(YAML::NodeType::Map);
-        if (c.parameters["config"]) c.parameters["config"] = resolve(c.parameters["config"].as<std::string>());
+        if (c.parameters["config"]) c.parameters["config"] = resolve(yaml_scalar(c.parameters["config"], path, "ros__parameters.config"));
         else if (!experiment.empty()) c.parameters["config"] = resolve(experiment);
         if (!c.parameters["run_id"]) c.parameters["run_id"] = lf.ns;
         c.qos_overrides = take_qos_overrides(c.parameters, run_overrides, path);
@@ -112,7 +112,7 @@ void read_transport(YamlMap& run, bridge::TransportConfig& tc) {
       run.fail("transport", "expected loopback, unicast or lan, got '" + p + "'");
   };
   if (n.IsScalar()) {
-    tc.profile = n.as<std::string>();
+    tc.profile = n.Scalar();
     check_profile(tc.profile);
     return;
   }
@@ -126,7 +126,7 @@ void read_transport(YamlMap& run, bridge::TransportConfig& tc) {
     if (!list.IsSequence() || list.size() == 0) t.fail(key, "expected a non-empty list of IPv4 addresses");
     out.clear();
     for (const auto& a : list) {
-      const std::string s = a.as<std::string>();
+      const std::string s = yaml_scalar(a, run.file(), "transport." + key);
       unsigned b[4];
       char extra;
       if (std::sscanf(s.c_str(), "%u.%u.%u.%u%c", &b[0], &b[1], &b[2], &b[3], &extra) != 4 || b[0] > 255 || b[1] > 255 ||

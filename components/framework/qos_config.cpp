@@ -70,7 +70,7 @@ bridge::QosOverrides overrides_from(const YAML::Node& node, const std::string& f
   YamlMap all(node.IsMap() ? node : YAML::Node(YAML::NodeType::Map), file, "qos_overrides");
   if (!node.IsMap()) throw YamlError(file + ": qos_overrides: expected a map of topic names");
   for (const auto& kv : node) {
-    const std::string topic = kv.first.as<std::string>();
+    const std::string topic = yaml_scalar(kv.first, file, "qos_overrides");
     YamlMap t(kv.second, file, "qos_overrides." + topic);
     if (topic.empty() || topic.front() != '/')
       all.fail(topic, "the topic must be fully qualified (/namespace/name, as ROS 2 tools show it)");
@@ -110,7 +110,7 @@ QosFile load_qos_file(const std::string& path) {
       const YAML::Node profiles = top.raw("qos_profiles");
       if (!profiles.IsMap()) top.fail("qos_profiles", "expected a map of profile names");
       for (const auto& kv : profiles) {
-        const std::string name = kv.first.as<std::string>();
+        const std::string name = yaml_scalar(kv.first, path, "qos_profiles");
         YamlMap p(kv.second, path, "qos_profiles." + name);
         std::string base = "default";
         p.string("base", base);

@@ -181,3 +181,10 @@ TEST(LaunchRestart, OnFailurePerProcessAndALimitPerRun) {
   const auto limit = write("r3.yaml", "run: {restart_limit: 1000}\nprocesses:\n  - {name: a, components: [{plugin: X}]}\n");
   EXPECT_NE(error_of([&] { mosaic::load_launch_file(limit.string()); }).find("restart_limit: must lie in 0..100"), std::string::npos);
 }
+
+TEST(QosFile, AMapWhereANameBelongsNamesFileAndLine) {
+  // Found by fuzz_qos_file: yaml-cpp's BadConversion for a `? ` (map) key named neither the file nor the key.
+  const auto f = write("mapkey.yaml", "qos_profiles:\n  fast:\n    base: lockstep\n  ? {history: keep_all}\n  : {depth: 1}\n");
+  const std::string e = error_of([&] { mosaic::load_qos_file(f.string()); });
+  EXPECT_EQ(e, f.string() + ":4: qos_profiles: expected a name, not a map");
+}

@@ -30,6 +30,13 @@ YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)
   if (!node_.IsMap()) throw YamlError(where(node_) + ": " + (path_.empty() ? "top level" : path_) + ": expected a map");
 }
 
+std::string yaml_scalar(const YAML::Node& n, const std::string& file, const std::string& what) {
+  if (n.IsScalar()) return n.Scalar();
+  const auto mark = n.Mark();
+  const char* kind = n.IsMap() ? "a map" : n.IsSequence() ? "a list" : "nothing";
+  throw YamlError(file + ":" + std::to_string(mark.line >= 0 ? mark.line + 1 : 1) + ": " + what + ": expected a name, not " + kind);
+}
+
 std::string YamlMap::where(const YAML::Node& n) const {
   const auto mark = n.Mark();
   return file_ + ":" + std::to_string(mark.line >= 0 ? mark.line + 1 : 1);

@@ -54,6 +54,11 @@ class YamlMap {
 /// Loads a YAML file whose top level is a map; parse errors become YamlError with file:line.
 YAML::Node load_yaml_file(const std::string& path);
 
+/// n as a string when it is a scalar (a key, a list entry), else a YamlError
+/// "file:line: what: expected a name, not a map" (yaml-cpp's own BadConversion
+/// names neither the file nor the key; found by fuzz_qos_file with `? ` keys).
+std::string yaml_scalar(const YAML::Node& n, const std::string& file, const std::string& what);
+
 // Common checks.
 std::string positive(double v);
 std::string positive_int(int v);
