@@ -57,7 +57,11 @@ if(MOSAIC_FUZZ_ENABLED)
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${MOSAIC_FUZZ_BUILD}/bin/fuzz_${t} ${MOSAIC_FUZZ_SECONDS}
                      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t} ${MOSAIC_FUZZ_BUILD}/runs/${t} ${dict})
     math(EXPR timeout "${MOSAIC_FUZZ_SECONDS} + 120")
+    # dds_runs: a fuzz target keeps a core busy for its whole time; beside a
+    # lock-step run (ctest -j2) it starves that run's processes (a CI run
+    # here, with other load on the machine as well, had the Fast DDS
+    # shared-memory run reach its 120 s timeout against about 16 s alone).
     set_tests_properties(fuzz.${t} PROPERTIES LABELS fuzz TIMEOUT ${timeout}
-                         ENVIRONMENT "TMPDIR=${MOSAIC_FUZZ_BUILD}/runs;UBSAN_OPTIONS=print_stacktrace=1")
+                         ENVIRONMENT "TMPDIR=${MOSAIC_FUZZ_BUILD}/runs;UBSAN_OPTIONS=print_stacktrace=1" RESOURCE_LOCK dds_runs)
   endforeach()
 endif()
