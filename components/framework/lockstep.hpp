@@ -107,22 +107,18 @@ class Replayable {
   Replayable() = default;
   explicit Replayable(std::shared_ptr<bridge::Publisher<M>> publisher) : pub_(std::move(publisher)) {}
   /// Publishes m and keeps it as the last message (one per publisher: only the
-  /// step being waited for is ever asked again).
-  void publish(M&& m) {
-    pub_->publish(static_cast<const M&>(m));
-    last_ = std::move(m);
-    has_ = true;
-  }
+  /// step being waited for is ever asked again). Kept by sharing the sample
+  /// the in-process subscribers get, so the control step copies nothing more.
+  void publish(M&& m) { last_ = pub_->publish_kept(std::move(m)); }
   /// Publishes the last message again (if there was one).
   void replay() {
-    if (has_) pub_->publish(static_cast<const M&>(last_));
+    if (last_) pub_->publish(*last_);
   }
   const std::shared_ptr<bridge::Publisher<M>>& publisher() const { return pub_; }
 
  private:
   std::shared_ptr<bridge::Publisher<M>> pub_;
-  M last_{};
-  bool has_ = false;
+  std::shared_ptr<const M> last_;
 };
 
 /// A plant's wait for the inputs of the step it published: after `seconds` it

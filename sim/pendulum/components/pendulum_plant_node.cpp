@@ -107,7 +107,7 @@ class PendulumPlant final : public Component {
       if (!rl_.count(step_)) m += m.empty() ? "rl/responsibility" : " and rl/responsibility";
       return m;
     };
-    if (const std::string failed = deadline_.on_tick(now, step_, missing, "plant", *state_pub_, last_state_); !failed.empty()) fail(failed);
+    if (const std::string failed = deadline_.on_tick(now, step_, missing, "plant", *state_pub_, *last_state_); !failed.empty()) fail(failed);
   }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
@@ -164,8 +164,7 @@ class PendulumPlant final : public Component {
     waiting_ = true;
     waiting_action_ = wants_action;
     deadline_.begin(std::chrono::steady_clock::now());
-    state_pub_->publish(static_cast<const msg::State&>(s));
-    last_state_ = std::move(s);  // published again if step k's inputs miss the deadline
+    last_state_ = state_pub_->publish_kept(std::move(s));  // published again if step k's inputs miss the deadline
   }
   void accumulate(const msg::Responsibility& r, bool action_step, bool transition) {
     if (lambda_sum_.empty()) {
@@ -302,7 +301,7 @@ class PendulumPlant final : public Component {
   AnswerCheck answers_;
   bool waiting_ = false, waiting_action_ = false, over_rotated_ = false, done_ = false;
   StepDeadline deadline_;
-  msg::State last_state_;
+  std::shared_ptr<const msg::State> last_state_;
   double cumulative_ = 0.0;
   int state_readers_ = 4;
   std::vector<double> lambda_sum_, td2_sum_;

@@ -95,7 +95,7 @@ class WalkerPlant final : public Component {
         if (!resp_[l].count(step_)) m += (m.empty() ? "" : ", ") + std::string(kLayers[l]);
       return m;
     };
-    if (const std::string failed = deadline_.on_tick(now, step_, missing, "walker plant", *state_pub_, last_state_); !failed.empty())
+    if (const std::string failed = deadline_.on_tick(now, step_, missing, "walker plant", *state_pub_, *last_state_); !failed.empty())
       fail(failed);
   }
   bool done() const override { return done_; }
@@ -141,8 +141,7 @@ class WalkerPlant final : public Component {
     ++next_step_;
     waiting_ = true;
     deadline_.begin(std::chrono::steady_clock::now());
-    state_pub_->publish(static_cast<const msg::State&>(s));
-    last_state_ = std::move(s);  // published again if step k's inputs miss the deadline
+    last_state_ = state_pub_->publish_kept(std::move(s));  // published again if step k's inputs miss the deadline
   }
   static int top(const msg::Responsibility& r) {
     return static_cast<int>(std::max_element(r.responsibility.begin(), r.responsibility.end()) - r.responsibility.begin());
@@ -265,7 +264,7 @@ class WalkerPlant final : public Component {
   uint64_t step_ = 0, next_step_ = 0;
   bool waiting_ = false, done_ = false;
   StepDeadline deadline_;
-  msg::State last_state_;
+  std::shared_ptr<const msg::State> last_state_;
   DropCounter drops_{"walker plant"};
   AnswerCheck answers_;
   std::string error_;

@@ -204,6 +204,14 @@ class Publisher {
     write_to_dds(msg);
     if (slot_ && slot_->subscriptions() > 0) slot_->publish(std::make_shared<const T>(std::move(msg)));
   }
+  /// The same, returning the sample as published (shared, immutable) for a
+  /// caller that keeps it (lock-step replays): no copy beyond publish(T&&)'s.
+  std::shared_ptr<const T> publish_kept(T&& msg) {
+    write_to_dds(msg);
+    auto kept = std::make_shared<const T>(std::move(msg));
+    if (slot_ && slot_->subscriptions() > 0) slot_->publish(kept);
+    return kept;
+  }
   /// Readers in other participants, plus this process's subscriptions when
   /// delivering in-process.
   int matched_readers() const { return writer_->matched_readers() + (slot_ ? slot_->subscriptions() : 0); }

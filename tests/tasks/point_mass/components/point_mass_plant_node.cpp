@@ -76,7 +76,7 @@ class PointMassPlant final : public Component {
       if (!rl_.count(step_)) m += m.empty() ? "rl/responsibility" : " and rl/responsibility";
       return m;
     };
-    if (const std::string failed = deadline_.on_tick(now, step_, missing, "point-mass plant", *state_pub_, last_state_); !failed.empty())
+    if (const std::string failed = deadline_.on_tick(now, step_, missing, "point-mass plant", *state_pub_, *last_state_); !failed.empty())
       fail(failed);
   }
   bool done() const override { return done_; }
@@ -118,8 +118,7 @@ class PointMassPlant final : public Component {
     waiting_ = true;
     waiting_action_ = wants_action;
     deadline_.begin(std::chrono::steady_clock::now());
-    state_pub_->publish(static_cast<const msg::State&>(s));
-    last_state_ = std::move(s);  // published again if step k's inputs miss the deadline
+    last_state_ = state_pub_->publish_kept(std::move(s));  // published again if step k's inputs miss the deadline
   }
   bool is_last_trial() const { return seed_ + 1 == c().first_seed + c().seeds && n_ + 1 == c().trials(); }
 
@@ -206,7 +205,7 @@ class PointMassPlant final : public Component {
   uint64_t step_ = 0, next_step_ = 0;
   bool waiting_ = false, waiting_action_ = false, done_ = false;
   StepDeadline deadline_;
-  msg::State last_state_;
+  std::shared_ptr<const msg::State> last_state_;
   DropCounter drops_{"point-mass plant"};
   AnswerCheck answers_;
   std::string error_;
