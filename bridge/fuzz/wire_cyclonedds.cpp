@@ -32,6 +32,11 @@ const cy::TypeSupport& support(size_t type) {
   return all[type];
 }
 
+bool xcdr2_enabled() {
+  static const bool on = std::getenv("MOSAIC_FUZZ_XCDR2") != nullptr;
+  return on;
+}
+
 /// The encapsulation identifiers of a final type (RTPS 10.5, XTypes 7.6.3.1.2):
 /// plain CDR (XCDR1) and CDR2 (XCDR2), either byte order. Others are refused,
 /// as a reader of a final type refuses them.
@@ -40,8 +45,16 @@ bool encapsulation(const uint8_t* h, uint32_t& xcdr, bool& little) {
   switch (h[1]) {
     case 0x00: xcdr = kXcdr1; little = false; return true;
     case 0x01: xcdr = kXcdr1; little = true; return true;
-    case 0x06: xcdr = kXcdr2; little = false; return true;
-    case 0x07: xcdr = kXcdr2; little = true; return true;
+    // XCDR2 hits a known defect of Debian's Cyclone DDS 0.10.2, fixed upstream
+    // after that release (cyclonedds#1559, "Fix in cdrstream check_align for
+    // XCDR2"): for a 64-bit member near the end, normalize checks for 4 bytes
+    // and dds_stream_read then reads 8, up to 4 bytes past the sample
+    // (found by this target in a CI run: tests/fuzz/upstream/). Our code
+    // cannot reach into libddsc's receive path, so CI fuzzes the XCDR1 our
+    // writers send and skips XCDR2; MOSAIC_FUZZ_XCDR2=1 fuzzes it too (by
+    // hand, where the finding is expected). README "Tests", Fuzzing.
+    case 0x06: xcdr = kXcdr2; little = false; return xcdr2_enabled();
+    case 0x07: xcdr = kXcdr2; little = true; return xcdr2_enabled();
     default: return false;
   }
 }
