@@ -40,8 +40,7 @@ class ForwardNode final : public Component {
       const Checkpoint c = ckpt_.read(cut);
       use_seed(cut.seed);
       restore_bank(c, "forward", bank_->bank_for_test());
-      started_ = true;
-      last_step_ = static_cast<uint64_t>(c.integer("next_step")) - 1;
+      sequence_.resume(static_cast<uint64_t>(c.integer("next_step")) - 1);
       blocks_.resume(cut);
     } else {
       ckpt_.clear();
@@ -55,11 +54,11 @@ class ForwardNode final : public Component {
     // Input from another process: this run's, the next step, the right sizes.
     if (std::string why = state_misfit(s, task_->run_id(), stage_.space.dim(), m_); !why.empty())
       return drops_.drop("state", s.step, why);
-    // State(k) again: the plant lost an answer of this step (lockstep.hpp Replayable).
-    if (started_ && s.step == last_step_) return replay();
-    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
-    started_ = true;
-    last_step_ = s.step;
+    switch (sequence_.arrive(s.step)) {
+      case StateSequence::Arrival::again: return replay();  // the plant lost an answer of this step
+      case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
+      case StateSequence::Arrival::next: break;
+    }
     // A block has ended: the bank as it is now (after the block's last state) is the cut's.
     if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
         ended.valid() && ckpt_.due(ended.block, seed_ends)) {
@@ -117,8 +116,8 @@ class ForwardNode final : public Component {
   std::unique_ptr<ForwardModuleBank> bank_;
   ForwardStage stage_;
   int seed_ = -1, m_ = 0;
-  bool done_ = false, started_ = false;
-  uint64_t last_step_ = 0;
+  bool done_ = false;
+  StateSequence sequence_;
   DropCounter drops_{"forward"};
   std::vector<std::string> ids_;
   Replayable<msg::ForwardPrediction> pred_pub_;

@@ -121,6 +121,32 @@ class Replayable {
   std::shared_ptr<const M> last_;
 };
 
+/// The order of States a learner that takes each one as it comes accepts:
+/// the next step, or the one it has just taken once more (the plant's resend:
+/// answer with Replayable::replay); any other is dropped.
+class StateSequence {
+ public:
+  enum class Arrival { next, again, other };
+  Arrival arrive(uint64_t step) {
+    if (started_ && step == last_) return Arrival::again;
+    if (started_ && step != last_ + 1) return Arrival::other;
+    started_ = true;
+    last_ = step;
+    return Arrival::next;
+  }
+  /// A resumed run: `last` was the last step taken before the cut.
+  void resume(uint64_t last) {
+    started_ = true;
+    last_ = last;
+  }
+  /// Why a State was dropped (Arrival::other).
+  std::string why_not() const { return "not the next step (" + std::to_string(last_ + 1) + ")"; }
+
+ private:
+  bool started_ = false;
+  uint64_t last_ = 0;
+};
+
 /// A plant's wait for the inputs of the step it published: after `seconds` it
 /// counts a miss and publishes the state again (see Replayable); after
 /// `limit` misses in a row the run has failed, and the plant ends it naming

@@ -35,8 +35,7 @@ class RewardNode final : public Component {
       const Checkpoint c = ckpt_.read(cut);
       use_seed(cut.seed);
       restore_bank(c, "reward", bank_->bank_for_test());
-      started_ = true;
-      last_step_ = static_cast<uint64_t>(c.integer("next_step")) - 1;
+      sequence_.resume(static_cast<uint64_t>(c.integer("next_step")) - 1);
       blocks_.resume(cut);
     } else {
       ckpt_.clear();
@@ -49,11 +48,11 @@ class RewardNode final : public Component {
   void on_state(const msg::State& s) {
     // Input from another process: this run's, the next step, the right sizes.
     if (std::string why = state_misfit(s, task_->run_id(), n_, m_); !why.empty()) return drops_.drop("state", s.step, why);
-    // State(k) again: the plant lost an answer of this step (lockstep.hpp Replayable).
-    if (started_ && s.step == last_step_) return replay();
-    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
-    started_ = true;
-    last_step_ = s.step;
+    switch (sequence_.arrive(s.step)) {
+      case StateSequence::Arrival::again: return replay();  // the plant lost an answer of this step
+      case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
+      case StateSequence::Arrival::next: break;
+    }
     // A block has ended: the bank as it is now (after the block's last state) is the cut's.
     if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
         ended.valid() && ckpt_.due(ended.block, seed_ends)) {
@@ -103,8 +102,8 @@ class RewardNode final : public Component {
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<RewardModuleBank> bank_;
   int seed_ = -1, n_ = 0, m_ = 0;
-  bool done_ = false, started_ = false;
-  uint64_t last_step_ = 0;
+  bool done_ = false;
+  StateSequence sequence_;
   DropCounter drops_{"reward"};
   std::vector<std::string> ids_;
   Replayable<msg::RewardEstimate> estimate_pub_;

@@ -63,14 +63,14 @@ class AgentNode final : public Component {
   void on_state(const msg::State& s) {
     // Input from another process: this run's, the next step, the pendulum's sizes.
     if (std::string why = state_misfit(s, run_.run_id, 2, 1); !why.empty()) return drops_.drop("state", s.step, why);
-    if (started_ && s.step == last_step_) {  // State(k) again: the plant lost an answer (lockstep.hpp Replayable)
-      action_pub_.replay();
-      resp_pub_.replay();
-      return;
+    switch (sequence_.arrive(s.step)) {
+      case StateSequence::Arrival::again:  // the plant lost an answer (lockstep.hpp Replayable)
+        action_pub_.replay();
+        resp_pub_.replay();
+        return;
+      case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
+      case StateSequence::Arrival::next: break;
     }
-    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
-    started_ = true;
-    last_step_ = s.step;
     if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
         ended.valid() && ckpt_.due(ended.block, seed_ends)) {
       Checkpoint c;
@@ -109,8 +109,8 @@ class AgentNode final : public Component {
   OverRotationTerminal terminal_;
   std::vector<std::string> ids_;
   int seed_ = -1;
-  bool done_ = false, started_ = false;
-  uint64_t last_step_ = 0;
+  bool done_ = false;
+  StateSequence sequence_;
   DropCounter drops_{"agent"};
   Replayable<msg::Action> action_pub_;
   Replayable<msg::Responsibility> resp_pub_;

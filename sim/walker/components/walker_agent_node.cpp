@@ -40,14 +40,14 @@ class WalkerAgentNode final : public Component {
   void on_state(const msg::State& s) {
     // Input from another process: this run's, the next step, the walker's sizes.
     if (std::string why = state_misfit(s, run_.run_id, 4, 1); !why.empty()) return drops_.drop("state", s.step, why);
-    if (started_ && s.step == last_step_) {  // State(k) again: the plant lost an answer (lockstep.hpp Replayable)
-      for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) p->replay();
-      action_pub_.replay();
-      return;
+    switch (sequence_.arrive(s.step)) {
+      case StateSequence::Arrival::again:  // the plant lost an answer (lockstep.hpp Replayable)
+        for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) p->replay();
+        action_pub_.replay();
+        return;
+      case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
+      case StateSequence::Arrival::next: break;
     }
-    if (started_ && s.step != last_step_ + 1) return drops_.drop("state", s.step, "not the next step (" + std::to_string(last_step_ + 1) + ")");
-    started_ = true;
-    last_step_ = s.step;
     if (!agent_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       const WalkerModules& m = walker_modules(run_, seed_);
@@ -80,8 +80,8 @@ class WalkerAgentNode final : public Component {
   WalkerRun run_;
   std::optional<WalkerAgent> agent_;
   int seed_ = -1;
-  bool done_ = false, started_ = false;
-  uint64_t last_step_ = 0;
+  bool done_ = false;
+  StateSequence sequence_;
   DropCounter drops_{"walker agent"};
   Replayable<msg::Action> action_pub_;
   Replayable<msg::Responsibility> rl_pub_, reward_pub_, forward_pub_;
