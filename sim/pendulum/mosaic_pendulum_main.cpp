@@ -135,14 +135,7 @@ RunSummary run(const PendulumExperimentConfig& base, const RunSpec& spec, bool q
   done = true;
   progress.join();
   if (error) {
-    // A run that failed (not one that was killed) leaves nothing, not even
-    // its checkpoints: it would fail again where it failed. A resume's
-    // checkpoints are the user's and stay.
-    CheckpointWriter::instance().drain();
-    if (!co.resume) {
-      std::error_code ec;
-      std::filesystem::remove_all(ck.dir, ec);
-    }
+    discard_failed_run(ck);
     std::cerr << "mosaic run pendulum: " << *error << "; nothing was written\n";
     std::exit(1);
   }
@@ -227,16 +220,8 @@ int main(int argc, char** argv) {
     else if (a == "--study") study = true;
     else usage_error("unknown option '" + a + "'");
   }
-  if (resume) {
-    if (out_arg && std::filesystem::path(*out_arg) != std::filesystem::path(*resume))
-      usage_error("--resume " + *resume + " continues the run in that folder; drop --out or give the same folder");
-    std::error_code ec;
-    if (!std::filesystem::is_directory(*resume, ec)) usage_error("--resume " + *resume + ": no such folder");
-    out = *resume;
-    checkpoints.resume = true;
-  } else if (out_arg) {
-    out = *out_arg;
-  }
+  out = cli::output_folder(kProgram, out_arg, resume, out);
+  checkpoints.resume = resume.has_value();
   checkpoints.config_path = config_path;
   PendulumExperimentConfig config;
   if (!config_path.empty()) {

@@ -43,25 +43,8 @@ class MosaicMrAgent final : public PendulumAgent {
   const Eigen::VectorXd& rl_responsibility() const override { return learner_.rl_responsibility(); }
   const Eigen::VectorXd& td_errors() const override { return learner_.td_errors(); }
   const RLModuleBank& rl() const override { return static_cast<const NgnetValueModules&>(learner_.rl()).bank(); }
-  void save_learned(Checkpoint& c) const override {
-    put_bank(c, "agent.reward", learner_.reward().bank());
-    put_bank(c, "agent.forward", learner_.forward().bank());
-    put_value_modules(c, "agent.rl", learner_.rl());
-    put_arbiter(c, "agent.arbiter", learner_.arbiter());
-  }
-  void restore_learned(const Checkpoint& c) override {
-    // Stage the banks and the arbiter on copies; the value modules check
-    // every module before changing one. Nothing changes unless all fit.
-    LocalModelBank reward = learner_.reward().bank(), forward = learner_.forward().bank();
-    Arbiter arbiter = learner_.arbiter();
-    restore_bank(c, "agent.reward", reward);
-    restore_bank(c, "agent.forward", forward);
-    restore_arbiter(c, "agent.arbiter", arbiter);
-    restore_value_modules(c, "agent.rl", learner_.rl_for_restore());
-    learner_.reward_for_restore().bank_for_test() = std::move(reward);
-    learner_.forward_for_restore().bank_for_test() = std::move(forward);
-    learner_.arbiter_for_restore() = std::move(arbiter);
-  }
+  void save_learned(Checkpoint& c) const override { put_learner(c, "agent", learner_); }
+  void restore_learned(const Checkpoint& c) override { restore_learner(c, "agent", learner_); }
 
  private:
   MosaicMrLearner learner_;

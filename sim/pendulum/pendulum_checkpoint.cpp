@@ -11,9 +11,6 @@ std::string pendulum_checkpoint_key(const std::string& config_path, Algorithm al
   return checkpoint_key({"pendulum", file_bytes(config_path), name(algorithm), tau_hex, quick ? "quick" : "full"});
 }
 
-std::string seed_checkpoint_path(const std::string& dir, int seed) { return dir + "/seed_" + std::to_string(seed) + ".ckpt"; }
-std::string seed_trials_path(const std::string& dir, int seed) { return dir + "/seed_" + std::to_string(seed) + ".trials"; }
-
 void put_pretrained(Checkpoint& c, const PretrainedModules& m) {
   put_bank(c, "pretrained.reward", m.reward.bank());
   put_bank(c, "pretrained.forward", m.forward.bank());

@@ -17,19 +17,6 @@ namespace mosaic {
 /// CheckpointError naming the file if it cannot be read.
 std::string pendulum_checkpoint_key(const std::string& config_path, Algorithm algorithm, double tau, bool quick);
 
-/// How the library runner checkpoints one seed: every `every` blocks (and
-/// after the last) it writes <dir>/seed_<n>.ckpt, beside the seed's trial log
-/// <dir>/seed_<n>.trials; with `resume` a seed whose checkpoint exists
-/// continues from it (a finished seed is restored whole, nothing re-run).
-struct SeedCheckpointing {
-  std::string dir;
-  std::string key;
-  int every = 0;  // blocks; 0: no checkpoints
-  bool resume = false;
-};
-std::string seed_checkpoint_path(const std::string& dir, int seed);
-std::string seed_trials_path(const std::string& dir, int seed);
-
 /// Section 3.1's pretrained modules (banks, Figure 3's tables, log evidences, samples).
 void put_pretrained(Checkpoint& c, const PretrainedModules& m);
 /// Into `m`, whose banks are built with the run's parameters; all or nothing.

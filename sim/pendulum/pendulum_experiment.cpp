@@ -162,12 +162,9 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
   result.seed = seed;
   std::mt19937_64 pretrain_rng = seed_stream(seed, 1), agent_rng = seed_stream(seed, 2), plant_rng = seed_stream(seed, 3);
   // Resuming: the seed's last checkpoint, read and checked whole before anything is used.
-  std::optional<Checkpoint> resumed;
-  const CheckpointHeader expected{"pendulum", checkpoints ? checkpoints->key : "", "seed", seed, 0};
-  if (checkpoints && checkpoints->resume && std::filesystem::exists(seed_checkpoint_path(checkpoints->dir, seed))) {
-    resumed = read_checkpoint(seed_checkpoint_path(checkpoints->dir, seed), expected);
-    if (resumed->header.block > schedule.blocks())
-      resumed->fail("block " + std::to_string(resumed->header.block) + " is beyond this schedule's " + std::to_string(schedule.blocks()));
+  SeedCheckpoint ckpt(checkpoints, "pendulum", seed, {"trials"});
+  const std::optional<Checkpoint> resumed = ckpt.resumed(schedule.blocks());
+  if (resumed) {
     result.modules = PretrainedModules{RewardModuleBank(pendulum_state_space(), 1, c.reward),
                                        ForwardModuleBank(pendulum_state_space(), 1, c.forward), {}, {}, 0.0, 0.0, 0};
     restore_pretrained(*resumed, result.modules);  // Section 3.1 is not run again
@@ -185,7 +182,6 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
   const OverRotationTerminal terminal = over_rotation_terminal(c.task, c.plant.dt);
   result.trials.reserve(static_cast<size_t>(schedule.blocks()) * schedule.trials_per_block);
   int first_block = 1;
-  AppendLog trial_log;
   if (resumed) {
     const Checkpoint& ck = *resumed;
     const long long trials = ck.integer("trials");
@@ -193,8 +189,7 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
       ck.fail(std::to_string(trials) + " trials for " + std::to_string(ck.header.block) + " blocks of " +
               std::to_string(schedule.trials_per_block));
     const std::string log_path = seed_trials_path(checkpoints->dir, seed);
-    const auto bytes = static_cast<std::uint64_t>(ck.integer("trials_bytes")), hash = static_cast<std::uint64_t>(ck.integer("trials_hash"));
-    const auto rows = parse_rows(read_log_prefix(log_path, bytes, hash), log_path, trial_row_width(K));
+    const auto rows = ckpt.rows(ck, 0, trial_row_width(K));
     if (static_cast<long long>(rows.size()) != trials)
       ck.fail(log_path + " holds " + std::to_string(rows.size()) + " trials, the checkpoint " + std::to_string(trials));
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -207,34 +202,26 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
     plant_rng = ck.rng("plant_rng");
     result.control_steps = ck.integer("control_steps");
     first_block = ck.header.block + 1;
-    if (first_block <= schedule.blocks()) trial_log.open(log_path, bytes, hash);
+    if (first_block <= schedule.blocks()) ckpt.continue_logs(ck);
     if (blocks_done) blocks_done->fetch_add(ck.header.block, std::memory_order_relaxed);
-  } else if (checkpoints && checkpoints->every > 0) {
-    trial_log.open(seed_trials_path(checkpoints->dir, seed));
+  } else {
+    ckpt.start();
   }
   // After block `block`: the trials of the blocks since the last cut go to the
   // log, then (on the background writer, in order) the log is fsynced and the
   // checkpoint that records its length is written.
   size_t logged = result.trials.size();
   const auto checkpoint = [&](int block) {
-    for (; logged < result.trials.size(); ++logged) trial_log.append(format_row(trial_row(result.trials[logged])));
+    for (; logged < result.trials.size(); ++logged) ckpt.append(0, trial_row(result.trials[logged]));
     Checkpoint ck;
-    ck.header = expected;
-    ck.header.block = block;
     put_pretrained(ck, result.modules);
     agent->save_learned(ck);
     ck.put_rng("agent_rng", agent_rng);
     ck.put_rng("plant_rng", plant_rng);
     ck.put_integer("control_steps", result.control_steps);
     ck.put_integer("trials", static_cast<long long>(result.trials.size()));
-    ck.put_integer("trials_bytes", static_cast<long long>(trial_log.bytes()));
-    ck.put_integer("trials_hash", static_cast<long long>(trial_log.hash()));
     put_value_panels(ck, result.value_panels);
-    CheckpointWriter::instance().post([fd = trial_log.dup_fd(), log = trial_log.path(),
-                                       path = seed_checkpoint_path(checkpoints->dir, seed), ck = std::move(ck)] {
-      AppendLog::fsync_and_close(fd, log);
-      write_checkpoint(path, ck);
-    });
+    ckpt.write(std::move(ck), block);
   };
   Eigen::VectorXd lambda_sum(K), td2_sum(K);
   std::vector<Eigen::Vector2d> path;  // Figure 8: the last trial of a comparison block
@@ -302,8 +289,7 @@ SeedResult run_pendulum_seed(const PendulumExperimentConfig& c, const Schedule& 
       result.trials.push_back(std::move(rec));
     }
     if (figure8) result.value_panels.push_back(value_panel(*agent, result.trials, env, block, schedule.trials_per_block, path));
-    if (checkpoints && checkpoints->every > 0 && (block % checkpoints->every == 0 || block == schedule.blocks()))
-      checkpoint(block);
+    if (ckpt.due(block, block == schedule.blocks())) checkpoint(block);
     if (blocks_done) blocks_done->fetch_add(1, std::memory_order_relaxed);
   }
   return result;

@@ -81,7 +81,7 @@ OverRotationTerminal over_rotation_terminal(const sim::PendulumTaskParams& task,
 PretrainedModules pretrain_pendulum_modules(const PendulumExperimentConfig& config, const PretrainingParams& pretraining,
                                             std::mt19937_64& rng);
 
-struct SeedCheckpointing;  // pendulum_checkpoint.hpp
+struct SeedCheckpointing;  // mosaic/task/checkpoint.hpp
 
 /// Runs one seed. blocks_done (may be null) is incremented after each block.
 /// With `checkpoints` (may be null) the seed writes a checkpoint at block

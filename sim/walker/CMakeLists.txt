@@ -4,7 +4,8 @@ add_library(mosaic_task_walker STATIC
   walker.cpp
   walker_experiment.cpp
   walker_starts.cpp
-  walker_agent.cpp)
+  walker_agent.cpp
+  walker_checkpoint.cpp)
 target_include_directories(mosaic_task_walker PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mosaic_task_walker PUBLIC mosaic_task_support)
 

@@ -9,8 +9,12 @@
 #include <thread>
 #include <vector>
 
+#include <filesystem>
+
+#include "mosaic/task/checkpoint.hpp"
 #include "mosaic/task/cli_args.hpp"
 #include "mosaic/task/experiment_io.hpp"
+#include "walker_checkpoint.hpp"
 #include "walker_experiment.hpp"
 
 using namespace mosaic;
@@ -49,6 +53,13 @@ options:
                   lambda_k), lambda_k the fastest unstable rate of module k's
                   forward A; --oracle: of its linearisation)
   --kappa K       kappa of --tau-rule unstable-rate (default 1)
+  --checkpoint-every N
+                  write each seed's checkpoint every N trials (and after its
+                  last) into OUT/checkpoints (default 5; 0: none; not with --oracle,
+                  which learns nothing)
+  --resume DIR    continue the run in DIR (its --out) from each seed's last
+                  checkpoint, with the options it was started with; the
+                  files written are those of a run never stopped
   -h, --help      this text
 exit status: 0 success, 1 a run failed, 2 bad input
 )";
@@ -57,7 +68,9 @@ exit status: 0 success, 1 a run failed, 2 bad input
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
-  std::string config_path, out = "results/walker";
+  std::string config_path;
+  std::optional<std::string> out_arg, resume;
+  int checkpoint_every = 5;  // trials (README "Checkpoints and resume": its cost)
   std::optional<int> seeds, trials;
   std::optional<double> tau, kappa;
   std::optional<sim::WalkerTaskParams::StartDistribution> start_distribution;
@@ -79,7 +92,9 @@ int main(int argc, char** argv) {
     else if (a == "--trials") trials = cli::parse_int(kProgram, a, value(), 1);
     else if (a == "--tau") tau = cli::parse_positive(kProgram, a, value());
     else if (a == "--jobs") jobs = cli::parse_int(kProgram, a, value(), 1);
-    else if (a == "--out") out = value();
+    else if (a == "--out") out_arg = value();
+    else if (a == "--checkpoint-every") checkpoint_every = cli::parse_int(kProgram, a, value(), 0);
+    else if (a == "--resume") resume = value();
     else if (a == "--quick") quick = true;
     else if (a == "--oracle") oracle = true;
     else if (a == "--oracle-at") {
@@ -118,8 +133,22 @@ int main(int argc, char** argv) {
   if (kappa) c.lqr.kappa = *kappa;
   if (start_distribution) c.task.start_distribution = *start_distribution;
   c.propagate();
+  const std::string out = cli::output_folder(kProgram, out_arg, resume, "results/walker");
+  if (oracle && resume) cli::usage_error(kProgram, "--oracle learns nothing and writes no checkpoints; run it again instead of --resume");
   cli::check_output_dir(kProgram, out);
   const WalkerPretraining& pre = quick ? c.quick_pretraining : c.pretraining;
+  SeedCheckpointing ck;
+  ck.dir = (std::filesystem::path(out) / "checkpoints").string();
+  ck.every = oracle ? 0 : checkpoint_every;
+  ck.resume = resume.has_value();
+  try {
+    ck.key = walker_checkpoint_key(config_path, c, quick);
+    if (ck.every > 0) std::filesystem::create_directories(ck.dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s: %s\n", kProgram, ck.dir.c_str(), e.what());
+    return 2;
+  }
+  const SeedCheckpointing* checkpoints = ck.every > 0 || ck.resume ? &ck : nullptr;
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<WalkerSeedResult> results(c.seeds);
@@ -131,7 +160,8 @@ int main(int argc, char** argv) {
     pool.emplace_back([&] {
       for (int i; (i = next.fetch_add(1)) < c.seeds;) {
         try {
-          results[i] = oracle ? run_walker_oracle_seed(c, c.first_seed + i, oracle_at) : run_walker_seed(c, pre, c.first_seed + i);
+          results[i] = oracle ? run_walker_oracle_seed(c, c.first_seed + i, oracle_at)
+                              : run_walker_seed(c, pre, c.first_seed + i, checkpoints);
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(error_mutex);
           if (!error) error = "seed " + std::to_string(c.first_seed + i) + ": " + e.what();
@@ -140,6 +170,7 @@ int main(int argc, char** argv) {
     });
   for (auto& t : pool) t.join();
   if (error) {
+    discard_failed_run(ck);
     std::fprintf(stderr, "%s: %s; nothing was written\n", kProgram, error->c_str());
     return 1;
   }

@@ -1,5 +1,6 @@
 #include "walker_agent.hpp"
 
+#include "mosaic/task/checkpoint.hpp"
 #include "walker_experiment.hpp"  // walker_state_space
 
 #include <string>
@@ -79,5 +80,8 @@ LqrModuleBank derive_lqr_modules(const RewardModuleBank& reward, const ForwardMo
 WalkerAgent::WalkerAgent(double dt, const ArbiterParams& arbiter, const RewardModuleBank& reward,
                          const ForwardModuleBank& forward, LqrModuleBank rl)
     : learner_(walker_state_space(), dt, reward, forward, std::make_unique<LqrValueModules>(std::move(rl)), arbiter) {}
+
+void WalkerAgent::save_learned(Checkpoint& c) const { put_learner(c, "agent", learner_); }
+void WalkerAgent::restore_learned(const Checkpoint& c) { restore_learner(c, "agent", learner_); }
 
 }  // namespace mosaic

@@ -16,6 +16,8 @@
 
 namespace mosaic {
 
+class Checkpoint;  // mosaic/task/checkpoint.hpp
+
 /// The walker's learner sees the core's Observation (x = [theta_L, theta_R,
 /// their rates], u = [hip torque]).
 using WalkerObservation = Observation;
@@ -73,6 +75,11 @@ class WalkerAgent {
   const LqrModuleBank& rl() const { return static_cast<const LqrValueModules&>(learner_.rl()).bank(); }
   const RewardModuleBank& reward() const { return learner_.reward(); }
   const ForwardModuleBank& forward() const { return learner_.forward(); }
+  /// The learner's state (banks, value modules, selection counts and E^c)
+  /// under "agent", for checkpoints at a trial boundary; restore_learned
+  /// throws CheckpointError and changes nothing when a part does not fit.
+  void save_learned(Checkpoint& c) const;
+  void restore_learned(const Checkpoint& c);
 
  private:
   MosaicMrLearner learner_;

@@ -11,6 +11,7 @@
 #include "mosaic/task/experiment_io.hpp"
 #include "mosaic/task/seed_stream.hpp"
 #include "mosaic/task/pretraining_data.hpp"
+#include "walker_checkpoint.hpp"
 #include "walker_starts.hpp"
 
 namespace mosaic {
@@ -285,14 +286,65 @@ WalkerTrialRecord WalkerTrialBook::finish(const WalkerTrial& run) {
   return rec_;
 }
 
-WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPretraining& p, int seed) {
+WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPretraining& p, int seed,
+                                 const SeedCheckpointing* checkpoints) {
   WalkerSeedResult res;
   res.seed = seed;
-  res.modules = pretrain_walker(c, p, seed);
+  // Resuming: the seed's last checkpoint, read and checked whole before anything is used.
+  SeedCheckpoint ckpt(checkpoints, "walker", seed, {"trials", "samples"});
+  const std::optional<Checkpoint> resumed = ckpt.resumed(c.trials);
+  res.modules = resumed ? restore_walker_modules(*resumed, c) : pretrain_walker(c, p, seed);  // Section 4's pretraining, once
   WalkerAgent agent(c.plant.dt, c.arbiter, res.modules.reward, res.modules.forward, res.modules.rl);
+  const int K = agent.rl_modules();
   const WalkerStarts starts = walker_trial_starts(c.plant, c.task, c.trials, seed);
   res.starts = starts.counts;
-  for (int trial = 0; trial < c.trials; ++trial) {
+  std::vector<long long> trial_steps;  // control steps of each trial, for the trial log
+  int first_trial = 0;
+  if (resumed) {
+    const Checkpoint& ck = *resumed;
+    const std::string trials_log = seed_log_path(checkpoints->dir, seed, "trials");
+    const std::string samples_log = seed_log_path(checkpoints->dir, seed, "samples");
+    const auto rows = ckpt.rows(ck, 0, walker_trial_row_width(K));
+    if (static_cast<long long>(rows.size()) != ck.header.block)
+      ck.fail(trials_log + " holds " + std::to_string(rows.size()) + " trials, the checkpoint " + std::to_string(ck.header.block));
+    size_t samples = 0;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const WalkerTrialRow t = walker_trial_from_row(rows[i], K, trials_log, i);
+      if (t.record.seed != seed || t.record.trial != static_cast<int>(i))
+        ck.fail(trials_log + ": row " + std::to_string(i + 1) + " is not trial " + std::to_string(i) + " of seed " + std::to_string(seed));
+      res.trials.push_back(t.record);
+      res.control_steps += t.control_steps;
+      trial_steps.push_back(t.control_steps);
+      samples += static_cast<size_t>(t.samples);
+    }
+    const auto sample_rows = ckpt.rows(ck, 1, walker_sample_row_width(K));
+    if (sample_rows.size() != samples)
+      ck.fail(samples_log + " holds " + std::to_string(sample_rows.size()) + " samples, its trials " + std::to_string(samples));
+    for (size_t i = 0; i < sample_rows.size(); ++i) {
+      WalkerSampleRow w = walker_sample_from_row(sample_rows[i], K, samples_log, i);
+      if (w.seed != seed || w.index != static_cast<long long>(i)) ck.fail(samples_log + ": row " + std::to_string(i + 1) + " is out of order");
+      res.trajectory.push_back(std::move(w.sample));
+    }
+    agent.restore_learned(ck);
+    first_trial = ck.header.block;
+    if (first_trial < c.trials) ckpt.continue_logs(ck);
+  } else {
+    ckpt.start();
+  }
+  size_t logged = res.trials.size();
+  const auto checkpoint = [&](int trials_done) {
+    for (; logged < res.trials.size(); ++logged) {
+      const long long samples = logged == 0 ? static_cast<long long>(res.trajectory.size()) : 0;
+      ckpt.append(0, walker_trial_row({res.trials[logged], trial_steps[logged], samples}));
+      for (long long i = 0; i < samples; ++i) ckpt.append(1, walker_sample_row({seed, i, res.trajectory[static_cast<size_t>(i)]}));
+    }
+    Checkpoint ck;
+    put_walker_modules(ck, res.modules);
+    agent.save_learned(ck);
+    ckpt.write(std::move(ck), trials_done);
+  };
+  for (int trial = first_trial; trial < c.trials; ++trial) {
+    const long long steps_before = res.control_steps;
     WalkerTrial run(c.plant, c.task, starts.states[trial]);
     agent.begin_trial();
     WalkerTrialBook book(seed, trial, agent.rl_modules(), trial == 0);
@@ -314,6 +366,8 @@ WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPr
     }
     res.trials.push_back(book.finish(run));
     if (trial == 0) res.trajectory = std::move(book.trajectory());
+    trial_steps.push_back(res.control_steps - steps_before);
+    if (ckpt.due(trial + 1, trial + 1 == c.trials)) checkpoint(trial + 1);
   }
   return res;
 }

@@ -162,7 +162,13 @@ struct WalkerSeedResult {
   long long control_steps = 0;
 };
 
-WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPretraining& p, int seed);
+struct SeedCheckpointing;  // mosaic/task/checkpoint.hpp
+/// With `checkpoints` (may be null) the seed writes a checkpoint after every
+/// checkpoints->every trials (and its last) and, resuming, continues from its
+/// last one (walker_checkpoint.hpp; the numbers are those of an
+/// uninterrupted run); throws CheckpointError for a file that does not fit.
+WalkerSeedResult run_walker_seed(const WalkerExperimentConfig& c, const WalkerPretraining& p, int seed,
+                                 const SeedCheckpointing* checkpoints = nullptr);
 
 /// Where the oracle linearises the plant's equations, with zero rates: at each
 /// phase's goal posture of Eqs 35-36, or with both legs upright (mid-stance,

@@ -409,6 +409,18 @@ void AppendLog::fsync_and_close(int fd, const std::string& path) {
   if (rc) throw CheckpointError(path + ": fsync failed: " + err);
 }
 
+void AppendLog::fsync_and_close(const std::vector<std::pair<int, std::string>>& fds) {
+  std::string failed;
+  for (const auto& [fd, path] : fds) {
+    try {
+      fsync_and_close(fd, path);
+    } catch (const CheckpointError& e) {
+      if (failed.empty()) failed = e.what();
+    }
+  }
+  if (!failed.empty()) throw CheckpointError(failed);
+}
+
 // ---- the background writer ----
 
 CheckpointWriter& CheckpointWriter::instance() {
@@ -467,6 +479,29 @@ std::string read_log_prefix(const std::string& path, std::uint64_t bytes, std::u
   if (AppendLog::extend(AppendLog::kEmptyHash, text) != hash)
     throw CheckpointError(path + ": the first " + std::to_string(bytes) + " bytes are not the ones its checkpoint recorded (hash differs)");
   return text;
+}
+
+void put_log_cut(Checkpoint& c, const std::string& name, const AppendLog& log) {
+  c.put_integer(name + "_bytes", static_cast<long long>(log.bytes()));
+  c.put_integer(name + "_hash", static_cast<long long>(log.hash()));
+}
+
+namespace {
+std::pair<std::uint64_t, std::uint64_t> log_cut(const Checkpoint& c, const std::string& name) {
+  const long long bytes = c.integer(name + "_bytes");
+  if (bytes < 0) c.fail(name + "_bytes " + std::to_string(bytes) + " is negative");
+  return {static_cast<std::uint64_t>(bytes), static_cast<std::uint64_t>(c.integer(name + "_hash"))};
+}
+}  // namespace
+
+std::vector<std::vector<double>> logged_rows(const Checkpoint& c, const std::string& name, const std::string& path, size_t width) {
+  const auto [bytes, hash] = log_cut(c, name);
+  return parse_rows(read_log_prefix(path, bytes, hash), path, width);
+}
+
+void reopen_log(AppendLog& log, const Checkpoint& c, const std::string& name, const std::string& path) {
+  const auto [bytes, hash] = log_cut(c, name);
+  log.open(path, bytes, hash);
 }
 
 std::string format_row(const std::vector<double>& row) {
@@ -544,11 +579,45 @@ std::vector<Eigen::MatrixXd> get_model(const Checkpoint& c, const std::string& p
   return W;
 }
 
+std::uint64_t derived_modules_fingerprint(const LqrModuleBank& bank) {
+  std::uint64_t h = AppendLog::kEmptyHash;
+  const auto add = [&h](const Eigen::MatrixXd& M) {
+    h = AppendLog::extend(h, std::to_string(M.rows()) + 'x' + std::to_string(M.cols()));
+    for (Eigen::Index i = 0; i < M.size(); ++i) h = AppendLog::extend(h, ' ' + hex(M.data()[i]));
+  };
+  for (int k = 0; k < bank.modules(); ++k) {
+    const LqrModule& m = bank.module(k);
+    h = AppendLog::extend(h, "module " + std::to_string(m.reward) + ' ' + std::to_string(m.forward) + ' ' + hex(m.tau) + ' ' +
+                                 hex(m.value.v));
+    add(m.value.P);
+    add(m.value.p);
+    add(m.B);
+  }
+  return h;
+}
+
+namespace {
+const LqrModuleBank* derived_bank(const ValueModules& rl) {
+  const auto* lqr = dynamic_cast<const LqrValueModules*>(&rl);
+  return lqr ? &lqr->bank() : nullptr;
+}
+}  // namespace
+
 void put_value_modules(Checkpoint& c, const std::string& prefix, const ValueModules& rl) {
   put_model(c, prefix, rl.learned_model());
+  if (const LqrModuleBank* bank = derived_bank(rl))
+    c.put_integer(prefix + ".derived", static_cast<long long>(derived_modules_fingerprint(*bank)));
 }
 
 void restore_value_modules(const Checkpoint& c, const std::string& prefix, ValueModules& rl) {
+  const LqrModuleBank* bank = derived_bank(rl);
+  if (bank && !c.has(prefix + ".derived"))
+    c.fail("'" + prefix + "' holds learned value modules, this run's are derived (LQR)");
+  if (!bank && c.has(prefix + ".derived"))
+    c.fail("'" + prefix + "' holds derived (LQR) value modules, this run's are learned");
+  if (bank && static_cast<std::uint64_t>(c.integer(prefix + ".derived")) != derived_modules_fingerprint(*bank))
+    c.fail("'" + prefix + "': this run's LQR-derived value modules differ from the checkpoint's (derived from other reward "
+           "or forward modules, or by another build)");
   try {
     rl.set_learned_model(get_model(c, prefix));  // checks every module before it changes one
   } catch (const std::invalid_argument& e) {
@@ -570,6 +639,78 @@ void restore_arbiter(const Checkpoint& c, const std::string& prefix, Arbiter& a)
     c.fail("'" + prefix + "': " + e.what());
   }
   a = std::move(staged);
+}
+
+void put_learner(Checkpoint& c, const std::string& prefix, const MosaicMrLearner& learner) {
+  put_bank(c, prefix + ".reward", learner.reward().bank());
+  put_bank(c, prefix + ".forward", learner.forward().bank());
+  put_value_modules(c, prefix + ".rl", learner.rl());
+  put_arbiter(c, prefix + ".arbiter", learner.arbiter());
+}
+
+void restore_learner(const Checkpoint& c, const std::string& prefix, MosaicMrLearner& learner) {
+  // The banks and the arbiter are staged on copies; the value modules check
+  // every part before changing one, and go last. Nothing changes unless all fit.
+  LocalModelBank reward = learner.reward().bank(), forward = learner.forward().bank();
+  Arbiter arbiter = learner.arbiter();
+  restore_bank(c, prefix + ".reward", reward);
+  restore_bank(c, prefix + ".forward", forward);
+  restore_arbiter(c, prefix + ".arbiter", arbiter);
+  restore_value_modules(c, prefix + ".rl", learner.rl_for_restore());
+  learner.reward_for_restore().bank_for_test() = std::move(reward);
+  learner.forward_for_restore().bank_for_test() = std::move(forward);
+  learner.arbiter_for_restore() = std::move(arbiter);
+}
+
+// ---- a library runner's seeds ----
+
+void discard_failed_run(const SeedCheckpointing& how) {
+  CheckpointWriter::instance().drain();
+  if (how.resume || how.every <= 0) return;
+  std::error_code ec;
+  fs::remove_all(how.dir, ec);
+}
+
+std::string seed_checkpoint_path(const std::string& dir, int seed) { return dir + "/seed_" + std::to_string(seed) + ".ckpt"; }
+std::string seed_log_path(const std::string& dir, int seed, const std::string& log) {
+  return dir + "/seed_" + std::to_string(seed) + "." + log;
+}
+
+SeedCheckpoint::SeedCheckpoint(const SeedCheckpointing* how, const std::string& task, int seed, std::vector<std::string> logs)
+    : how_(how), expected_{task, how ? how->key : "", "seed", seed, 0}, names_(std::move(logs)), logs_(names_.size()) {}
+
+std::optional<Checkpoint> SeedCheckpoint::resumed(int blocks) const {
+  if (!how_ || !how_->resume || !fs::exists(seed_checkpoint_path(how_->dir, expected_.seed))) return std::nullopt;
+  Checkpoint c = read_checkpoint(seed_checkpoint_path(how_->dir, expected_.seed), expected_);
+  if (c.header.block > blocks) c.fail("block " + std::to_string(c.header.block) + " is beyond this run's " + std::to_string(blocks));
+  return c;
+}
+
+std::vector<std::vector<double>> SeedCheckpoint::rows(const Checkpoint& c, size_t i, size_t width) const {
+  return logged_rows(c, names_.at(i), seed_log_path(how_->dir, expected_.seed, names_.at(i)), width);
+}
+
+void SeedCheckpoint::continue_logs(const Checkpoint& c) {
+  for (size_t i = 0; i < logs_.size(); ++i) reopen_log(logs_[i], c, names_[i], seed_log_path(how_->dir, expected_.seed, names_[i]));
+}
+
+void SeedCheckpoint::start() {
+  if (!how_ || how_->every <= 0) return;
+  for (size_t i = 0; i < logs_.size(); ++i) logs_[i].open(seed_log_path(how_->dir, expected_.seed, names_[i]));
+}
+
+void SeedCheckpoint::write(Checkpoint c, int block) {
+  c.header = expected_;
+  c.header.block = block;
+  std::vector<std::pair<int, std::string>> logs;  // duplicated descriptors, fsynced by the writer
+  for (size_t i = 0; i < logs_.size(); ++i) {
+    put_log_cut(c, names_[i], logs_[i]);
+    logs.emplace_back(logs_[i].dup_fd(), logs_[i].path());
+  }
+  CheckpointWriter::instance().post([logs = std::move(logs), path = seed_checkpoint_path(how_->dir, expected_.seed), c = std::move(c)] {
+    AppendLog::fsync_and_close(logs);
+    write_checkpoint(path, c);
+  });
 }
 
 }  // namespace mosaic

@@ -36,6 +36,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -43,6 +44,7 @@
 #include <vector>
 
 #include "mosaic/core/arbiter.hpp"
+#include "mosaic/core/control_step.hpp"
 #include "mosaic/core/local_model_bank.hpp"
 #include "mosaic/core/value_modules.hpp"
 
@@ -159,6 +161,8 @@ class AppendLog {
   /// fsyncs it (fsync_and_close) before writing the checkpoint.
   int dup_fd() const;
   static void fsync_and_close(int fd, const std::string& path);
+  /// Each (descriptor, path) of `fds`, every one closed whatever fails; throws the first failure.
+  static void fsync_and_close(const std::vector<std::pair<int, std::string>>& fds);
   std::uint64_t bytes() const { return bytes_; }
   std::uint64_t hash() const { return hash_; }
   const std::string& path() const { return path_; }
@@ -171,6 +175,14 @@ class AppendLog {
   std::string path_;
   std::uint64_t bytes_ = 0, hash_ = kEmptyHash;
 };
+
+/// A log's cut in a checkpoint: its length and hash as "<name>_bytes" and "<name>_hash".
+void put_log_cut(Checkpoint& c, const std::string& name, const AppendLog& log);
+/// The rows of the log at `path` that checkpoint `c` counts under `name`
+/// (put_log_cut), each `width` values, checked (throws CheckpointError naming the file).
+std::vector<std::vector<double>> logged_rows(const Checkpoint& c, const std::string& name, const std::string& path, size_t width);
+/// Opens `log` at `path` cut to what `c` counts under `name`, to append after it.
+void reopen_log(AppendLog& log, const Checkpoint& c, const std::string& name, const std::string& path);
 
 /// The first `bytes` bytes of the log at `path`, checked against `hash`
 /// (throws CheckpointError naming the file when it is shorter or differs).
@@ -191,5 +203,65 @@ void put_model(Checkpoint& c, const std::string& prefix, const std::vector<Eigen
 std::vector<Eigen::MatrixXd> get_model(const Checkpoint& c, const std::string& prefix);
 void put_arbiter(Checkpoint& c, const std::string& prefix, const Arbiter& a);
 void restore_arbiter(const Checkpoint& c, const std::string& prefix, Arbiter& a);
+/// Value modules derived, not learned (LqrValueModules: fixed during control,
+/// a function of the pretrained reward and forward modules): nothing to
+/// restore, so put_value_modules records their FNV-1a fingerprint (every
+/// module's P, p, v, B and tau, bit for bit) as "<prefix>.derived", and
+/// restore_value_modules refuses a checkpoint whose fingerprint is not the
+/// target's (modules derived from other banks, or by another build).
+std::uint64_t derived_modules_fingerprint(const LqrModuleBank& bank);
+/// The whole MOSAIC-MR learner (its reward and forward banks, value modules
+/// and arbiter) under `prefix`; restore_learner changes nothing unless every part fits.
+void put_learner(Checkpoint& c, const std::string& prefix, const MosaicMrLearner& learner);
+void restore_learner(const Checkpoint& c, const std::string& prefix, MosaicMrLearner& learner);
+
+/// How a library runner checkpoints its seeds: every `every` blocks (and
+/// after a seed's last) it writes <dir>/seed_<n>.ckpt, beside the seed's row
+/// logs <dir>/seed_<n>.<log> (trial records, ...); with `resume` a seed
+/// whose checkpoint exists continues from it (a finished seed is restored
+/// whole, nothing re-run).
+struct SeedCheckpointing {
+  std::string dir;
+  std::string key;
+  int every = 0;  // blocks; 0: no checkpoints
+  bool resume = false;
+};
+/// A run that failed (not one that was killed) leaves nothing, not even its
+/// checkpoints: it would fail again where it failed. A resume's checkpoints
+/// are the user's and stay. Waits for the CheckpointWriter first.
+void discard_failed_run(const SeedCheckpointing& how);
+std::string seed_checkpoint_path(const std::string& dir, int seed);
+std::string seed_log_path(const std::string& dir, int seed, const std::string& log);
+inline std::string seed_trials_path(const std::string& dir, int seed) { return seed_log_path(dir, seed, "trials"); }
+
+/// One seed's checkpoints in a library runner (`how` may be null: none):
+/// resumed() reads the seed's last checkpoint, whole and checked, before
+/// anything is used; rows() gives a log's rows it counts, checked, and
+/// continue_logs() reopens the logs after them once everything is checked; append() adds rows; write() posts the checkpoint after a
+/// block to the process's CheckpointWriter, which fsyncs the logs first and
+/// records their cuts (put_log_cut) in it.
+class SeedCheckpoint {
+ public:
+  SeedCheckpoint(const SeedCheckpointing* how, const std::string& task, int seed, std::vector<std::string> logs);
+  /// Resuming, and the seed has a checkpoint: it (its block at most `blocks`).
+  std::optional<Checkpoint> resumed(int blocks) const;
+  /// The rows of log `i` that `c` counts, `width` values each.
+  std::vector<std::vector<double>> rows(const Checkpoint& c, size_t i, size_t width) const;
+  /// The seed goes on after resumed checkpoint `c`: every log cut to what it counts, to append.
+  void continue_logs(const Checkpoint& c);
+  /// A seed that starts afresh: its logs, empty (when checkpoints are written).
+  void start();
+  /// Whether a checkpoint is due after block `block` (`last`: the seed's last block).
+  bool due(int block, bool last) const { return how_ && how_->every > 0 && (last || block % how_->every == 0); }
+  void append(size_t i, const std::vector<double>& row) { logs_[i].append(format_row(row)); }
+  void write(Checkpoint c, int block);
+  const CheckpointHeader& expected() const { return expected_; }
+
+ private:
+  const SeedCheckpointing* how_;
+  CheckpointHeader expected_;
+  std::vector<std::string> names_;
+  std::vector<AppendLog> logs_;
+};
 
 }  // namespace mosaic

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 
 namespace mosaic::cli {
@@ -50,6 +51,19 @@ inline void check_output_dir(const std::string& program, const std::filesystem::
     if (!f) usage_error(program, "--out " + dir.string() + ": the folder is not writable");
   }
   std::filesystem::remove(probe, ec);
+}
+
+/// The output folder of a run given --out `out` and --resume `resume`
+/// (either may be absent): --resume DIR continues the run in DIR, so --out,
+/// if given too, must name the same folder, and DIR must exist.
+inline std::string output_folder(const std::string& program, const std::optional<std::string>& out,
+                                 const std::optional<std::string>& resume, const std::string& fallback) {
+  if (!resume) return out.value_or(fallback);
+  if (out && std::filesystem::path(*out) != std::filesystem::path(*resume))
+    usage_error(program, "--resume " + *resume + " continues the run in that folder; drop --out or give the same folder");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(*resume, ec)) usage_error(program, "--resume " + *resume + ": no such folder");
+  return *resume;
 }
 
 }  // namespace mosaic::cli
