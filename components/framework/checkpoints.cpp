@@ -1,5 +1,7 @@
 #include "framework/checkpoints.hpp"
 
+#include "framework/lockstep.hpp"
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -64,6 +66,12 @@ std::vector<ResumeCut> resume_cuts(const std::string& dir, const std::vector<std
     cuts.push_back(consistent_cut(dir, names));
   }
   return cuts;
+}
+
+int pipeline_of_seed(int first_seed, int seeds, int pipelines, int seed) {
+  int j = 0;
+  while (j + 1 < pipelines && seed >= pipeline_seeds(first_seed, seeds, j + 1, pipelines).first) ++j;
+  return j;
 }
 
 std::string format_cuts(const std::vector<ResumeCut>& cuts) {
@@ -131,6 +139,16 @@ void ComponentCheckpoints::write(Checkpoint c, ResumeCut cut, std::function<void
 
 Checkpoint ComponentCheckpoints::read(ResumeCut cut) const {
   return read_checkpoint(component_checkpoint_path(dir_, component_, cut), {task_, key_, component_, cut.seed, 0});
+}
+
+std::optional<Checkpoint> ComponentCheckpoints::read_latest(const std::string& log) const {
+  std::optional<Checkpoint> latest;
+  for (const ResumeCut& cut : cuts_) {
+    if (!cut.valid()) continue;
+    Checkpoint c = read(cut);
+    if (!latest || c.integer(log + "_bytes") > latest->integer(log + "_bytes")) latest = std::move(c);
+  }
+  return latest;
 }
 
 void ComponentCheckpoints::clear() const {

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -44,6 +45,10 @@ ResumeCut consistent_cut(const std::string& dir, const std::vector<std::string>&
 /// process's, from the launch file): a replicated component's files are
 /// <name>_p<j>_..., an aggregating one's (or any, with one pipeline) <name>_....
 std::vector<ResumeCut> resume_cuts(const std::string& dir, const std::vector<std::string>& components, int pipelines);
+
+/// The pipeline whose seed share (lockstep.hpp pipeline_seeds) holds `seed`:
+/// an aggregating component's lane of a seed (ComponentCheckpoints::set_lanes).
+int pipeline_of_seed(int first_seed, int seeds, int pipelines, int seed);
 
 /// "s:b" for each pipeline's cut, ";"-separated (the run parameter resume_cuts), and back.
 std::string format_cuts(const std::vector<ResumeCut>& cuts);
@@ -79,6 +84,13 @@ class ComponentCheckpoints {
   const std::vector<ResumeCut>& resume_cuts() const { return cuts_; }
   /// Reads this component's file of `cut` (throws CheckpointError naming it).
   Checkpoint read(ResumeCut cut) const;
+  /// An aggregating component's resume: its file, among every pipeline's
+  /// cut, that counts the most rows of its log `log` (put_log_cut): the log
+  /// is append-only, so that file's rows hold every other cut's too. None
+  /// when no pipeline has a cut. Throws CheckpointError naming a bad file.
+  std::optional<Checkpoint> read_latest(const std::string& log) const;
+  /// This component's log `log` in the folder: <dir>/<component>.<log>.
+  std::string log_path(const std::string& log) const { return dir_ + "/" + component_ + "." + log; }
   /// Starting afresh: removes this component's files of an earlier run in the folder.
   void clear() const;
   const std::string& dir() const { return dir_; }

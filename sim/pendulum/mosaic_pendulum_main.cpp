@@ -95,6 +95,12 @@ RunSummary run(const PendulumExperimentConfig& base, const RunSpec& spec, bool q
     std::cerr << "mosaic run pendulum: " << ck.dir << ": " << e.what() << '\n';
     std::exit(2);
   }
+  try {
+    check_seed_checkpoints(ck, "pendulum", c.first_seed, c.seeds);
+  } catch (const CheckpointError& e) {
+    std::cerr << "mosaic run pendulum: " << e.what() << "; nothing was written\n";
+    std::exit(1);
+  }
   const Schedule& schedule = quick ? c.quick_schedule : c.schedule;
   const PretrainingParams& pre = quick ? c.quick_pretraining : c.pretraining;
   std::vector<SeedResult> results(c.seeds);

@@ -148,6 +148,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s: %s\n", kProgram, ck.dir.c_str(), e.what());
     return 2;
   }
+  try {
+    check_seed_checkpoints(ck, "walker", c.first_seed, c.seeds);
+  } catch (const CheckpointError& e) {
+    std::fprintf(stderr, "%s: %s; nothing was written\n", kProgram, e.what());
+    return 1;
+  }
   const SeedCheckpointing* checkpoints = ck.every > 0 || ck.resume ? &ck : nullptr;
 
   const auto t0 = std::chrono::steady_clock::now();

@@ -1,7 +1,7 @@
 // Checkpoint and resume (issue 14, item 4): a run killed with SIGKILL at a
 // random point and resumed from its checkpoints writes the same bytes as a
-// run that was never stopped, for the library runner and for a distributed
-// run (launcher and every container killed). A resume with other options is
+// run that was never stopped, for the library runners and for distributed
+// runs (launcher and every container killed), pendulum and walker. A resume with other options is
 // refused naming the checkpoint and the mismatch. Each test ends every
 // process it starts; DDS runs are on loopback in a namespace of their own.
 #include <gtest/gtest.h>
@@ -30,6 +30,8 @@ namespace {
 
 const std::string kSource = MOSAIC_SOURCE_DIR;
 const std::string kConfig = kSource + "/launch_scripts/pendulum.yaml";
+const std::string kWalkerConfig = kSource + "/launch_scripts/walker.yaml";
+
 fs::path temp(const std::string& name) { return mosaic::test::temp("mosaic-checkpoint", name); }
 
 /// A random delay in [0, max_ms] ms; the seed is printed so a failure can be replayed.
@@ -65,20 +67,24 @@ std::vector<pid_t> children_of(pid_t parent) {
   return out;
 }
 
-}  // namespace
-
-TEST(CheckpointResume, LibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
-  const std::string bin = MOSAIC_PENDULUM_BIN;
-  const fs::path plain = temp("plain"), killed = temp("killed"), logs = temp("logs");
-  const std::string common = " --config " + kConfig + " --seeds 2 --jobs 2";
+/// A library runner `bin` with `args`, run once uninterrupted and once killed
+/// with SIGKILL at a random moment of the `max_delay_ms` after its first
+/// checkpoint `first` appears; a resume with another tau is refused naming the
+/// checkpoint and the key; the resume itself writes `files` as the
+/// uninterrupted run did, byte for byte.
+void kill_and_resume_library_runner(const std::string& bin, const std::vector<std::string>& args, const std::string& name,
+                                    const std::string& first, int max_delay_ms, const std::vector<std::string>& files) {
+  const fs::path plain = temp(name + "-plain"), killed = temp(name + "-killed"), logs = temp(name + "-logs");
+  std::string common;
+  for (const auto& a : args) common += " " + a;
   ASSERT_EQ(sh(bin + common + " --checkpoint-every 0 --out " + plain.string() + " > /dev/null 2>&1"), 0);
-  // The run to kill: after its first checkpoint, at a random moment of the next second.
-  mosaic::testing::ChildProcess run =
-      mosaic::testing::spawn({bin, "--config", kConfig, "--seeds", "2", "--jobs", "2", "--out", killed.string()},
-                             (logs / "killed.log").string());
+  std::vector<std::string> argv{bin};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.insert(argv.end(), {"--out", killed.string()});
+  mosaic::testing::ChildProcess run = mosaic::testing::spawn(argv, (logs / "killed.log").string());
   ASSERT_GT(run.pid, 0);
-  const bool started = wait_for_file(killed / "checkpoints" / "seed_0.ckpt", 120);
-  if (started) std::this_thread::sleep_for(random_delay(1000));
+  const bool started = wait_for_file(killed / "checkpoints" / first, 120);
+  if (started) std::this_thread::sleep_for(random_delay(max_delay_ms));
   ::kill(run.pid, SIGKILL);
   mosaic::testing::wait_for(run, 10);
   ASSERT_TRUE(started) << slurp(run.out_file);
@@ -93,8 +99,28 @@ TEST(CheckpointResume, LibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
   // The resume itself.
   const std::string log = (logs / "resume.log").string();
   ASSERT_EQ(sh(bin + common + " --resume " + killed.string() + " > " + log + " 2>&1"), 0) << slurp(log);
-  for (const char* f : {"trials.csv", "blocks.csv", "modules.json"})
+  for (const auto& f : files) {
+    EXPECT_FALSE(slurp(plain / f).empty()) << f;
     EXPECT_TRUE(slurp(plain / f) == slurp(killed / f)) << f << " differs after the resume";
+  }
+}
+
+}  // namespace
+
+TEST(CheckpointResume, LibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
+  kill_and_resume_library_runner(MOSAIC_PENDULUM_BIN, {"--config", kConfig, "--seeds", "2", "--jobs", "2"}, "pendulum",
+                                 "seed_0.ckpt", 1000, {"trials.csv", "blocks.csv", "modules.json"});
+}
+
+// The walker's library runner: each trial is a block; 3 seeds one after
+// another (about 1 s of CPU in all), killed in the 300 ms after the first
+// checkpoint, so a kill finds a seed part way and later ones not begun (and
+// the refused resume with another tau must not start them under its options).
+TEST(CheckpointResume, WalkerLibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
+  kill_and_resume_library_runner(MOSAIC_WALKER_BIN,
+                                 {"--config", kWalkerConfig, "--quick", "--seeds", "3", "--trials", "100", "--jobs", "1",
+                                  "--checkpoint-every", "2"},
+                                 "walker", "seed_0.ckpt", 300, {"trials.csv", "trajectory.csv", "modules.json"});
 }
 
 // A corrupt checkpoint stops a resume with one line naming the file; nothing is written.
@@ -115,29 +141,32 @@ TEST(CheckpointResume, LibraryRunnerRefusesACorruptCheckpoint) {
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
 }
 
-// The distributed launch (four processes on Cyclone DDS): the launcher and
-// every container killed with SIGKILL at a random step, then `--resume`:
-// trials.csv is the uninterrupted run's, byte for byte.
-TEST(CheckpointResume, DistributedRunKilledAtARandomStepResumesToTheSameTrials) {
-  const fs::path plain = temp("dist-plain"), killed = temp("dist-killed"), logs = temp("dist-logs");
-  const std::string ns = "ckpt_t" + std::to_string(::getpid());
+namespace {
+
+/// A distributed launch `file` (four processes), run once uninterrupted and
+/// once with the launcher and every container killed with SIGKILL at a
+/// random step (a random moment of the `max_delay_ms` after every one of
+/// `components` has its first file), then `--resume`: `files` are the
+/// uninterrupted run's, byte for byte.
+void kill_and_resume_launch(const std::string& file, const std::string& config, const std::string& name, int domain,
+                            const std::vector<std::string>& components, int max_delay_ms, const std::vector<std::string>& files) {
+  const fs::path plain = temp(name + "-plain"), killed = temp(name + "-killed"), logs = temp(name + "-logs");
+  const std::string ns = name + "_t" + std::to_string(::getpid());
   const std::string launch = MOSAIC_LAUNCH_BIN;
-  const std::string file = kSource + "/launch_scripts/pendulum_distributed.yaml";
   const auto args = [&](const fs::path& out) {
-    return std::vector<std::string>{launch, file, "--quick", "--seeds", "2", "--domain", "73", "--ns", ns, "--config", kConfig,
-                                    "--checkpoint-every", "1", "--out", out.string()};
+    return std::vector<std::string>{launch, file, "--quick", "--seeds", "2", "--domain", std::to_string(domain), "--ns", ns,
+                                    "--config", config, "--checkpoint-every", "1", "--out", out.string()};
   };
   {
-    mosaic::testing::ChildProcess p = mosaic::testing::spawn(args(plain), (logs / "dist-plain.log").string());
+    mosaic::testing::ChildProcess p = mosaic::testing::spawn(args(plain), (logs / "plain.log").string());
     ASSERT_EQ(mosaic::testing::wait_for(p, 150), 0) << slurp(p.out_file);
   }
-  mosaic::testing::ChildProcess run = mosaic::testing::spawn(args(killed), (logs / "dist-killed.log").string());
+  mosaic::testing::ChildProcess run = mosaic::testing::spawn(args(killed), (logs / "killed.log").string());
   ASSERT_GT(run.pid, 0);
-  // After every component's first block (so a cut exists), at a random moment of the next 1.5 s.
+  // After every component's first block (so a cut exists), at a random moment of the next max_delay_ms.
   bool started = true;
-  for (const char* c : {"plant", "reward", "forward", "rl", "arbiter", "recorder"})
-    started = started && wait_for_file(killed / "checkpoints" / (std::string(c) + "_seed0_block1.ckpt"), 120);
-  if (started) std::this_thread::sleep_for(random_delay(1500));
+  for (const auto& c : components) started = started && wait_for_file(killed / "checkpoints" / (c + "_seed0_block1.ckpt"), 120);
+  if (started) std::this_thread::sleep_for(random_delay(max_delay_ms));
   std::vector<pid_t> containers = children_of(run.pid);
   ::kill(run.pid, SIGKILL);
   for (pid_t c : containers) ::kill(c, SIGKILL);
@@ -150,13 +179,40 @@ TEST(CheckpointResume, DistributedRunKilledAtARandomStepResumesToTheSameTrials) 
   ASSERT_FALSE(fs::exists(killed / "trials.csv")) << "the run ended before it was killed: nothing was resumed";
   std::vector<std::string> resume = args(killed);
   resume.insert(resume.end(), {"--resume", killed.string()});
-  mosaic::testing::ChildProcess again = mosaic::testing::spawn(resume, (logs / "dist-resume.log").string());
+  mosaic::testing::ChildProcess again = mosaic::testing::spawn(resume, (logs / "resume.log").string());
   ASSERT_EQ(mosaic::testing::wait_for(again, 150), 0) << slurp(again.out_file);
   const std::string log = slurp(again.out_file);
   EXPECT_NE(log.find("resumes after seed"), std::string::npos) << log;
-  const std::string trials = slurp(killed / "trials.csv");
-  ASSERT_FALSE(trials.empty());
-  EXPECT_TRUE(trials == slurp(plain / "trials.csv")) << "trials.csv differs after the resume";
-  EXPECT_TRUE(slurp(killed / "blocks.csv") == slurp(plain / "blocks.csv"));
+  for (const auto& f : files) {
+    const std::string got = slurp(killed / f);
+    ASSERT_FALSE(got.empty()) << f;
+    EXPECT_TRUE(got == slurp(plain / f)) << f << " differs after the resume";
+  }
   EXPECT_EQ(count_processes("[m]osaic_container.*--ns " + ns), 0);
+}
+
+}  // namespace
+
+// The distributed launch (four processes on Cyclone DDS): the launcher and
+// every container killed with SIGKILL at a random step, then `--resume`:
+// trials.csv is the uninterrupted run's, byte for byte.
+TEST(CheckpointResume, DistributedRunKilledAtARandomStepResumesToTheSameTrials) {
+  kill_and_resume_launch(kSource + "/launch_scripts/pendulum_distributed.yaml", kConfig, "ckpt", 73,
+                         {"plant", "reward", "forward", "rl", "arbiter", "recorder"}, 1500, {"trials.csv", "blocks.csv"});
+}
+
+// The walker's distributed launch (walker plant, the generic reward, forward,
+// rl and arbiter components, the walker recorder), 30 trials a seed so a kill
+// lands inside the run: every file the same after the resume.
+TEST(CheckpointResume, WalkerDistributedRunKilledAtARandomStepResumesToTheSameFiles) {
+  std::string text = slurp(fs::path(kWalkerConfig));
+  const std::string trials = "\ntrials: 10 ";
+  const auto at = text.find(trials);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, trials.size(), "\ntrials: 30 ");
+  const fs::path config = temp("walker-dist-config") / "walker.yaml";
+  std::ofstream(config) << text;
+  kill_and_resume_launch(kSource + "/launch_scripts/walker_distributed.yaml", config.string(), "wckpt", 74,
+                         {"plant", "reward", "forward", "rl", "arbiter", "recorder"}, 1500,
+                         {"trials.csv", "trajectory.csv", "modules.json"});
 }

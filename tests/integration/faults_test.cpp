@@ -20,6 +20,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "../support/shell.hpp"
 
@@ -214,20 +215,19 @@ TEST(Isolation, AStrangerAnsweringEveryStateEndsTheRunInsteadOfChangingIt) {
   clean_up(domain);
 }
 
-TEST(Faults, AProcessWithRestartOnFailureRestartsTheRunFromItsLastCheckpoint) {
-  // kill -9 of the rl container once it has written a checkpoint: the
-  // launcher stops the others, waits its back-off (1 s) and starts the whole
-  // run again with --resume OUT; the files equal the library runner's.
-  const int domain = 79;
-  const fs::path out = temp("restart");
+namespace {
+
+/// kill -9 of the rl container of `launch` (a distributed launch file of
+/// launch_scripts/, with `restart: on-failure` added to its rl process and
+/// `parameters:` set to `config`) once it has written a checkpoint: the
+/// launcher stops the others, waits its back-off (1 s) and starts the whole
+/// run again with --resume OUT; `files` equal the library runner's in `ref`.
+void kill_rl_of_a_restartable_run(const std::string& launch, const std::string& parameters, const std::string& config,
+                                  int domain, const fs::path& out, const fs::path& ref, const std::vector<std::string>& files) {
   const std::string log = (out / "launch.log").string();
-  const fs::path ref = out / "library";
-  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
-               ref.string() + " > /dev/null"),
-            0);
-  std::string text = slurp(kSource + "/launch_scripts/pendulum_distributed.yaml");
+  std::string text = slurp(kSource + "/launch_scripts/" + launch);
   for (const auto& [a, b] : {std::pair<std::string, std::string>{"  - name: rl\n", "  - name: rl\n    restart: on-failure\n"},
-                             {"parameters: pendulum.yaml", "parameters: " + kSource + "/launch_scripts/pendulum.yaml"},
+                             {"parameters: " + parameters, "parameters: " + config},
                              {"qos: qos.yaml", "qos: " + kSource + "/launch_scripts/qos.yaml"}}) {
     const auto at = text.find(a);
     ASSERT_NE(at, std::string::npos) << a;
@@ -241,27 +241,54 @@ TEST(Faults, AProcessWithRestartOnFailureRestartsTheRunFromItsLastCheckpoint) {
     rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --checkpoint-every 1 --domain " +
             std::to_string(domain) + " --ns " + ns() + " --out " + run.string() + " > " + log + " 2>&1");
   });
-  ASSERT_TRUE(wait_ready(log, std::chrono::seconds(60))) << slurp(log);
+  const bool ready = wait_ready(log, std::chrono::seconds(60));
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   bool checkpointed = false;
-  while (!checkpointed && std::chrono::steady_clock::now() < end) {
+  while (ready && !checkpointed && std::chrono::steady_clock::now() < end) {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(run / "checkpoints", ec))
       if (e.path().filename().string().rfind("rl_seed", 0) == 0) checkpointed = true;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  ASSERT_TRUE(checkpointed) << slurp(log);
   const int rl = container_pid("rl", domain);
-  ASSERT_GT(rl, 0);
-  ASSERT_EQ(::kill(rl, SIGKILL), 0);
+  if (rl > 0) ::kill(rl, SIGKILL);
   launcher.join();
   const std::string got = slurp(log);
+  ASSERT_TRUE(ready && checkpointed) << got;
+  ASSERT_GT(rl, 0) << got;
   ASSERT_EQ(rc, 0) << got;
   EXPECT_NE(got.find("process 'rl' was killed by signal 9; stopping the run"), std::string::npos) << got;
   EXPECT_NE(got.find("restarting the run in 1 s from its last checkpoint in " + run.string() + " (restart 1 of at most 3)"),
             std::string::npos)
       << got;
-  EXPECT_EQ(slurp(run / "trials.csv"), slurp(ref / "trials.csv")) << "the restarted run differs from the library runner";
+  for (const auto& f : files) {
+    EXPECT_FALSE(slurp(ref / f).empty()) << f;
+    EXPECT_EQ(slurp(run / f), slurp(ref / f)) << f << ": the restarted run differs from the library runner";
+  }
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
   clean_up(domain);
+}
+
+}  // namespace
+
+TEST(Faults, AProcessWithRestartOnFailureRestartsTheRunFromItsLastCheckpoint) {
+  const fs::path out = temp("restart"), ref = out / "library";
+  const std::string config = kSource + "/launch_scripts/pendulum.yaml";
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + config + " --quick --seeds 2 --out " + ref.string() + " > /dev/null"), 0);
+  kill_rl_of_a_restartable_run("pendulum_distributed.yaml", "pendulum.yaml", config, 79, out, ref, {"trials.csv"});
+}
+
+// The walker's run (30 trials a seed, so the kill lands inside it) restarts
+// from the walker components' checkpoints the same way.
+TEST(Faults, AWalkerProcessWithRestartOnFailureRestartsTheRunFromItsLastCheckpoint) {
+  const fs::path out = temp("walker-restart"), ref = out / "library";
+  std::string text = slurp(kSource + "/launch_scripts/walker.yaml");
+  const auto at = text.find("\ntrials: 10 ");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 12, "\ntrials: 30 ");
+  const fs::path config = out / "walker.yaml";
+  std::ofstream(config) << text;
+  ASSERT_EQ(sh(std::string(MOSAIC_WALKER_BIN) + " --config " + config.string() + " --quick --seeds 2 --out " + ref.string() + " > /dev/null"), 0);
+  kill_rl_of_a_restartable_run("walker_distributed.yaml", "walker.yaml", config.string(), 78, out, ref,
+                               {"trials.csv", "trajectory.csv", "modules.json"});
 }

@@ -671,6 +671,12 @@ void discard_failed_run(const SeedCheckpointing& how) {
   fs::remove_all(how.dir, ec);
 }
 
+void check_seed_checkpoints(const SeedCheckpointing& how, const std::string& task, int first_seed, int seeds) {
+  if (!how.resume) return;
+  for (int s = first_seed; s < first_seed + seeds; ++s)
+    if (const std::string path = seed_checkpoint_path(how.dir, s); fs::exists(path)) read_checkpoint(path, {task, how.key, "seed", s, 0});
+}
+
 std::string seed_checkpoint_path(const std::string& dir, int seed) { return dir + "/seed_" + std::to_string(seed) + ".ckpt"; }
 std::string seed_log_path(const std::string& dir, int seed, const std::string& log) {
   return dir + "/seed_" + std::to_string(seed) + "." + log;

@@ -48,9 +48,7 @@ class RecorderNode final : public Component {
     ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
     // Values, not this: the writer's jobs may outlive the component.
     ckpt_.set_lanes([first = run_.config.first_seed, seeds = run_.config.seeds, pipelines = run_.params.pipelines](int seed) {
-      int j = 0;
-      while (j + 1 < pipelines && seed >= pipeline_seeds(first, seeds, j + 1, pipelines).first) ++j;
-      return j;
+      return pipeline_of_seed(first, seeds, pipelines, seed);
     });
     if (ckpt_.enabled() || !ckpt_.resume_cuts().empty()) resume();
   }
@@ -95,8 +93,7 @@ class RecorderNode final : public Component {
       if (rec.trial == run_.schedule.trials_per_block && ckpt_.due(rec.block, rec.block == run_.schedule.blocks())) {
         // The rows so far (fsynced first, by the writer), then the cut's file that records how many.
         Checkpoint c;
-        c.put_integer("trials_bytes", static_cast<long long>(log_.bytes()));
-        c.put_integer("trials_hash", static_cast<long long>(log_.hash()));
+        put_log_cut(c, "trials", log_);
         for (size_t p = 0; p < misses_.size(); ++p) c.put_integer("deadline_misses." + std::to_string(p), misses_[p]);
         ckpt_.write(std::move(c), {rec.seed, rec.block},
                     [fd = log_.dup_fd(), path = log_.path()] { AppendLog::fsync_and_close(fd, path); });
@@ -148,37 +145,25 @@ class RecorderNode final : public Component {
   /// its cut (from the recorder's latest file among the cuts; rows past a
   /// cut are left out: that pipeline's plant sends them again).
   void resume() {
-    const std::string log_path = ckpt_.dir() + "/" + ckpt_.component() + ".trials";
+    const std::string log_path = ckpt_.log_path("trials");
     const std::vector<ResumeCut>& cuts = ckpt_.resume_cuts();
-    std::vector<std::vector<double>> rows;
-    std::uint64_t log_bytes = 0, log_hash = AppendLog::kEmptyHash;
+    std::optional<Checkpoint> latest;
     if (!cuts.empty()) {
       if (static_cast<int>(cuts.size()) != run_.params.pipelines)
         throw CheckpointError("resume_cuts has " + std::to_string(cuts.size()) + " cuts for " +
                               std::to_string(run_.params.pipelines) + " pipelines");
-      std::optional<Checkpoint> latest;
-      for (const ResumeCut& cut : cuts) {
-        if (!cut.valid()) continue;
-        Checkpoint c = ckpt_.read(cut);
-        if (!latest || c.integer("trials_bytes") > latest->integer("trials_bytes")) latest = std::move(c);
-      }
+      latest = ckpt_.read_latest("trials");
       if (latest) {
         const Checkpoint& c = *latest;
-        const auto bytes = static_cast<std::uint64_t>(c.integer("trials_bytes")), hash = static_cast<std::uint64_t>(c.integer("trials_hash"));
         const int K = static_cast<int>(reported_rl_modules(run_));
-        rows = parse_rows(read_log_prefix(log_path, bytes, hash), log_path, trial_row_width(K));
         // The log is kept as it is and appended to: a row past a cut comes
         // again (the same numbers) and is taken once.
-        log_bytes = bytes;
-        log_hash = hash;
+        const std::vector<std::vector<double>> rows = logged_rows(c, "trials", log_path, trial_row_width(K));
         std::set<std::tuple<int, int, int>> taken;
         for (size_t p = 0; p < misses_.size(); ++p) misses_[p] = static_cast<unsigned>(c.integer("deadline_misses." + std::to_string(p)));
         for (size_t i = 0; i < rows.size(); ++i) {
           TrialRecord rec = trial_from_row(rows[i], K, log_path, i);
-          int j = 0;
-          while (j + 1 < run_.params.pipelines &&
-                 rec.seed >= pipeline_seeds(run_.config.first_seed, run_.config.seeds, j + 1, run_.params.pipelines).first)
-            ++j;
+          const int j = pipeline_of_seed(run_.config.first_seed, run_.config.seeds, run_.params.pipelines, rec.seed);
           const ResumeCut cut = cuts[static_cast<size_t>(j)];
           if (!cut.valid() || rec.seed > cut.seed || (rec.seed == cut.seed && rec.block > cut.block)) continue;
           if (!taken.insert({rec.seed, rec.block, rec.trial}).second) continue;
@@ -193,7 +178,9 @@ class RecorderNode final : public Component {
     } else {
       ckpt_.clear();
     }
-    if (ckpt_.enabled()) log_.open(log_path, log_bytes, log_hash);
+    if (!ckpt_.enabled()) return;
+    if (latest) reopen_log(log_, *latest, "trials", log_path);
+    else log_.open(log_path);
   }
 
   PendulumRun run_;

@@ -9,7 +9,10 @@
 //              forward/responsibility mosaic_msgs/Responsibility  lambda_f (20)
 // Parameters: config, run_id (or the container's --config). Every seed's
 // modules are pretrained in configure(), before the lock-step run starts.
+// With checkpoints (framework/checkpoints.hpp) it writes its learner after
+// each due trial and, resuming, continues from the cut's.
 #include "walker_agent.hpp"
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
 #include "walker_run.hpp"
@@ -32,6 +35,17 @@ class WalkerAgentNode final : public Component {
     for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) require_readers(p->publisher(), 1);
     require_readers(action_pub_.publisher(), 1);
     require_writers(sub_);
+    // Resuming: the cut's learner, built for its seed as a run builds it, then its learned state.
+    ckpt_ = ComponentCheckpoints(ctx.name, "walker", run_.params);
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      const Checkpoint c = ckpt_.read(cut);
+      use_seed(cut.seed);
+      agent_->restore_learned(c);
+      sequence_.resume(static_cast<uint64_t>(c.integer("next_step")) - 1);
+      blocks_.resume(cut);
+    } else {
+      ckpt_.clear();
+    }
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
@@ -48,11 +62,15 @@ class WalkerAgentNode final : public Component {
       case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
       case StateSequence::Arrival::next: break;
     }
-    if (!agent_ || static_cast<int>(s.seed) != seed_) {
-      seed_ = static_cast<int>(s.seed);
-      const WalkerModules& m = walker_modules(run_, seed_);
-      agent_.emplace(run_.config.plant.dt, run_.config.arbiter, m.reward, m.forward, m.rl);
+    // A trial (the walker's block) has ended: the learner as it is now is the cut's.
+    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
+        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
+      Checkpoint c;
+      agent_->save_learned(c);
+      c.put_integer("next_step", static_cast<long long>(s.step));
+      ckpt_.write(std::move(c), ended);
     }
+    if (!agent_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     if (s.trial_start) agent_->begin_trial();
     const WalkerObservation obs = observation_of(s);
     const double u = agent_->step(obs);
@@ -67,6 +85,11 @@ class WalkerAgentNode final : public Component {
     }
     done_ = s.run_end;
   }
+  void use_seed(int seed) {
+    seed_ = seed;
+    const WalkerModules& m = walker_modules(run_, seed_);
+    agent_.emplace(run_.config.plant.dt, run_.config.arbiter, m.reward, m.forward, m.rl);
+  }
   void publish(Replayable<msg::Responsibility>& pub, const msg::State& s, const char* layer,
                const Eigen::VectorXd& lambda, const Eigen::VectorXd* error) {
     msg::Responsibility r;
@@ -78,6 +101,8 @@ class WalkerAgentNode final : public Component {
   }
 
   WalkerRun run_;
+  ComponentCheckpoints ckpt_;
+  BlockTracker blocks_;
   std::optional<WalkerAgent> agent_;
   int seed_ = -1;
   bool done_ = false;

@@ -31,6 +31,7 @@ class WalkerLearnerTask final : public LearnerTask {
   TerminalReward terminal_reward() const override { return {}; }
   int responsibility_readers() const override { return 2; }  // the arbiter and the walker plant
   std::string run_id() const override { return run_.run_id; }
+  RunParameters run_parameters() const override { return run_.params; }
   std::vector<std::string> rl_module_ids() const override {
     std::vector<std::string> ids;
     for (int j = 0; j < run_.config.reward.bank.modules; ++j)

@@ -30,12 +30,18 @@
 // trial's book (the library runner's WalkerTrialBook) and publishes the
 // finished record with its strides on walker_trial, and the first trial's
 // samples on walker_sample; mosaic::WalkerRecorder writes the files.
+// The walker has no block schedule: each trial is a block of its own
+// (State.block is the 1-based trial, State.trial 1), and with checkpoints (framework/checkpoints.hpp)
+// the plant writes, after each due trial, where the run stands: the next
+// seed and trial, the step count and the deadline misses (the trial starts
+// are the seed's, drawn again from seed stream 2).
 #include <chrono>
 #include <cstdio>
 #include <map>
 #include <optional>
 
 #include "mosaic/task/seed_stream.hpp"
+#include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
 #include "walker_run.hpp"
@@ -77,8 +83,32 @@ class WalkerPlant final : public Component {
     require_readers(sample_pub_, 1);
     require_writers(action_sub_);
     for (auto& s : resp_sub_) require_writers(s);
+    // Resuming: where the run stood after the cut, read and checked now (a
+    // bad file stops the container before the run starts).
+    ckpt_ = ComponentCheckpoints(ctx.name, "walker", run_.params);
+    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
+      resumed_ = ckpt_.read(cut);
+      const long long index = resumed_->integer("next_seed_index"), trial = resumed_->integer("next_trial");
+      if (index < 0 || index >= c().seeds || trial < 0 || trial >= c().trials)
+        resumed_->fail("the next seed index " + std::to_string(index) + " / trial " + std::to_string(trial) +
+                       " lies outside this run's " + std::to_string(c().seeds) + " seeds x " + std::to_string(c().trials) +
+                       " trials");
+      if (resumed_->integer("next_step") < 0 || resumed_->integer("deadline_misses") < 0)
+        resumed_->fail("a negative step or deadline-miss count");
+    } else {
+      ckpt_.clear();
+    }
   }
   void start() override {
+    if (resumed_) {
+      const Checkpoint& ck = *resumed_;
+      seed_index_ = static_cast<int>(ck.integer("next_seed_index"));
+      next_step_ = static_cast<uint64_t>(ck.integer("next_step"));
+      deadline_.set_misses(static_cast<int>(ck.integer("deadline_misses")));
+      begin_seed(static_cast<int>(ck.integer("next_trial")));
+      resumed_.reset();
+      return;
+    }
     seed_index_ = 0;
     begin_seed();
   }
@@ -107,10 +137,10 @@ class WalkerPlant final : public Component {
 
  private:
   const WalkerExperimentConfig& c() const { return run_.config; }
-  void begin_seed() {
+  void begin_seed(int trial = 0) {
     seed_ = c().first_seed + seed_index_;
     starts_ = walker_trial_starts(c().plant, c().task, c().trials, seed_);  // the library runner's starts
-    trial_ = 0;
+    trial_ = trial;
     begin_trial();
   }
   void begin_trial() {
@@ -126,8 +156,8 @@ class WalkerPlant final : public Component {
     s.step = next_step_;
     s.sim_time = static_cast<double>(next_step_) * c().plant.dt;
     s.seed = static_cast<uint32_t>(seed_);
-    s.block = 1;
-    s.trial = static_cast<uint32_t>(trial_ + 1);
+    s.block = static_cast<uint32_t>(trial_ + 1);  // each trial is a block of its own ...
+    s.trial = 1;                                   // ... and the block's one trial
     s.trial_step = static_cast<uint32_t>(std::lround(trial_run_->time() / c().plant.dt));
     s.sub_environment = sim::name(trial_run_->state().stance);
     const Eigen::Vector4d& x = trial_run_->state().x;
@@ -236,6 +266,16 @@ class WalkerPlant final : public Component {
     t.deadline_misses = static_cast<uint32_t>(deadline_.misses());
     trial_pub_->publish(std::move(t));
     control_steps_ = 0;
+    const bool seed_ends = trial_ + 1 == c().trials;
+    if (!(seed_ends && seed_index_ + 1 == c().seeds) && ckpt_.due(trial_ + 1, seed_ends)) {
+      // Before the next trial's first State: the state a resume continues from.
+      Checkpoint ck;
+      ck.put_integer("next_seed_index", seed_ends ? seed_index_ + 1 : seed_index_);
+      ck.put_integer("next_trial", seed_ends ? 0 : trial_ + 1);
+      ck.put_integer("next_step", static_cast<long long>(next_step_));
+      ck.put_integer("deadline_misses", deadline_.misses());
+      ckpt_.write(std::move(ck), {seed_, trial_ + 1});
+    }
     if (++trial_ < c().trials) {
       begin_trial();
       return;
@@ -249,6 +289,8 @@ class WalkerPlant final : public Component {
 
   static constexpr const char* kLayers[3] = {topics::rl_responsibility, topics::reward_responsibility, topics::forward_responsibility};
   WalkerRun run_;
+  ComponentCheckpoints ckpt_;
+  std::optional<Checkpoint> resumed_;
   std::shared_ptr<bridge::Publisher<msg::State>> state_pub_;
   std::shared_ptr<bridge::Publisher<msg::WalkerTrial>> trial_pub_;
   std::shared_ptr<bridge::Publisher<msg::WalkerSample>> sample_pub_;

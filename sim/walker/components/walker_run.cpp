@@ -14,6 +14,7 @@ namespace mosaic {
 WalkerRun load_walker_run(Parameters& p) {
   const RunParameters r = declare_run_parameters(p);
   WalkerRun run;
+  run.params = r;
   run.config = load_walker_config(r.config);
   if (r.seeds > 0) run.config.seeds = r.seeds;
   if (r.first_seed >= 0) run.config.first_seed = r.first_seed;

@@ -12,6 +12,7 @@
 namespace mosaic {
 
 struct WalkerRun {
+  RunParameters params;  // as given (config.seeds and first_seed are this pipeline's share)
   WalkerExperimentConfig config;
   WalkerPretraining pretraining;
   std::string run_id;

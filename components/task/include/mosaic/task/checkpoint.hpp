@@ -230,6 +230,12 @@ struct SeedCheckpointing {
 /// checkpoints: it would fail again where it failed. A resume's checkpoints
 /// are the user's and stay. Waits for the CheckpointWriter first.
 void discard_failed_run(const SeedCheckpointing& how);
+/// Resuming: reads and checks every checkpoint of seeds [first_seed,
+/// first_seed + seeds) that exists, before any seed runs, so that a resume
+/// with other options (another key) stops before it writes anything: a seed
+/// without a checkpoint would otherwise start afresh under the other options
+/// and leave its checkpoints beside the run's. Throws CheckpointError naming the file.
+void check_seed_checkpoints(const SeedCheckpointing& how, const std::string& task, int first_seed, int seeds);
 std::string seed_checkpoint_path(const std::string& dir, int seed);
 std::string seed_log_path(const std::string& dir, int seed, const std::string& log);
 inline std::string seed_trials_path(const std::string& dir, int seed) { return seed_log_path(dir, seed, "trials"); }
