@@ -11,6 +11,7 @@
 
 #include "pendulum_checkpoint.hpp"
 #include "pendulum_experiment.hpp"
+#include "walker_checkpoint.hpp"
 #include "walker_experiment.hpp"
 
 using namespace mosaic;
@@ -145,6 +146,38 @@ void BM_PendulumBlockCheckpoint(benchmark::State& state) {
   std::filesystem::remove_all(dir);
 }
 
+/// One trial's checkpoint of a walker library-runner seed (each trial is a
+/// block): its trial row appended to the log and synced, then the checkpoint
+/// (pretrained banks, the learner: banks, LQR fingerprint, arbiter) formatted,
+/// written beside its name, fsynced, renamed, and the folder fsynced.
+void BM_WalkerTrialCheckpoint(benchmark::State& state) {
+  WalkerExperimentConfig c;
+  c.propagate();
+  const WalkerModules modules = pretrain_walker(c, c.quick_pretraining, 0);
+  const WalkerAgent agent(c.plant.dt, c.arbiter, modules.reward, modules.forward, modules.rl);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("mosaic-bench-wckpt-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  AppendLog log;
+  log.open((dir / "seed_0.trials").string());
+  WalkerTrialRow t;
+  t.record.sum_lambda_c.assign(agent.rl_modules(), 1.123456789);
+  t.record.sum_lambda_c_left_swing = t.record.sum_lambda_c_right_swing = t.record.sum_lambda_c;
+  t.record.cumulative_reward = -0.123456789;
+  t.control_steps = 56;
+  for (auto _ : state) {
+    log.append(format_row(walker_trial_row(t)));
+    log.sync();
+    Checkpoint ck;
+    ck.header = {"walker", "0123456789abcdef", "seed", 0, 1};
+    put_walker_modules(ck, modules);
+    agent.save_learned(ck);
+    put_log_cut(ck, "trials", log);
+    write_checkpoint((dir / "seed_0.ckpt").string(), ck);
+  }
+  state.counters["ckpt_bytes"] = static_cast<double>(std::filesystem::file_size(dir / "seed_0.ckpt"));
+  std::filesystem::remove_all(dir);
+}
+
 BENCHMARK(BM_MosaicMrControlStep)->MinTime(2.0);
 BENCHMARK(BM_FlatRlControlStep)->MinTime(2.0);
 BENCHMARK(BM_MmrlControlStep)->MinTime(2.0);
@@ -152,4 +185,5 @@ BENCHMARK(BM_MosaicMrControlStepRlModules)->Arg(4)->Arg(8)->Arg(16)->Arg(40)->Mi
 BENCHMARK(BM_WalkerControlStep)->MinTime(2.0);
 BENCHMARK(BM_PretrainModules)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PendulumBlockCheckpoint)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_WalkerTrialCheckpoint)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_MAIN();
