@@ -375,11 +375,13 @@ class FastBackend final : public Backend {
 /// Cyclone uses), so Fast DDS and Cyclone participants find each other.
 void loopback_qos(const TransportConfig& c, dds::DomainParticipantQos& q) {
   q.transport().use_builtin_transports = false;
+  // Shared memory first, as in Fast DDS's builtin set: transports pick a
+  // reader's locators in the order they were registered.
+  if (c.shared_memory)
+    q.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   for (const auto& i : c.interfaces) udp->interfaceWhiteList.emplace_back(i);
   q.transport().user_transports.push_back(udp);
-  if (c.shared_memory)
-    q.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
   auto& b = q.wire_protocol().builtin;
   // Announce every second and expire after 5 s (defaults 3 s and 20 s): on
   // loopback a participant that died without saying goodbye (or whose
@@ -396,7 +398,14 @@ void loopback_qos(const TransportConfig& c, dds::DomainParticipantQos& q) {
     IPLocator::setIPv4(l, i);
     l.port = 0;
     b.metatrafficUnicastLocatorList.push_back(l);
-    q.wire_protocol().default_unicast_locator_list.push_back(l);
+    // With shared memory the user-data list stays empty: Fast DDS then fills
+    // it from every transport, UDP on the allowed interfaces only and a
+    // shared-memory locator carrying this host's id. Listing only the UDP
+    // locators here left the shared-memory transport registered but unused
+    // (a sweep sent as many UDP datagrams with it as without). Discovery
+    // stays on UDP (the list above), so Cyclone peers and tools still match;
+    // a same-host Fast DDS reader is then written to through shared memory.
+    if (!c.shared_memory) q.wire_protocol().default_unicast_locator_list.push_back(l);
   }
   for (const auto& p : c.peers)
     for (int idx = 0; idx < 30; ++idx) {
