@@ -13,7 +13,8 @@ step: the cost of one control step of a distributed run against its floor.
   Per-step cost = (wall(10) - wall(2)) / (control steps(10) - control steps(2)),
   a control step being one State (a trial of `steps` transitions has steps + 1);
   the floor = hops x one-way latency (the mean of the two ping-pongs around
-  the pair). Prints every repeat and the medians. Start-up, pretraining (done
+  the pair; with --transport ...shared_memory: true the probes use shared
+  memory too). Prints every repeat and the medians. Start-up, pretraining (done
   once, before the timed runs, into a private modules folder) and shutdown
   cancel in the difference.
 sweep: `--runs` distributed `--quick --seeds 1` runs side by side (seeds
@@ -96,10 +97,12 @@ def run(cmd, env, log):
     return wall
 
 
-def ping_pong(build, vendor, domain, count, env, work):
+def ping_pong(build, vendor, domain, count, env, shared_memory):
     """One-way latency [us]: half the median round trip of a State sample between two probe processes."""
     probe = os.path.join(build, "bin", "mosaic_dds_probe")
     common = ["--dds", vendor, "--domain", str(domain), "--ns", "floor", "--timeout", "120"]
+    if shared_memory:
+        common.append("--shared-memory")
     pong = subprocess.Popen([probe, "pong"] + common, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         out = subprocess.run([probe, "ping"] + common + ["--count", str(count)], env=env, capture_output=True, text=True,
@@ -124,6 +127,7 @@ def cmd_step(a, build, work, env):
     launch_copy(a.launch, a.transport, launch)
     launcher = os.path.join(build, "bin", "mosaic_launch")
     vendors = a.dds.split(",")
+    shared_memory = bool(a.transport and re.search(r"shared_memory:\s*true", a.transport))
 
     def once(vendor, exp, out):
         cmd = [launcher, launch, "--dds", vendor, "--quick", "--seeds", "1", "--config", exp, "--domain", str(a.domain),
@@ -136,11 +140,11 @@ def cmd_step(a, build, work, env):
     rows = {v: [] for v in vendors}
     for rep in range(a.repeats):
         for vendor in vendors:
-            one_way_before = ping_pong(build, vendor, a.domain + 1, a.count, env, work)
+            one_way_before = ping_pong(build, vendor, a.domain + 1, a.count, env, shared_memory)
             out2, out10 = os.path.join(work, "%s-2-%d" % (vendor, rep)), os.path.join(work, "%s-10-%d" % (vendor, rep))
             w2 = once(vendor, exp2, out2)
             w10 = once(vendor, exp10, out10)
-            one_way_after = ping_pong(build, vendor, a.domain + 1, a.count, env, work)
+            one_way_after = ping_pong(build, vendor, a.domain + 1, a.count, env, shared_memory)
             steps = control_steps(os.path.join(out10, "trials.csv")) - control_steps(os.path.join(out2, "trials.csv"))
             step_us = (w10 - w2) / steps * 1e6
             one_way = (one_way_before + one_way_after) / 2.0

@@ -2,6 +2,7 @@
 // samples through the bridge, to test a vendor pair end to end.
 //   mosaic_dds_probe pub|sub|ping|pong|intrude --dds VENDOR [--domain D] [--ns NS]
 //                    [--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME]
+//                    [--shared-memory]
 // pub waits for a reader, sends N samples of each type and waits until the
 // reader has acknowledged them (so reliable samples are not cut off); sub checks every
 // field of every sample and exits 0 once it has all of them. Incompatible QoS
@@ -16,6 +17,9 @@
 // outsider identity: authenticated, no permission to publish); a refused
 // Action writer is printed and it goes on reading. Exit 0 either way.
 // --security DIR --identity NAME: DDS Security for any mode (security.hpp).
+// --shared-memory: the loopback profile with Fast DDS's shared-memory
+// transport (launch files' transport.shared_memory), so ping/pong measure the
+// floor of a run that uses it.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -73,7 +77,7 @@ msg::Responsibility make_resp(int i) {
 
 [[noreturn]] void usage(const std::string& m) {
   std::cerr << "mosaic_dds_probe: " << m << "\nusage: mosaic_dds_probe pub|sub --dds VENDOR [--domain D] [--ns NS] "
-               "[--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME]\n";
+               "[--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME] [--shared-memory]\n";
   std::exit(2);
 }
 
@@ -84,6 +88,7 @@ int main(int argc, char** argv) {
   const std::string mode = argv[1];
   std::string vendor, ns = "probe", qos_name = "control", security, identity;
   int domain = 0, count = 20;
+  bool shared_memory = false;
   double timeout = 20.0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -99,6 +104,7 @@ int main(int argc, char** argv) {
     else if (a == "--timeout") timeout = std::stod(next());
     else if (a == "--security") security = next();
     else if (a == "--identity") identity = next();
+    else if (a == "--shared-memory") shared_memory = true;
     else usage("unknown option '" + a + "'");
   }
   if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong" && mode != "intrude") usage("say pub, sub, ping, pong or intrude");
@@ -108,6 +114,7 @@ int main(int argc, char** argv) {
     if (!qos) usage("unknown QoS profile '" + qos_name + "'");
     bridge::TransportConfig tc;
     tc.domain_id = domain;
+    tc.shared_memory = shared_memory;
     if (!security.empty()) tc.security = bridge::security_files(security, identity);
     auto backend = bridge::load_backend(bridge::select_vendor(vendor), tc);
     bridge::Node node(backend, ns, "probe_" + mode);
