@@ -9,12 +9,16 @@ step: the cost of one control step of a distributed run against its floor.
   Per repeat and vendor: a ping-pong of a State-sized sample between two
   processes (build/bin/mosaic_dds_probe ping/pong: one way = half the median
   round trip), then two `--quick --seeds 1` runs of the launch file whose
-  quick schedules have 2 and 10 trials per block, then the ping-pong again.
-  Per-step cost = (wall(10) - wall(2)) / (control steps(10) - control steps(2)),
+  quick schedules have 2 and 10 trials per block (--trials), then the
+  ping-pong again. Per-step cost = (wall(long) - wall(short)) / (control
+  steps(long) - control steps(short)),
   a control step being one State (a trial of `steps` transitions has steps + 1);
   the floor = hops x one-way latency (the mean of the two ping-pongs around
   the pair; with --transport ...shared_memory: true the probes use shared
-  memory too). Prints every repeat and the medians. Start-up, pretraining (done
+  memory too). Also printed: the floor with a ping that waits for each
+  answer in the executor's blocking wait, as every component does
+  (mosaic_dds_probe ping --block), rather than polling for it. Prints every
+  repeat and the medians. Start-up, pretraining (done
   once, before the timed runs, into a private modules folder) and shutdown
   cancel in the difference.
 sweep: `--runs` distributed `--quick --seeds 1` runs side by side (seeds
@@ -97,10 +101,13 @@ def run(cmd, env, log):
     return wall
 
 
-def ping_pong(build, vendor, domain, count, env, shared_memory):
-    """One-way latency [us]: half the median round trip of a State sample between two probe processes."""
+def ping_pong(build, vendor, domain, count, env, shared_memory, block=False):
+    """One-way latency [us]: half the median round trip of a State sample between two probe processes
+    (block: ping waits in the executor like a component instead of polling)."""
     probe = os.path.join(build, "bin", "mosaic_dds_probe")
     common = ["--dds", vendor, "--domain", str(domain), "--ns", "floor", "--timeout", "120"]
+    if block:
+        common.append("--block")
     if shared_memory:
         common.append("--shared-memory")
     pong = subprocess.Popen([probe, "pong"] + common, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -120,9 +127,10 @@ def ping_pong(build, vendor, domain, count, env, shared_memory):
 
 
 def cmd_step(a, build, work, env):
-    exp2, exp10 = os.path.join(work, "trials2.yaml"), os.path.join(work, "trials10.yaml")
-    experiment_copy(a.experiment, 2, exp2)
-    experiment_copy(a.experiment, 10, exp10)
+    few, many = (int(x) for x in a.trials.split(","))
+    exp2, exp10 = os.path.join(work, "trials%d.yaml" % few), os.path.join(work, "trials%d.yaml" % many)
+    experiment_copy(a.experiment, few, exp2)
+    experiment_copy(a.experiment, many, exp10)
     launch = os.path.join(work, "launch.yaml")
     launch_copy(a.launch, a.transport, launch)
     launcher = os.path.join(build, "bin", "mosaic_launch")
@@ -141,23 +149,28 @@ def cmd_step(a, build, work, env):
     for rep in range(a.repeats):
         for vendor in vendors:
             one_way_before = ping_pong(build, vendor, a.domain + 1, a.count, env, shared_memory)
-            out2, out10 = os.path.join(work, "%s-2-%d" % (vendor, rep)), os.path.join(work, "%s-10-%d" % (vendor, rep))
+            blocking_before = ping_pong(build, vendor, a.domain + 1, a.count, env, shared_memory, True)
+            out2, out10 = os.path.join(work, "%s-%d-%d" % (vendor, few, rep)), os.path.join(work, "%s-%d-%d" % (vendor, many, rep))
             w2 = once(vendor, exp2, out2)
             w10 = once(vendor, exp10, out10)
             one_way_after = ping_pong(build, vendor, a.domain + 1, a.count, env, shared_memory)
+            blocking_after = ping_pong(build, vendor, a.domain + 1, a.count, env, shared_memory, True)
             steps = control_steps(os.path.join(out10, "trials.csv")) - control_steps(os.path.join(out2, "trials.csv"))
             step_us = (w10 - w2) / steps * 1e6
             one_way = (one_way_before + one_way_after) / 2.0
             ratio = step_us / (HOPS * one_way)
-            rows[vendor].append((step_us, one_way, ratio))
+            blocking = (blocking_before + blocking_after) / 2.0
+            rows[vendor].append((step_us, one_way, ratio, blocking, step_us / (HOPS * blocking)))
             print("%-10s repeat %d: %6.1f us per step (%.2f s - %.2f s over %d steps), one way %.1f us (%.1f, %.1f): "
-                  "%.2fx of %d hops" % (vendor, rep + 1, step_us, w10, w2, steps, one_way, one_way_before, one_way_after,
-                                         ratio, HOPS), flush=True)
+                  "%.2fx of %d hops; blocking ping one way %.1f us: %.2fx" %
+                  (vendor, rep + 1, step_us, w10, w2, steps, one_way, one_way_before, one_way_after, ratio, HOPS, blocking,
+                   rows[vendor][-1][4]), flush=True)
     for vendor in vendors:
         r = rows[vendor]
         med = lambda i: statistics.median(x[i] for x in r)
-        print("%-10s median of %d: %.1f us per step, one way %.1f us, ratio %.2fx (repeats %s)" %
-              (vendor, len(r), med(0), med(1), med(2), ", ".join("%.2f" % x[2] for x in r)))
+        print("%-10s median of %d: %.1f us per step, one way %.1f us, ratio %.2fx (repeats %s); "
+              "blocking ping one way %.1f us, ratio %.2fx" %
+              (vendor, len(r), med(0), med(1), med(2), ", ".join("%.2f" % x[2] for x in r), med(3), med(4)))
     return 0
 
 
@@ -217,6 +230,7 @@ def main():
     p.add_argument("--dds", default=None, help="step: vendors, comma-separated (default cyclonedds,fastdds); sweep: one")
     p.add_argument("--repeats", type=int, default=3, help="step: pairs of runs per vendor; sweep: timed sweeps")
     p.add_argument("--count", type=int, default=5000, help="ping-pong round trips")
+    p.add_argument("--trials", default="2,10", help="step: trials per block of the short and the long run (README: 2,10)")
     p.add_argument("--domain", type=int, default=40, help="step: the runs' domain (the ping-pong uses the next); sweep: the first")
     p.add_argument("--runs", type=int, default=10)
     p.add_argument("--transport", default=None, help="run.transport for the launch file copy")

@@ -2,7 +2,7 @@
 // samples through the bridge, to test a vendor pair end to end.
 //   mosaic_dds_probe pub|sub|ping|pong|intrude --dds VENDOR [--domain D] [--ns NS]
 //                    [--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME]
-//                    [--shared-memory]
+//                    [--shared-memory] [--block]
 // pub waits for a reader, sends N samples of each type and waits until the
 // reader has acknowledged them (so reliable samples are not cut off); sub checks every
 // field of every sample and exits 0 once it has all of them. Incompatible QoS
@@ -20,6 +20,9 @@
 // --shared-memory: the loopback profile with Fast DDS's shared-memory
 // transport (launch files' transport.shared_memory), so ping/pong measure the
 // floor of a run that uses it.
+// --block: ping waits for each answer in the executor's blocking wait, as a
+// component does, instead of polling it (the default): both ends then wake
+// for every sample, the way every hop of a lock-step run does.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -77,7 +80,7 @@ msg::Responsibility make_resp(int i) {
 
 [[noreturn]] void usage(const std::string& m) {
   std::cerr << "mosaic_dds_probe: " << m << "\nusage: mosaic_dds_probe pub|sub --dds VENDOR [--domain D] [--ns NS] "
-               "[--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME] [--shared-memory]\n";
+               "[--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME] [--shared-memory] [--block]\n";
   std::exit(2);
 }
 
@@ -88,7 +91,7 @@ int main(int argc, char** argv) {
   const std::string mode = argv[1];
   std::string vendor, ns = "probe", qos_name = "control", security, identity;
   int domain = 0, count = 20;
-  bool shared_memory = false;
+  bool shared_memory = false, block = false;
   double timeout = 20.0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -105,6 +108,7 @@ int main(int argc, char** argv) {
     else if (a == "--security") security = next();
     else if (a == "--identity") identity = next();
     else if (a == "--shared-memory") shared_memory = true;
+    else if (a == "--block") block = true;
     else usage("unknown option '" + a + "'");
   }
   if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong" && mode != "intrude") usage("say pub, sub, ping, pong or intrude");
@@ -180,7 +184,7 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         out->publish(s);
         while (last.load() != s.step) {
-          node.executor().spin_some(std::chrono::microseconds(0));
+          node.executor().spin_some(block ? std::chrono::microseconds(50000) : std::chrono::microseconds(0));
           if (std::chrono::steady_clock::now() > deadline) return 1;
         }
         if (i >= 100) rtt.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
