@@ -165,3 +165,56 @@ TEST(RLModuleBank, TdErrorAfterLearningMatchesARecomputation) {
   for (int k = 0; k < 4; ++k)
     EXPECT_NEAR(delta[k], -0.1 - bank.value(k, x1) + bank.value_gradient(k, x1).dot(xdot), 1e-12);
 }
+
+TEST(RLModuleBank, AnUpdateMadeInTheNextPassEqualsOneMadeAtOnce) {
+  // learn() leaves Eq 27's update to the next pass over W (the next action's
+  // projection makes it and projects in one go). Whatever reads the bank
+  // next must see the updated weights: the same bits as a bank whose
+  // weights are W - L c^T - R c'^T computed here, entry by entry.
+  std::mt19937_64 rng(8);
+  const auto p = params(3);
+  RLModuleBank bank(p, rng);
+  const Eigen::Vector2d x0(0.4, 1.0), x1(0.55, 1.8), x2(0.7, 2.1), xdot(3.0, -2.0);
+  const Eigen::MatrixXd J = Eigen::Vector2d(0.0, 1.0);
+  bank.greedy_actions(x0, J);
+  bank.td_errors(x0, 0.2, xdot);
+  const std::vector<Eigen::MatrixXd> W0 = bank.model();
+  const Eigen::VectorXd delta = bank.last_td_errors();
+  const Eigen::Vector3d lambda(0.2, 0.0, 0.8);  // module 1 takes no step
+  bank.learn(lambda);
+  NGNetBasis b;
+  bank.net().evaluate(x0, b);
+  std::vector<Eigen::MatrixXd> expected = W0;
+  for (int k = 0; k < 3; ++k) {
+    const double step = p.learning_rate * p.dt * lambda[k] * delta[k];
+    if (step == 0.0) continue;
+    const Eigen::VectorXd left = step * (-1.0 / p.tau * b.a + xdot[0] * b.da), right = (step * xdot[1]) * b.a;
+    for (int j = 0; j < 15; ++j)
+      for (int i = 0; i < 15; ++i) expected[k](i, j) -= left[i] * b.c[j] + right[i] * b.dc[j];
+  }
+  // A copy of the bank reads its weights at once; the bank itself projects first.
+  RLModuleBank copy = bank;
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(copy.weights(k), expected[k]) << "module " << k;
+  EXPECT_NE(expected[0], W0[0]);
+  EXPECT_EQ(expected[1], W0[1]);
+  const Eigen::MatrixXd actions = bank.greedy_actions(x1, J);
+  RLModuleBank fresh = bank;
+  fresh.set_model(expected);
+  EXPECT_EQ(fresh.greedy_actions(x1, J), actions);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(bank.weights(k), expected[k]);
+    EXPECT_EQ(bank.value(k, x2), fresh.value(k, x2));
+  }
+  // Learning twice without a projection between keeps both updates.
+  bank.td_errors(x1, 0.1, xdot);
+  bank.learn(lambda);
+  bank.td_errors(x2, 0.1, xdot);
+  bank.learn(lambda);
+  fresh.td_errors(x1, 0.1, xdot);
+  fresh.learn(lambda);
+  const std::vector<Eigen::MatrixXd> after_one = fresh.model();
+  fresh.td_errors(x2, 0.1, xdot);
+  fresh.learn(lambda);
+  EXPECT_EQ(bank.model(), fresh.model());
+  EXPECT_NE(fresh.model()[0], after_one[0]);
+}

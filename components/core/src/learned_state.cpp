@@ -20,6 +20,7 @@ void RLModuleBank::set_model(const std::vector<Eigen::MatrixXd>& W) {
     if (!W[k].allFinite()) throw std::invalid_argument("RL module " + std::to_string(k) + ": a weight is not finite");
   }
   W_ = W;
+  pending_.assign(W_.size(), false);  // an update pending on the old weights is theirs
   proj_valid_ = false;  // the projections belonged to the old weights
 }
 

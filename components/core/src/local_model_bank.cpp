@@ -71,6 +71,7 @@ Eigen::VectorXd LocalModelBank::origin(int m) const {
 void LocalModelBank::set_module(int m, const Eigen::VectorXd& centre, const Eigen::MatrixXd& covariance,
                                 const Eigen::MatrixXd& W) {
   if (!params_.spatial_dims.empty()) spatial_[m].set(centre, covariance);
+  fit_data_ = nullptr;
   W_[m] = W;
 }
 
@@ -104,6 +105,45 @@ void LocalModelBank::features_at(int m, const Eigen::Ref<const Eigen::VectorXd>&
     for (Eigen::Index a = 0; a < u.size(); ++a) out[k++] = u[a];
 }
 
+void LocalModelBank::features_of(int m, const TransitionData& data, Eigen::MatrixXd& Z) const {
+  // features_at at every sample, with its per-coordinate look-ups made once.
+  const PolynomialFeatures& f = params_.features;
+  const auto& dims = spatial_[m].dims();
+  const Eigen::VectorXd& centre = spatial_[m].centre();
+  const int s = static_cast<int>(f.state_dims.size());
+  int dim[kMaxFeatures];
+  double origin[kMaxFeatures];
+  bool periodic[kMaxFeatures], in_prior[kMaxFeatures];
+  for (int k = 0; k < s; ++k) {
+    dim[k] = f.state_dims[k];
+    int at = -1;  // the last entry wins, as in features_at
+    for (size_t i = 0; i < dims.size(); ++i)
+      if (dims[i] == dim[k]) at = static_cast<int>(i);
+    in_prior[k] = at >= 0;
+    origin[k] = at >= 0 ? centre[at] : 0.0;
+    periodic[k] = space_.periodic[dim[k]];
+  }
+  const int T = data.size(), n = static_cast<int>(data.X.rows()), a_dim = static_cast<int>(data.U.rows());
+  Z.resize(feature_dim_, T);
+  const double* __restrict X = data.X.data();
+  const double* __restrict U = data.U.data();
+  for (int t = 0; t < T; ++t) {
+    double* __restrict out = Z.data() + static_cast<Eigen::Index>(t) * feature_dim_;
+    const double* x = X + static_cast<Eigen::Index>(t) * n;
+    out[0] = 1.0;
+    for (int k = 0; k < s; ++k) {
+      const double v = in_prior[k] ? x[dim[k]] - origin[k] : x[dim[k]];
+      out[1 + k] = periodic[k] ? wrap_angle(v) : v;
+    }
+    int j = 1 + s;
+    if (f.degree == 2)
+      for (int i = 0; i < s; ++i)
+        for (int l = i; l < s; ++l) out[j++] = out[1 + i] * out[1 + l];
+    if (f.action)
+      for (int a = 0; a < a_dim; ++a) out[j++] = U[static_cast<Eigen::Index>(t) * a_dim + a];
+  }
+}
+
 void LocalModelBank::predict(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                              Eigen::Ref<Eigen::MatrixXd> Y) const {
   // Y_m = W_m z, summed over the features in order from 0 as Eigen's
@@ -113,6 +153,27 @@ void LocalModelBank::predict(const Eigen::Ref<const Eigen::VectorXd>& x, const E
   for (int m = 0; m < modules(); ++m) {
     auto z = Z_.col(m);
     features_at(m, x, u, z);
+    const Eigen::MatrixXd& W = W_[m];
+    for (int r = 0; r < q; ++r) {
+      double c = 0.0;
+      for (int j = 0; j < p; ++j) c += W(r, j) * z[j];
+      Y(r, m) = c + 0.0;
+    }
+  }
+}
+
+void LocalModelBank::drop_stored() {
+  fit_data_ = nullptr;
+  fit_Z_.clear();
+  fit_Z_.shrink_to_fit();
+  fit_log_spatial_.resize(0, 0);
+}
+
+void LocalModelBank::predict_stored(int t, Eigen::Ref<Eigen::MatrixXd> Y) const {
+  // The products of predict(), in its order, on the stored features.
+  const int p = feature_dim_, q = output_dim_;
+  for (int m = 0; m < modules(); ++m) {
+    const double* z = fit_Z_[m].col(t).data();
     const Eigen::MatrixXd& W = W_[m];
     for (int r = 0; r < q; ++r) {
       double c = 0.0;
@@ -261,10 +322,20 @@ void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
 double LocalModelBank::e_step(const TransitionData& data, Eigen::MatrixXd& lambda) {
   double evidence = 0.0;
   size_t next_trial = 0;
+  const bool stored = stored_for(data);
   for (int t = 0; t < data.size(); ++t) {
     if (next_trial < data.trial_start.size() && data.trial_start[next_trial] == t) {
       signal_.reset();
       ++next_trial;
+    }
+    if (stored) {  // observe() without on-line learning, on the stored features and spatial prior
+      predict_stored(t, predictions_);
+      const auto y = data.Y.col(t);
+      for (int m = 0; m < modules(); ++m) sq_[m] = (predictions_.col(m) - y).squaredNorm();
+      if (!params_.spatial_dims.empty()) log_spatial_ = fit_log_spatial_.col(t);
+      lambda.col(t) = signal_.observe(sq_, log_spatial_);
+      evidence += signal_.log_evidence();
+      continue;
     }
     const double eta = params_.online_learning_rate;
     params_.online_learning_rate = 0.0;  // batch E-step never learns
@@ -279,10 +350,16 @@ double LocalModelBank::e_step(const TransitionData& data, Eigen::MatrixXd& lambd
 void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& lambda, const Eigen::MatrixXd& sin_x,
                             const Eigen::MatrixXd& cos_x) {
   const int p = feature_dim_, q = output_dim_;
+  const bool spatial = !params_.spatial_dims.empty();
+  fit_Z_.resize(modules());
+  fit_log_spatial_.resize(spatial ? modules() : 0, data.size());
   for (int m = 0; m < modules(); ++m) {
     const Eigen::VectorXd w = lambda.row(m).transpose();
-    if (!params_.spatial_dims.empty())
-      spatial_[m].fit(data.X, w, params_.min_spatial_variance, sin_x, cos_x);  // Eq 7
+    if (spatial) spatial_[m].fit(data.X, w, params_.min_spatial_variance, sin_x, cos_x);  // Eq 7
+    // Every sample's features and spatial log prior under the new prior, kept for the next E-step.
+    Eigen::MatrixXd& Z = fit_Z_[m];
+    features_of(m, data, Z);
+    if (spatial) spatial_[m].log_density_of(data.X, fit_log_spatial_.data() + m, fit_log_spatial_.rows());
     // Eqs 8-9: W = <y z^T> <z z^T>^-1 with responsibility-weighted sums.
     // The sums are written out in the order of Eigen's rank-1 update
     // (S(j, i) += (w z_i) z_j, lower triangle) and outer product
@@ -294,8 +371,7 @@ void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& l
     for (int t = 0; t < data.size(); ++t) {
       const double wt = w[t];
       if (wt < 1e-12) continue;
-      features_at(m, data.X.col(t), data.U.col(t), z_);
-      const double* z = z_.data();
+      const double* z = Z.col(t).data();
       for (int i = 0; i < p; ++i) {
         const double wz = wt * z[i];
         for (int j = i; j < p; ++j) S[i * p + j] += wz * z[j];
@@ -313,11 +389,14 @@ void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& l
     Szz_[m] = Szz / total;
     Syz_[m] = Syz / total;
   }
+  fit_data_ = &data;
+  fit_data_size_ = data.size();
 }
 
 double LocalModelBank::fit_em(const TransitionData& data, int iterations, int restarts, std::mt19937_64& rng,
                               Eigen::MatrixXd* lambda_out, double tolerance) {
   if (data.size() == 0) throw std::invalid_argument("EM needs data");
+  fit_data_ = nullptr;
   const int M = modules();
   Eigen::MatrixXd lambda(M, data.size());
   double best = -std::numeric_limits<double>::infinity();
@@ -382,6 +461,7 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
     }
   }
   spatial_ = best_spatial;
+  fit_data_ = nullptr;
   W_ = best_W;
   Szz_ = best_Szz;
   Syz_ = best_Syz;
@@ -394,6 +474,7 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
     if (lambda_out) *lambda_out = std::move(best_lambda);
     return best;
   }
+  drop_stored();
   if (lambda_out) {
     if (best_lambda.cols() == data.size() && !data.trial_start.empty() && data.trial_start.front() == 0) {
       *lambda_out = std::move(best_lambda);
@@ -466,8 +547,12 @@ void LocalModelBank::fitted_variances(const TransitionData& data, const Eigen::M
   const int M = modules();
   Eigen::VectorXd num = Eigen::VectorXd::Zero(M), den = Eigen::VectorXd::Zero(M);
   Eigen::MatrixXd Y(output_dim_, M);
+  const bool stored = stored_for(data);
   for (int t = 0; t < data.size(); ++t) {
-    predict(data.X.col(t), data.U.col(t), Y);
+    if (stored)
+      predict_stored(t, Y);
+    else
+      predict(data.X.col(t), data.U.col(t), Y);
     for (int m = 0; m < M; ++m) {
       num[m] += lambda(m, t) * (Y.col(m) - data.Y.col(t)).squaredNorm();
       den[m] += lambda(m, t);
@@ -483,11 +568,17 @@ double LocalModelBank::episode_e_step(const TransitionData& data, const Eigen::V
   const int M = modules();
   Eigen::MatrixXd Y(output_dim_, M), log_emission;
   double evidence = 0.0;
+  const bool stored = stored_for(data);
   for (const auto& [begin, end] : episodes_of(data)) {
     log_emission.resize(M, end - begin);
     for (int t = begin; t < end; ++t) {
-      predict(data.X.col(t), data.U.col(t), Y);
-      spatial_log_prior(data.X.col(t), log_spatial_);
+      if (stored) {
+        predict_stored(t, Y);
+        if (log_spatial_.size()) log_spatial_ = fit_log_spatial_.col(t);
+      } else {
+        predict(data.X.col(t), data.U.col(t), Y);
+        spatial_log_prior(data.X.col(t), log_spatial_);
+      }
       for (int m = 0; m < M; ++m)
         log_emission(m, t - begin) = log_gaussian((Y.col(m) - data.Y.col(t)).squaredNorm(), variance[m]) +
                                      (log_spatial_.size() ? log_spatial_[m] : 0.0);  // Eq 12 x Eq 16
@@ -556,6 +647,7 @@ double LocalModelBank::fit_episodes(const TransitionData& data, int iterations, 
     if (split == previous_split) continue;
     previous_split = split;
     spatial_ = first_spatial;
+    fit_data_ = nullptr;
     W_ = first_W;
     Szz_ = first_Szz;
     Syz_ = first_Syz;
@@ -620,10 +712,12 @@ double LocalModelBank::fit_episodes(const TransitionData& data, int iterations, 
   }
   episode_group_ = best_group;
   spatial_ = best_spatial;
+  fit_data_ = nullptr;
   W_ = best_W;
   Szz_ = best_Szz;
   Syz_ = best_Syz;
   fitted_variance_ = best_variance;
+  drop_stored();
   lambda = std::move(best_lambda);
   const int last = data.size() - 1;
   predict(data.X.col(last), data.U.col(last), predictions_);

@@ -34,6 +34,7 @@ void LocalModelBank::set_module_state(int m, const ModuleState& s) {
   if (!s.W.allFinite() || !s.Szz.allFinite() || !s.Syz.allFinite() || !s.centre.allFinite() || !s.covariance.allFinite())
     throw std::invalid_argument("a learned value is not finite");
   if (d) spatial_[m].set(s.centre, s.covariance);
+  fit_data_ = nullptr;
   W_[m] = s.W;
   Szz_[m] = s.Szz;
   Syz_[m] = s.Syz;

@@ -42,6 +42,28 @@ namespace {
   }
 }
 
+/// The two kernels above in one pass: W -= left u^T + right u'^T (the
+/// deferred Eq 27 update of the last learn()), then pc = W c, pd = W c' with
+/// the updated W. Each entry of W, W c and W c' sees the operations of
+/// rank2_update_kernel followed by times_basis_kernel in the same order, so
+/// the values are the same bits; W is read and written once instead of twice.
+[[gnu::target_clones("avx2", "default")]] void update_times_basis_kernel(
+    double* __restrict W, Eigen::Index rows, Eigen::Index cols, const double* __restrict left,
+    const double* __restrict right, const double* __restrict u, const double* __restrict du,
+    const double* __restrict c, const double* __restrict dc, double* __restrict pc, double* __restrict pd) {
+  for (Eigen::Index i = 0; i < rows; ++i) pc[i] = pd[i] = 0.0;
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    double* __restrict col = W + j * rows;
+    const double uj = u[j], duj = du[j], cj = c[j], dcj = dc[j];
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      const double w = col[i] - (left[i] * uj + right[i] * duj);
+      col[i] = w;
+      pc[i] += w * cj;
+      pd[i] += w * dcj;
+    }
+  }
+}
+
 void times_basis(const Eigen::MatrixXd& W, const NGNetBasis& b, Eigen::VectorXd& wc, Eigen::VectorXd& wdc) {
   wc.resize(W.rows());
   wdc.resize(W.rows());
@@ -58,6 +80,9 @@ RLModuleBank::RLModuleBank(const RLModuleBankParams& p, std::mt19937_64& rng) : 
     for (Eigen::Index i = 0; i < W.size(); ++i) W.data()[i] = p.initial_weight_std > 0 ? p.initial_weight_std * n01(rng) : 0.0;
     W_.push_back(W);
   }
+  pending_.assign(p.modules, false);
+  pending_left_.resize(p.modules);
+  pending_right_.resize(p.modules);
   delta_ = Eigen::VectorXd::Zero(p.modules);
   actions_.resize(1, p.modules);
 }
@@ -73,6 +98,30 @@ const NGNetBasis& RLModuleBank::basis_at(const Eigen::Vector2d& x) {
   return cache_[slot];
 }
 
+void RLModuleBank::flush(int k) const {
+  if (!pending_[k]) return;
+  rank2_update_kernel(W_[k].data(), W_[k].rows(), W_[k].cols(), pending_left_[k].data(), pending_right_[k].data(),
+                      pending_c_.data(), pending_dc_.data());
+  pending_[k] = false;
+}
+
+void RLModuleBank::flush_all() const {
+  for (int k = 0; k < static_cast<int>(pending_.size()); ++k) flush(k);
+}
+
+void RLModuleBank::project(int k, const NGNetBasis& b, Eigen::VectorXd& wc, Eigen::VectorXd& wdc) {
+  if (!pending_[k]) {
+    times_basis(W_[k], b, wc, wdc);
+    return;
+  }
+  wc.resize(W_[k].rows());
+  wdc.resize(W_[k].rows());
+  update_times_basis_kernel(W_[k].data(), W_[k].rows(), W_[k].cols(), pending_left_[k].data(),
+                            pending_right_[k].data(), pending_c_.data(), pending_dc_.data(), b.c.data(), b.dc.data(),
+                            wc.data(), wdc.data());
+  pending_[k] = false;
+}
+
 const Eigen::VectorXd& RLModuleBank::td_errors(const Eigen::Vector2d& x, double r_hat, const Eigen::MatrixXd& xdot_hat) {
   td_basis_ = basis_at(x);
   td_xdot_ = xdot_hat;
@@ -80,7 +129,7 @@ const Eigen::VectorXd& RLModuleBank::td_errors(const Eigen::Vector2d& x, double 
   const bool cached = proj_valid_ && proj_x_ == x;
   for (int k = 0; k < modules(); ++k) {
     const auto xd = xdot_hat.col(xdot_hat.cols() == 1 ? 0 : k);
-    if (!cached) times_basis(W_[k], td_basis_, wc_, wdc_);
+    if (!cached) project(k, td_basis_, wc_, wdc_);
     const Eigen::VectorXd& wc = cached ? proj_wc_[k] : wc_;
     const Eigen::VectorXd& wdc = cached ? proj_wdc_[k] : wdc_;
     const double V = td_basis_.a.dot(wc);
@@ -107,7 +156,7 @@ const Eigen::MatrixXd& RLModuleBank::greedy_actions_with(const Eigen::Vector2d& 
   proj_dc_ = b.dc;
   proj_valid_ = true;
   for (int k = 0; k < modules(); ++k) {
-    times_basis(W_[k], b, proj_wc_[k], proj_wdc_[k]);
+    project(k, b, proj_wc_[k], proj_wdc_[k]);
     const Eigen::Vector2d dV(b.da.dot(proj_wc_[k]), b.a.dot(proj_wdc_[k]));
     actions_.col(k).noalias() = J(k).transpose() * dV;  // Eq 28, then S'^-1 and the box
     actions_.col(k) = (actions_.col(k) / params_.action_cost).cwiseMax(-params_.action_limit).cwiseMin(params_.action_limit);
@@ -137,18 +186,26 @@ void RLModuleBank::learn(const Eigen::VectorXd& lambda) {
     cdc = b.c.dot(proj_dc_);
     dcdc = b.dc.dot(proj_dc_);
   }
+  // The update W -= L c^T + R c'^T is kept pending and made in the next pass
+  // over W (project(), at the next greedy action's state), so that one pass
+  // both updates W and projects it; any other reader of W flushes it first.
+  flush_all();
+  pending_c_ = b.c;
+  pending_dc_ = b.dc;
   for (int k = 0; k < modules(); ++k) {
     const double step = params_.learning_rate * params_.dt * lambda[k] * delta_[k];
     if (step == 0.0) continue;
     const auto xd = td_xdot_.col(td_xdot_.cols() == 1 ? 0 : k);
-    // W -= step [(-a/tau + xd0 a') c^T + xd1 a c'^T], one pass over W.
-    left_ = step * (-inv_tau * b.a + xd[0] * b.da);
-    right_ = (step * xd[1]) * b.a;
-    rank2_update_kernel(W_[k].data(), W_[k].rows(), W_[k].cols(), left_.data(), right_.data(), b.c.data(), b.dc.data());
+    // W -= step [(-a/tau + xd0 a') c^T + xd1 a c'^T].
+    Eigen::VectorXd& left = pending_left_[k];
+    Eigen::VectorXd& right = pending_right_[k];
+    left = step * (-inv_tau * b.a + xd[0] * b.da);
+    right = (step * xd[1]) * b.a;
+    pending_[k] = true;
     if (proj_valid_) {
       // (W - L c^T - R c'^T) p = W p - L (c . p) - R (c' . p) for p = proj_c_, proj_dc_.
-      proj_wc_[k] -= left_ * cc + right_ * dcc;
-      proj_wdc_[k] -= left_ * cdc + right_ * dcdc;
+      proj_wc_[k] -= left * cc + right * dcc;
+      proj_wdc_[k] -= left * cdc + right * dcdc;
     }
   }
 }
@@ -158,6 +215,7 @@ void RLModuleBank::terminal_update(const Eigen::Vector2d& x_T, double reward_rat
   const NGNetBasis& b = basis_at(x_T);
   const double inv_tau = 1.0 / params_.tau;
   proj_valid_ = false;
+  flush_all();
   for (int s = 0; s < steps; ++s)
     for (int k = 0; k < modules(); ++k) {
       const double delta = reward_rate - inv_tau * NGNet2D::value(W_[k], b);
@@ -167,12 +225,14 @@ void RLModuleBank::terminal_update(const Eigen::Vector2d& x_T, double reward_rat
 }
 
 double RLModuleBank::value(int k, const Eigen::Vector2d& x) const {
+  flush(k);
   NGNetBasis b;
   net_.evaluate(x, b);
   return NGNet2D::value(W_[k], b);
 }
 
 Eigen::Vector2d RLModuleBank::value_gradient(int k, const Eigen::Vector2d& x) const {
+  flush(k);
   NGNetBasis b;
   net_.evaluate(x, b);
   return NGNet2D::gradient(W_[k], b);

@@ -51,6 +51,23 @@ double SpatialPrior::log_density(const Eigen::Ref<const Eigen::VectorXd>& x) con
   return log_norm_ - 0.5 * q;
 }
 
+void SpatialPrior::log_density_of(const Eigen::Ref<const Eigen::MatrixXd>& X, double* out, Eigen::Index out_stride) const {
+  if (dim() != 1) {
+    for (Eigen::Index n = 0; n < X.cols(); ++n) out[n * out_stride] = log_density(X.col(n));
+    return;
+  }
+  // log_density's one-coordinate case, sample by sample.
+  const double* __restrict x = X.data() + dims_[0];
+  const Eigen::Index stride = X.outerStride();
+  const double c0 = centre_[0], prec = precision_(0, 0);
+  for (Eigen::Index n = 0; n < X.cols(); ++n) {
+    const double diff = x[n * stride] - c0;
+    const double d = periodic_[0] ? wrap_angle(diff) : diff;
+    const double q = d * d * prec;
+    out[n * out_stride] = log_norm_ - 0.5 * q;
+  }
+}
+
 void SpatialPrior::fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::Ref<const Eigen::VectorXd>& w,
                        double min_variance) {
   Eigen::MatrixXd sin_x(dim(), X.cols()), cos_x(dim(), X.cols());
@@ -67,7 +84,7 @@ void SpatialPrior::fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::
                        const Eigen::Ref<const Eigen::MatrixXd>& cos_x) {
   const double total = w.sum();
   if (!(total > 1e-12)) return;  // no data for this module: keep its prior
-  const Eigen::Index N = X.cols();
+  Eigen::Index N = X.cols();
   Eigen::VectorXd c(dim());
   for (int i = 0; i < dim(); ++i) {
     const auto row = X.row(dims_[i]);
@@ -87,6 +104,22 @@ void SpatialPrior::fit(const Eigen::Ref<const Eigen::MatrixXd>& X, const Eigen::
   centre_ = c;
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(dim(), dim());
   Eigen::VectorXd d(dim()), wd(dim());
+  if (dim() == 1) {  // the loop below for one coordinate, written out (the same operations in the same order)
+    const double* __restrict x = X.data() + dims_[0];
+    const Eigen::Index stride = X.outerStride();
+    const double c0 = centre_[0];
+    const bool periodic = periodic_[0];
+    double s = S(0, 0);
+    for (Eigen::Index n = 0; n < N; ++n) {
+      const double wn = w[n];
+      if (wn == 0.0) continue;
+      const double diff = x[n * stride] - c0;
+      const double dn = periodic ? wrap_angle(diff) : diff;
+      s += dn * (wn * dn);
+    }
+    S(0, 0) = s;
+    N = 0;
+  }
   for (Eigen::Index n = 0; n < N; ++n) {
     if (w[n] == 0.0) continue;
     deviation(X.col(n), d);

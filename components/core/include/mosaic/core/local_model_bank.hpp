@@ -182,6 +182,8 @@ class LocalModelBank {
  private:
   void features_at(int m, const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                    Eigen::Ref<Eigen::VectorXd> z) const;
+  /// features_at at every sample of data: column t of Z (p x T) is z at sample t.
+  void features_of(int m, const TransitionData& data, Eigen::MatrixXd& Z) const;
   void spatial_log_prior(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const;
   double e_step(const TransitionData& data, Eigen::MatrixXd& lambda);
   /// sin_x, cos_x: sin and cos of data.X's spatial coordinates (rows in the
@@ -193,6 +195,11 @@ class LocalModelBank {
   void solve_normal_equations(int m);
   double episode_e_step(const TransitionData& data, const Eigen::VectorXd& variance, Eigen::MatrixXd& lambda);
   void fitted_variances(const TransitionData& data, const Eigen::MatrixXd& lambda, Eigen::VectorXd& variance);
+  /// predict() at sample t of the data the last m_step fitted, from its stored features.
+  void predict_stored(int t, Eigen::Ref<Eigen::MatrixXd> Y) const;
+  /// Frees them (the end of a fit: a copied bank does not carry them).
+  void drop_stored();
+  bool stored_for(const TransitionData& data) const { return fit_data_ == &data && fit_data_size_ == data.size(); }
 
   StateSpace space_;
   int output_dim_ = 0, action_dim_ = 0, feature_dim_ = 0;
@@ -208,6 +215,16 @@ class LocalModelBank {
   mutable Eigen::MatrixXd Z_;  // features of every module at the last predict(), p x M
   mutable Eigen::VectorXd z_, d_;
   Eigen::VectorXd sq_, log_spatial_;
+  // Batch EM over fixed data: the features z of every module at every sample
+  // (p x T per module) and the spatial log prior (Eq 6 / 16; M x T) for the
+  // spatial priors the last m_step fitted. The E-step, the fitted variances
+  // and the episode E-step that follow read them instead of computing the
+  // same numbers again (features_at and log_density give the same bits every
+  // time). fit_data_: the data they belong to; nullptr when spatial_ changed since.
+  std::vector<Eigen::MatrixXd> fit_Z_;
+  Eigen::MatrixXd fit_log_spatial_;
+  const TransitionData* fit_data_ = nullptr;
+  int fit_data_size_ = 0;
   std::vector<int> episode_group_;
   std::vector<double> episode_gain_;
   Eigen::VectorXd fitted_variance_;

@@ -66,12 +66,18 @@ class RLModuleBank {
 
   double value(int k, const Eigen::Vector2d& x) const;
   Eigen::Vector2d value_gradient(int k, const Eigen::Vector2d& x) const;
-  const Eigen::MatrixXd& weights(int k) const { return W_[k]; }
+  const Eigen::MatrixXd& weights(int k) const {
+    flush(k);
+    return W_[k];
+  }
   /// The learned model as a whole: every module's NGNet weights W_k. The
   /// rest (basis caches, the TD error's ingredients, the projections W_k [c, c'])
   /// is per-step scratch that a trial's first step derives afresh from W, so
   /// a bank whose model is restored at a trial boundary continues bit for bit.
-  const std::vector<Eigen::MatrixXd>& model() const { return W_; }
+  const std::vector<Eigen::MatrixXd>& model() const {
+    flush_all();
+    return W_;
+  }
   /// Throws std::invalid_argument when the count or a shape differs from the bank's.
   void set_model(const std::vector<Eigen::MatrixXd>& W);
   const NGNet2D& net() const { return net_; }
@@ -81,9 +87,23 @@ class RLModuleBank {
   template <class JacobianOf>
   const Eigen::MatrixXd& greedy_actions_with(const Eigen::Vector2d& x, int action_dim, JacobianOf&& J);
 
+  /// Makes module k's (every module's) pending Eq 27 update in W.
+  void flush(int k) const;
+  void flush_all() const;
+  /// wc = W_k c, wdc = W_k c' at basis b, making W_k's pending update in the same pass.
+  void project(int k, const NGNetBasis& b, Eigen::VectorXd& wc, Eigen::VectorXd& wdc);
+
   RLModuleBankParams params_;
   NGNet2D net_;
-  std::vector<Eigen::MatrixXd> W_;
+  // The weights with the last learn()'s update pending (pending_[k]: W_k -=
+  // pending_left_[k] pending_c_^T + pending_right_[k] pending_dc_^T): every
+  // reader of W_ makes it first, so what a reader sees is the updated W. The
+  // const readers (weights, model, value) do it too: W_ is mutable for that,
+  // and a bank, as before, is used by one thread at a time.
+  mutable std::vector<Eigen::MatrixXd> W_;
+  mutable std::vector<bool> pending_;
+  std::vector<Eigen::VectorXd> pending_left_, pending_right_;
+  Eigen::VectorXd pending_c_, pending_dc_;
   // Two cached bases: x(k) evaluated for the action is x(k-1) of the next TD error.
   NGNetBasis cache_[2];
   Eigen::Vector2d cache_x_[2];
@@ -94,7 +114,7 @@ class RLModuleBank {
   Eigen::MatrixXd td_xdot_;
   Eigen::VectorXd delta_;
   Eigen::MatrixXd actions_;
-  Eigen::VectorXd wc_, wdc_, left_, right_;
+  Eigen::VectorXd wc_, wdc_;
   // W_k [c, c'] at the state of the last greedy_actions call, kept current
   // through learn() by its rank-2 change, so the next step's TD error at that
   // same state costs O(n) instead of a pass over W (an exact identity; only

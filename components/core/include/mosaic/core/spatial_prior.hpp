@@ -29,6 +29,8 @@ class SpatialPrior {
 
   /// log of Eq 6 at full state x.
   double log_density(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// log_density at every column n of X (full states), into out[n * out_stride]; the same bits.
+  void log_density_of(const Eigen::Ref<const Eigen::MatrixXd>& X, double* out, Eigen::Index out_stride) const;
 
   /// Weighted estimate (Eq 7): centre = <x> / <1>, circular on periodic
   /// coordinates; covariance = <d d^T> / <1> about the new centre, floored at
