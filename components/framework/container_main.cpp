@@ -5,6 +5,7 @@
 //   mosaic_container --component PLUGIN[=NAME] ... --params FILE [options]
 // options: --dds fastdds|cyclonedds, --ns NS, --domain D, --quick, --seeds N,
 //          --first-seed N, --out DIR, --ready-timeout S, --executor single,
+//          --pipelines J [--pipeline j[-k]] (of a per_pipeline process: only these),
 //          --security DIR [--identity NAME] (DDS Security; NAME defaults to the
 //          process name, or the only component's name)
 // Exit status: 0 when every component finished, 1 when one failed (named on
@@ -106,7 +107,8 @@ int main(int argc, char** argv) {
   std::string launch, process, dds, ns, params_file, qos_file, out, executor = "single", config, algorithm;
   std::string security, identity;  // DDS Security credentials folder and this participant's identity
   double tau = 0.0;
-  int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 1;
+  int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 0;  // pipelines 0: the launch file's (1)
+  std::string hosted_arg;  // --pipeline j[-k]: the pipelines this container runs of a per_pipeline process
   double ready_timeout = 60.0;
   bool quick = false;
   std::string resume;         // --resume DIR: the run's --out, continued from its checkpoints
@@ -136,6 +138,7 @@ int main(int argc, char** argv) {
     else if (a == "--executor") executor = next();
     else if (a == "--threads") threads = int_arg(a, next());
     else if (a == "--pipelines") pipelines = int_arg(a, next());
+    else if (a == "--pipeline") hosted_arg = next();
     else if (a == "--config") config = next();
     else if (a == "--algorithm") algorithm = next();
     else if (a == "--security") security = next();
@@ -160,6 +163,8 @@ int main(int argc, char** argv) {
                    "  callbacks, each component's one at a time (single: all on the main thread)\n"
                    "  --pipelines J: J copies of the run (the recorder once), each on its share of\n"
                    "  the seeds, in <ns>/p0 .. <ns>/p<J-1>; with --executor multi they run in parallel\n"
+                   "  --pipeline j (or j-k): of a per_pipeline process (launch file), run only pipeline j\n"
+                   "  (j to k) of the J; start one container per share, on one host or several\n"
                    "  --security DIR: authentication, access control and encryption (DDS Security) with the\n"
                    "  credentials of DIR/<identity> (launch_scripts/mosaic security make DIR); the identity\n"
                    "  is the process name unless --identity names another\n";
@@ -169,7 +174,8 @@ int main(int argc, char** argv) {
   if (executor != "single" && executor != "multi") fail(2, "--executor: expected single or multi, got '" + executor + "'");
   if (threads < 1) threads = executor == "multi" ? std::max(2u, std::thread::hardware_concurrency()) : 1;
   if (executor == "single" && threads != 1) fail(2, "--threads needs --executor multi");
-  if (pipelines < 1) fail(2, "--pipelines: expected 1 or more, got " + std::to_string(pipelines));
+  if (pipelines < 0) fail(2, "--pipelines: expected 1 or more, got " + std::to_string(pipelines));
+  bool per_pipeline = false;  // the launch file's process runs pipeline by pipeline (launch_file.hpp)
 
   std::vector<Spec> specs;
   bridge::TransportConfig transport;
@@ -193,6 +199,9 @@ int main(int argc, char** argv) {
       if (security.empty()) security = lf.security;
       if (identity.empty()) identity = process;
       if (checkpoint_every < 0) checkpoint_every = lf.checkpoint_every;
+      if (pipelines == 0) pipelines = lf.pipelines;
+      per_pipeline = p->per_pipeline;
+      if (const std::string problem = keep_local_interfaces(transport); !problem.empty()) fail(2, launch + ": " + problem);
       // Started by mosaic_launch: the launch's own run id (MOSAIC_RUN_ID,
       // "<ns>-<random hex>") replaces the launch file's default one (the
       // namespace), so every message of another run, even one in the same
@@ -205,7 +214,7 @@ int main(int argc, char** argv) {
           specs.back().parameters["run_id"] = run_id;
         }
       }
-      for (const auto& q : lf.processes) launch_processes.push_back(q.name);
+      launch_processes = barrier_names(lf, pipelines);
     } else {
       YAML::Node params;
       if (!params_file.empty()) params = load_yaml_file(params_file);
@@ -234,6 +243,21 @@ int main(int argc, char** argv) {
     fail(2, e.what());
   }
   if (specs.empty()) fail(2, "no components to run (give --launch and --process, or --component)");
+  if (pipelines == 0) pipelines = 1;
+  // The pipelines this container runs: all, or of a per_pipeline process the --pipeline share.
+  int hosted_first = 0, hosted_last = pipelines - 1;
+  if (!hosted_arg.empty()) {
+    if (!per_pipeline) fail(2, "--pipeline " + hosted_arg + ": process '" + process + "' is not per_pipeline in " + launch);
+    if (!parse_pipeline_share(hosted_arg, hosted_first, hosted_last) || hosted_last >= pipelines)
+      fail(2, "--pipeline: expected j or j-k within 0.." + std::to_string(pipelines - 1) + " (--pipelines " + std::to_string(pipelines) +
+                  "), got '" + hosted_arg + "'");
+  }
+  // This container's names at the start barrier.
+  std::vector<std::string> barrier_own = {process};
+  if (per_pipeline) {
+    barrier_own.clear();
+    for (int j = hosted_first; j <= hosted_last; ++j) barrier_own.push_back(pipeline_process_name(process, j));
+  }
   // Checkpoints go to OUT/checkpoints; a resume finds, per pipeline, the last
   // block every component of the run (every process of the launch file) has.
   if (!resume.empty()) {
@@ -299,7 +323,7 @@ int main(int argc, char** argv) {
   // components (whose configure can pretrain for seconds) so its own
   // discovery is done by then.
   std::unique_ptr<StartBarrier> barrier;
-  if (launch_processes.size() > 1) barrier = std::make_unique<StartBarrier>(backend, ns, process, launch_processes, executor_ptr);
+  if (launch_processes.size() > 1) barrier = std::make_unique<StartBarrier>(backend, ns, barrier_own, launch_processes, executor_ptr);
   std::vector<std::unique_ptr<Component>> components;
   std::vector<std::unique_ptr<bridge::Node>> nodes;
   std::vector<std::string> instance_names;
@@ -308,15 +332,18 @@ int main(int argc, char** argv) {
     // <ns>/p<j>, on executor lane j) unless the component aggregates the run.
     std::unique_ptr<Component> first = component_registry().at(s.plugin)();
     const bool replicate = pipelines > 1 && !first->aggregates_pipelines();
-    for (int j = 0; j < (replicate ? pipelines : 1); ++j) {
+    if (per_pipeline && pipelines > 1 && !replicate)
+      fail(2, "component '" + s.name + "' gathers every pipeline; it cannot be in per_pipeline process '" + process +
+                  "' (give it a process of its own)");
+    for (int j = replicate ? hosted_first : 0; j <= (replicate ? hosted_last : 0); ++j) {
       const std::string name = replicate ? s.name + "_p" + std::to_string(j) : s.name;
       const std::string node_ns = replicate ? ns + "/p" + std::to_string(j) : ns;
-      nodes.push_back(std::make_unique<bridge::Node>(backend, node_ns, name, executor_ptr, intra_process, replicate ? j : 0));
+      nodes.push_back(std::make_unique<bridge::Node>(backend, node_ns, name, executor_ptr, intra_process, replicate ? j - hosted_first : 0));
       nodes.back()->set_qos_overrides(s.qos_overrides);
       nodes.back()->on_qos_incompatible([name](const std::string& topic, const std::string& policy) {
         std::fprintf(stderr, "%s: incompatible QoS on %s: %s\n", name.c_str(), topic.c_str(), policy.c_str());
       });
-      components.push_back(j == 0 ? std::move(first) : component_registry().at(s.plugin)());
+      components.push_back(first ? std::move(first) : component_registry().at(s.plugin)());
       instance_names.push_back(name);
       // The run's options reach the plug-in as parameter overrides (parameters.hpp).
       RunParameters run;

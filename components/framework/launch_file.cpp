@@ -1,5 +1,10 @@
 #include "launch_file.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
+
 #include <filesystem>
 #include <cstdio>
 #include <set>
@@ -35,6 +40,7 @@ LaunchFile load_launch_file(const std::string& path) {
     run.number("tau", lf.tau, positive);
     run.integer("restart_limit", lf.restart_limit, [](int v) { return v >= 0 && v <= 100 ? "" : "must lie in 0..100"; });
     run.integer("checkpoint_every", lf.checkpoint_every, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in 0..1000000 blocks"; });
+    run.integer("pipelines", lf.pipelines, [](int v) { return v >= 1 && v <= 256 ? "" : "must lie in 1..256"; });
     if (!lf.dds.empty() && lf.dds != "fastdds" && lf.dds != "cyclonedds")
       run.fail("dds", "expected fastdds or cyclonedds, got '" + lf.dds + "'");
     const std::filesystem::path base = std::filesystem::path(path).parent_path();
@@ -64,6 +70,7 @@ LaunchFile load_launch_file(const std::string& path) {
       pm.string("restart", restart);
       if (restart != "never" && restart != "on-failure") pm.fail("restart", "expected never or on-failure, got '" + restart + "'");
       p.restart_on_failure = restart == "on-failure";
+      pm.boolean("per_pipeline", p.per_pipeline);
       if (p.name.empty()) pm.fail("name", "every process needs a name");
       if (!process_names.insert(p.name).second) pm.fail("name", "duplicate process name '" + p.name + "'");
       if (!p.dds.empty() && p.dds != "fastdds" && p.dds != "cyclonedds")
@@ -141,6 +148,44 @@ void read_transport(YamlMap& run, bridge::TransportConfig& tc) {
   if (tc.profile == "lan" && (t.has("interfaces") || t.has("peers")))
     t.fail("profile", "lan uses the vendors' multicast defaults; give interfaces and peers with profile unicast");
   t.finish();
+}
+
+std::string keep_local_interfaces(bridge::TransportConfig& tc) {
+  if (!tc.unicast()) return "";
+  std::set<std::string> mine;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return "cannot list this host's addresses (getifaddrs)";
+  for (const ifaddrs* a = list; a; a = a->ifa_next) {
+    if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET || !(a->ifa_flags & IFF_UP)) continue;
+    char text[INET_ADDRSTRLEN];
+    if (::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(a->ifa_addr)->sin_addr, text, sizeof text)) mine.insert(text);
+  }
+  ::freeifaddrs(list);
+  std::vector<std::string> kept;
+  for (const auto& i : tc.interfaces)
+    if (mine.count(i)) kept.push_back(i);
+  if (kept.empty()) {
+    std::string listed, have;
+    for (const auto& i : tc.interfaces) listed += (listed.empty() ? "" : ", ") + i;
+    for (const auto& i : mine) have += (have.empty() ? "" : ", ") + i;
+    return "transport.interfaces: none of " + listed + " is an address of this host (it has " + (have.empty() ? "none up" : have) + ")";
+  }
+  tc.interfaces = kept;
+  return "";
+}
+
+std::string pipeline_process_name(const std::string& process, int j) { return process + "_p" + std::to_string(j); }
+
+std::vector<std::string> barrier_names(const LaunchFile& lf, int pipelines) {
+  std::vector<std::string> out;
+  for (const auto& p : lf.processes) {
+    if (!p.per_pipeline) {
+      out.push_back(p.name);
+      continue;
+    }
+    for (int j = 0; j < pipelines; ++j) out.push_back(pipeline_process_name(p.name, j));
+  }
+  return out;
 }
 
 }  // namespace mosaic

@@ -16,18 +16,25 @@
 //     restart_limit: 3           # restarts of the run a failing `restart: on-failure` process may cause
 //     security: creds            # DDS Security credentials (launch_scripts/make_security), relative
 //                                #   to this file; --security wins; absent: no security
+//     pipelines: 3               # copies of the run, each on its share of the seeds (default 1);
+//                                #   --pipelines wins
 //     qos_overrides:             # ROS 2 shape, for every component (qos_config.hpp)
 //       /pendulum/state: {publisher: {depth: 200}}
 //     transport:                 # or just the profile name: loopback | unicast | lan
 //       profile: unicast         # loopback (default): 127.0.0.1 only; unicast: the
-//       interfaces: [10.0.0.5]   #   interfaces and peers below, no multicast;
-//       peers: [10.0.0.6]        #   lan: the vendors' multicast defaults
+//       interfaces: [10.0.0.5]   #   interfaces and peers below, no multicast; of the
+//       peers: [10.0.0.6]        #   interfaces, each host uses those it has (one file
+//                                #   for every host); lan: the vendors' multicast defaults
 //       shared_memory: false     # Fast DDS shared-memory transport beside UDP
 //   processes:
 //     - name: learners
 //       dds: fastdds             # optional, per process
 //       restart: on-failure      # never (default) | on-failure: when it fails, mosaic_launch
 //                                #   restarts the whole run from its last checkpoint (--resume OUT)
+//       per_pipeline: true       # one container per pipeline (<name>_p0 .. <name>_p<J-1>):
+//                                #   mosaic_launch starts J of them, by hand give each
+//                                #   --pipeline j (or j-k for several); default false: one
+//                                #   container runs every pipeline of its components
 //       components:
 //         - {plugin: mosaic::RewardModules, name: reward}
 //         - plugin: mosaic::Arbiter
@@ -55,6 +62,7 @@ struct LaunchComponent {
 struct LaunchProcess {
   std::string name, dds;
   bool restart_on_failure = false;  // restart: on-failure
+  bool per_pipeline = false;        // per_pipeline: one container per pipeline
   std::vector<LaunchComponent> components;
 };
 
@@ -67,6 +75,7 @@ struct LaunchFile {
   int checkpoint_every = -1;          // run.checkpoint_every (-1: the container's default)
   int restart_limit = 3;              // run.restart_limit: restarts of the run, at most
   int domain_id = 0;
+  int pipelines = 1;                  // run.pipelines (--pipelines wins)
   bool intra_process = true;
   std::string security;               // run.security, resolved ("" : off unless --security)
   std::vector<LaunchProcess> processes;
@@ -82,5 +91,16 @@ bridge::QosOverrides take_qos_overrides(YAML::Node& parameters, const bridge::Qo
 
 /// Reads `transport:` (a profile name or a map, see above) into tc. Throws YamlError.
 void read_transport(YamlMap& run, bridge::TransportConfig& tc);
+
+/// The unicast profile on several hosts from one file: keeps those of
+/// tc.interfaces that are addresses of this host (127.0.0.1 counts when the
+/// loopback interface is up). "" or why not (none of them is this host's).
+std::string keep_local_interfaces(bridge::TransportConfig& tc);
+
+/// The start barrier's name of each process of a run of J pipelines: a
+/// per_pipeline process is <name>_p0 .. <name>_p<J-1>, any other its name.
+std::vector<std::string> barrier_names(const LaunchFile& lf, int pipelines);
+/// The barrier name of pipeline j of a per_pipeline process.
+std::string pipeline_process_name(const std::string& process, int j);
 
 }  // namespace mosaic

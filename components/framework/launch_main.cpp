@@ -8,6 +8,14 @@
 //                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
 //                 [--algorithm A] [--tau T] [--config FILE] [--pipelines J] [--executor E] [--threads N]
 //                 [--security DIR]
+//
+// Each launch runs in a namespace of its own, <run.namespace>_<16 hex digits>
+// (the hex of its run id), so two launches on one domain never meet; --ns NS
+// chooses the namespace instead (containers started by hand on other hosts
+// use run.namespace or their --ns, so a run spread over hosts meets there),
+// and so does a secure run (its permissions name run.namespace's topics).
+// A per_pipeline process group is started once per pipeline (--pipelines J,
+// else run.pipelines), as <name>_p<j> with --pipeline j.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -179,7 +187,9 @@ int main(int argc, char** argv) {
                  "                            [--checkpoint-every N] [--resume DIR]\n"
                  "--resume DIR continues a run whose --out was DIR (killed, or stopped) from the last\n"
                  "block that every component checkpointed; give the options it was started with.\n"
-                 "Several runs can share a machine: give each its own --domain (or --ns).\n"
+                 "Each launch gets a namespace of its own (<run.namespace>_<hex>, printed at the start);\n"
+                 "--ns NS chooses it (needed to meet containers started by hand on other hosts).\n"
+                 "A per_pipeline process runs once per pipeline (--pipelines J, else run.pipelines).\n"
                  "--security DIR (or run.security): DDS Security, each process as the identity of its name\n"
                  "(credentials: launch_scripts/mosaic security make DIR).\n";
     return argc < 2 ? 2 : 0;
@@ -196,6 +206,11 @@ int main(int argc, char** argv) {
     }
     if (a == "--identity") {
       std::cerr << "mosaic launch: --identity: each process runs as the identity of its name; give --identity to mosaic_container\n";
+      return 2;
+    }
+    if (a == "--pipeline") {
+      std::cerr << "mosaic launch: --pipeline: the launcher starts one container per pipeline of a per_pipeline process; "
+                   "give --pipeline to mosaic_container\n";
       return 2;
     }
     pass.push_back(a);
@@ -260,12 +275,43 @@ int main(int argc, char** argv) {
   const std::string container = exe_dir() + "/mosaic_container";
   // The containers end when this process does, even by kill -9 (container_main: PR_SET_PDEATHSIG).
   ::setenv("MOSAIC_LAUNCHER_PID", std::to_string(::getpid()).c_str(), 1);
-  // This launch's own run id, in every message (container_main: MOSAIC_RUN_ID).
+  // This launch's own run id, in every message (container_main: MOSAIC_RUN_ID),
+  // and, unless --ns or DDS Security says otherwise, its own namespace.
   {
     std::random_device rd;
     char hex[17];
     std::snprintf(hex, sizeof hex, "%08x%08x", rd(), rd());
     ::setenv("MOSAIC_RUN_ID", (lf.ns + "-" + hex).c_str(), 1);
+    bool ns_given = false, secure = !lf.security.empty();
+    for (size_t i = 0; i + 1 < pass.size(); ++i) {
+      ns_given = ns_given || pass[i] == "--ns";
+      secure = secure || pass[i] == "--security";
+    }
+    std::string ns = lf.ns;
+    if (!ns_given && !secure) {
+      ns = lf.ns + "_" + hex;
+      pass.push_back("--ns");
+      pass.push_back(ns);
+    }
+    for (size_t i = 0; i + 1 < pass.size(); ++i)
+      if (pass[i] == "--ns") ns = pass[i + 1];
+    std::fprintf(stderr, "mosaic launch: namespace '%s'%s\n", ns.c_str(),
+                 ns_given ? "" : secure ? " (the launch file's: DDS Security's permissions name it)" : " (this launch's own; --ns chooses one)");
+  }
+  // The pipelines a per_pipeline process group is started for.
+  int pipelines = lf.pipelines;
+  for (size_t i = 0; i + 1 < pass.size(); ++i)
+    if (pass[i] == "--pipelines") pipelines = std::stoi(pass[i + 1]);
+  struct Start {
+    const LaunchProcess* process;
+    std::string name;
+    int pipeline;  // -1: the whole group in one container
+  };
+  std::vector<Start> starts;
+  for (const auto& p : lf.processes) {
+    if (!p.per_pipeline) starts.push_back({&p, p.name, -1});
+    else
+      for (int j = 0; j < pipelines; ++j) starts.push_back({&p, pipeline_process_name(p.name, j), j});
   }
   // --out: where the run's checkpoints are, for a restart (restart: on-failure).
   std::string out_dir;
@@ -274,7 +320,8 @@ int main(int argc, char** argv) {
   int restarts = 0;
   for (;;) {
     std::vector<Child> children;
-    for (const auto& p : lf.processes) {
+    for (const auto& st : starts) {
+      const LaunchProcess& p = *st.process;
       int pipefd[2];
       if (::pipe(pipefd) != 0) return 1;
       posix_spawn_file_actions_t fa;
@@ -283,15 +330,19 @@ int main(int argc, char** argv) {
       posix_spawn_file_actions_adddup2(&fa, pipefd[1], 2);
       posix_spawn_file_actions_addclose(&fa, pipefd[0]);
       std::vector<std::string> args = {container, "--launch", file, "--process", p.name};
+      if (st.pipeline >= 0) {
+        args.push_back("--pipeline");
+        args.push_back(std::to_string(st.pipeline));
+      }
       args.insert(args.end(), pass.begin(), pass.end());
       std::vector<char*> argvv;
       for (auto& a : args) argvv.push_back(a.data());
       argvv.push_back(nullptr);
       Child c;
-      c.name = p.name;
+      c.name = st.name;
       c.restart_on_failure = p.restart_on_failure;
       if (posix_spawn(&c.pid, container.c_str(), &fa, nullptr, argvv.data(), environ) != 0) {
-        std::cerr << "mosaic launch: cannot start " << container << " for process '" << p.name << "'\n";
+        std::cerr << "mosaic launch: cannot start " << container << " for process '" << st.name << "'\n";
         stop_all(children, SIGTERM);
         return 1;
       }

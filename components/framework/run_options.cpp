@@ -41,7 +41,19 @@ bool run_option_takes_value(const std::string& a) {
   return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
          a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
          a == "--executor" || a == "--threads" || a == "--security" || a == "--identity" || a == "--resume" ||
-         a == "--checkpoint-every";
+         a == "--checkpoint-every" || a == "--pipeline";
+}
+
+bool parse_pipeline_share(const std::string& text, int& first, int& last) {
+  const auto dash = text.find('-');
+  long a = 0, b = 0;
+  if (!whole("", text.substr(0, dash), 0, kMaxPipelines - 1, &a).empty()) return false;
+  b = a;
+  if (dash != std::string::npos && !whole("", text.substr(dash + 1), 0, kMaxPipelines - 1, &b).empty()) return false;
+  if (b < a) return false;
+  first = static_cast<int>(a);
+  last = static_cast<int>(b);
+  return true;
 }
 
 std::string check_run_option(const std::string& a, const std::string& v) {
@@ -51,6 +63,11 @@ std::string check_run_option(const std::string& a, const std::string& v) {
   if (a == "--pipelines") return whole(a, v, 1, kMaxPipelines);
   if (a == "--threads") return whole(a, v, 1, kMaxThreads);
   if (a == "--checkpoint-every") return whole(a, v, 0, 1000000);
+  if (a == "--pipeline") {
+    int first = 0, last = 0;
+    if (!parse_pipeline_share(v, first, last))
+      return a + ": expected a pipeline j or a range j-k (0 <= j <= k < " + std::to_string(kMaxPipelines) + "), got '" + v + "'";
+  }
   if (a == "--resume") {
     std::error_code ec;
     if (!std::filesystem::is_directory(v, ec)) return a + ": " + v + " is not a folder (the --out of the run to continue)";

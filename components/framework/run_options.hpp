@@ -21,4 +21,7 @@ bool run_option_takes_value(const std::string& option);
 /// "" when `value` is valid for `option`, else "OPTION: problem" in one line.
 std::string check_run_option(const std::string& option, const std::string& value);
 
+/// --pipeline "j" or "j-k" (0 <= j <= k < kMaxPipelines) into [first, last]; false when it is neither.
+bool parse_pipeline_share(const std::string& text, int& first, int& last);
+
 }  // namespace mosaic

@@ -24,13 +24,13 @@ bridge::Qos barrier_qos(size_t processes) {
 
 }  // namespace
 
-StartBarrier::StartBarrier(std::shared_ptr<bridge::Backend> backend, const std::string& ns, std::string process,
+StartBarrier::StartBarrier(std::shared_ptr<bridge::Backend> backend, const std::string& ns, std::vector<std::string> own,
                            std::vector<std::string> processes, std::shared_ptr<bridge::Executor> executor)
-    : process_(std::move(process)), processes_(std::move(processes)),
-      node_(std::move(backend), ns, "start_barrier_" + process_, std::move(executor), /*intra_process=*/false) {
+    : own_(std::move(own)), processes_(std::move(processes)),
+      node_(std::move(backend), ns, "start_barrier_" + own_.front(), std::move(executor), /*intra_process=*/false) {
   char host[256] = "?";
   ::gethostname(host, sizeof host - 1);
-  instance_ = process_ + "@" + host + ":" + std::to_string(::getpid());
+  where_ = std::string("@") + host + ":" + std::to_string(::getpid());
   std::random_device rd;
   number_ = (static_cast<uint64_t>(rd()) << 32) ^ rd();
   const bridge::Qos q = barrier_qos(processes_.size());
@@ -46,18 +46,21 @@ StartBarrier::StartBarrier(std::shared_ptr<bridge::Backend> backend, const std::
 void StartBarrier::heard(const std::string& process, const std::string& instance, uint64_t number) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto [it, fresh] = ready_.emplace(process, std::make_pair(number, instance));
-  if (process == process_ && number != number_ && conflict_.empty())
-    conflict_ = "process '" + process + "' is already running as " + instance + " (this is " + instance_ + ")";
+  const bool mine = std::find(own_.begin(), own_.end(), process) != own_.end();
+  if (mine && number != number_ && conflict_.empty())
+    conflict_ = "process '" + process + "' is already running as " + instance + " (this is " + process + where_ + ")";
   else if (!fresh && it->second.first != number && conflict_.empty())
     conflict_ = "process '" + process + "' announced by two instances, " + it->second.second + " and " + instance;
 }
 
 void StartBarrier::announce() {
-  heard(process_, instance_, number_);
-  msg::Action ready;
-  ready.run_id = instance_;
-  ready.step = number_;
-  pub_->publish(ready);
+  for (const auto& name : own_) {
+    heard(name, name + where_, number_);
+    msg::Action ready;
+    ready.run_id = name + where_;
+    ready.step = number_;
+    pub_->publish(ready);
+  }
 }
 
 std::vector<std::string> StartBarrier::missing() const {

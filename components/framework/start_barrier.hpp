@@ -50,11 +50,13 @@ namespace mosaic {
 
 class StartBarrier {
  public:
-  /// `process`: this process's name; `processes`: every process of the launch
-  /// (this one included). Creates the barrier's reader and writer on `backend`.
-  StartBarrier(std::shared_ptr<bridge::Backend> backend, const std::string& ns, std::string process,
+  /// `own`: the names this process announces (its process name, or one per
+  /// pipeline it runs of a per_pipeline process: launch_file.hpp);
+  /// `processes`: every name of the launch (these included). Creates the
+  /// barrier's reader and writer on `backend`.
+  StartBarrier(std::shared_ptr<bridge::Backend> backend, const std::string& ns, std::vector<std::string> own,
                std::vector<std::string> processes, std::shared_ptr<bridge::Executor> executor);
-  /// Says that this process's components are matched (call once).
+  /// Says that this process's components are matched (call once): one Ready per own name.
   void announce();
   /// The processes not heard from yet, in launch-file order; empty: start.
   std::vector<std::string> missing() const;
@@ -64,7 +66,8 @@ class StartBarrier {
 
  private:
   void heard(const std::string& process, const std::string& instance, uint64_t number);
-  std::string process_, instance_;
+  std::vector<std::string> own_;
+  std::string where_;  // "@host:pid"; an instance is "<name>@host:pid"
   uint64_t number_;
   std::vector<std::string> processes_;
   mutable std::mutex mutex_;

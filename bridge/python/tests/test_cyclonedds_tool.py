@@ -39,9 +39,11 @@ def tool(*args):
 def start_run(children, tmp_path, vendor, domain):
     # A whole seed takes about 20 s: long enough to look at; ended at teardown.
     # The run is distributed so that every topic has a writer on the wire
-    # (in one process, samples between components never reach DDS).
+    # (in one process, samples between components never reach DDS). --ns:
+    # a launch's own namespace is unique by default; the test reads rt/pendulum/.
     run = children.start([BIN / "mosaic_launch", SOURCE / "launch_scripts" / "pendulum_distributed.yaml", "--dds", vendor,
-                          "--domain", domain, "--seeds", 1, "--out", tmp_path / "run"], tmp_path / "run.log")
+                          "--domain", domain, "--ns", "pendulum", "--seeds", 1, "--out", tmp_path / "run"],
+                         tmp_path / "run.log")
     end = time.monotonic() + 30
     while "ready on" not in (tmp_path / "run.log").read_text():
         assert run.poll() is None and time.monotonic() < end, (tmp_path / "run.log").read_text()

@@ -49,8 +49,9 @@ def test_monitor_and_record_follow_a_run(children, tmp_path, vendor, domain):
     rec = children.start(dds("record", *common, "--out", tmp_path / "recorded"), tmp_path / "record.log")
     assert wait_for_line(tmp_path / "monitor.log", "monitor: cyclonedds"), (tmp_path / "monitor.log").read_text()
     assert wait_for_line(tmp_path / "record.log", "record: cyclonedds"), (tmp_path / "record.log").read_text()
+    # --ns: the monitor's default namespace (a launch's own is unique by default).
     run = children.start([BIN / "mosaic_launch", longer_quick_run(tmp_path), "--dds", vendor, "--domain", domain, "--quick",
-                          "--seeds", 2, "--out", tmp_path / "run"], tmp_path / "run.log")
+                          "--ns", "pendulum", "--seeds", 2, "--out", tmp_path / "run"], tmp_path / "run.log")
     assert run.wait(120) == 0, (tmp_path / "run.log").read_text()
     assert rec.wait(30) == 0, (tmp_path / "record.log").read_text()
     assert mon.wait(30) == 0, (tmp_path / "monitor.log").read_text()
