@@ -35,6 +35,16 @@ if(MOSAIC_BUILD_TESTS)
     gtest_discover_tests(mosaic_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds RESOURCE_LOCK dds_runs)
   endif()
 
+  # Three hosts as network namespaces (root only; skipped with a message otherwise).
+  add_executable(mosaic_netns_tests integration/netns/hosts_test.cpp)
+  target_link_libraries(mosaic_netns_tests PRIVATE GTest::gtest GTest::gtest_main Threads::Threads)
+  target_compile_definitions(mosaic_netns_tests PRIVATE MOSAIC_PENDULUM_BIN="$<TARGET_FILE:mosaic_pendulum>"
+    MOSAIC_CONTAINER_BIN="$<TARGET_FILE:mosaic_container>" MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(mosaic_netns_tests mosaic_container mosaic_pendulum ${MOSAIC_BACKENDS} ${MOSAIC_COMPONENT_TARGETS})
+  if(MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
+    gtest_discover_tests(mosaic_netns_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "dds;netns" RESOURCE_LOCK dds_runs)
+  endif()
+
   # ROS 2 wire compatibility: our samples decoded by rosidl introspection.
   if(MOSAIC_ROSIDL_ENABLED AND MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
     add_executable(mosaic_interop_tests interop/wire_compat_test.cpp interop/introspection_cdr.cpp)
