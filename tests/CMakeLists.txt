@@ -42,7 +42,7 @@ if(MOSAIC_BUILD_TESTS)
     MOSAIC_CONTAINER_BIN="$<TARGET_FILE:mosaic_container>" MOSAIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(mosaic_netns_tests mosaic_container mosaic_pendulum ${MOSAIC_BACKENDS} ${MOSAIC_COMPONENT_TARGETS})
   if(MOSAIC_WITH_CYCLONEDDS AND MOSAIC_WITH_FASTDDS)
-    gtest_discover_tests(mosaic_netns_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS "dds;netns" RESOURCE_LOCK dds_runs)
+    gtest_discover_tests(mosaic_netns_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS netns RESOURCE_LOCK dds_runs)
   endif()
 
   # ROS 2 wire compatibility: our samples decoded by rosidl introspection.

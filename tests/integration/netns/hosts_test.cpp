@@ -234,3 +234,42 @@ TEST(ThreeHosts, TheLearnersLinkCutForTwoSecondsCostsDeadlineMissesNotTheBytes) 
   EXPECT_NE(summary.find("\"deadline_misses\""), std::string::npos) << summary;
   EXPECT_EQ(summary.find("\"deadline_misses\": 0"), std::string::npos) << "the cut was not counted: " << summary;
 }
+
+// The seed sweep of issue 12 over three hosts (pendulum_sweep_hosts.yaml):
+// the recorder and pipeline 0 on host 1, pipelines 1 and 2 on hosts 2 and 3,
+// every container started by hand from the one file; the gathered
+// trials.csv equals the library runner's.
+TEST(ThreeHosts, ASeedSweepWithOnePipelinePerHostMatchesTheLibraryRunner) {
+  const std::string why = why_no_namespaces();
+  if (!why.empty()) GTEST_SKIP() << "three hosts as network namespaces: " << why;
+  const fs::path dir = temp("sweep");
+  Hosts hosts(3, dir / "netns.log");
+  ASSERT_TRUE(hosts.made()) << slurp(dir / "netns.log");
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 3 --out " +
+               (dir / "library").string() + " > /dev/null"),
+            0);
+  std::string text = slurp(kSource + "/launch_scripts/pendulum_sweep_hosts.yaml");
+  for (const auto& [a, b] : {std::pair<std::string, std::string>{"parameters: pendulum.yaml", "parameters: " + kSource + "/launch_scripts/pendulum.yaml"},
+                             {"qos: qos.yaml", "qos: " + kSource + "/launch_scripts/qos.yaml"}}) {
+    const auto at = text.find(a);
+    ASSERT_NE(at, std::string::npos) << a;
+    text.replace(at, a.size(), b);
+  }
+  const fs::path file = dir / "sweep_hosts.yaml";
+  std::ofstream(file) << text;
+  HostRun run;
+  run.names = {"recorder", "seeds_p0", "seeds_p1", "seeds_p2"};
+  ::setenv("MOSAIC_LAUNCHER_PID", std::to_string(::getpid()).c_str(), 1);
+  for (int i = 0; i < 4; ++i) {
+    std::vector<std::string> args = {ip_binary(), "netns", "exec", hosts.ns(i == 0 ? 1 : i), MOSAIC_CONTAINER_BIN, "--launch", file.string(),
+                                     "--quick", "--seeds", "3", "--ns", "sweep_t" + std::to_string(::getpid()), "--ready-timeout", "120"};
+    if (i == 0) args.insert(args.end(), {"--process", "recorder", "--out", (dir / "run").string()});
+    else args.insert(args.end(), {"--process", "seeds", "--pipeline", std::to_string(i - 1)});
+    run.procs.push_back(mosaic::testing::spawn(args, (dir / (run.names[i] + ".log")).string()));
+  }
+  ::unsetenv("MOSAIC_LAUNCHER_PID");
+  std::string logs;
+  const std::vector<int> rc = wait_all(run, 150, logs);
+  for (size_t i = 0; i < rc.size(); ++i) EXPECT_EQ(rc[i], 0) << run.names[i] << " (-1: still running after 150 s, killed)\n" << logs;
+  EXPECT_EQ(slurp(dir / "run" / "trials.csv"), slurp(dir / "library" / "trials.csv")) << "the sweep over three hosts differs from the library runner";
+}
