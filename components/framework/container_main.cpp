@@ -209,6 +209,7 @@ int main(int argc, char** argv) {
       const char* run_id = std::getenv("MOSAIC_RUN_ID");
       for (const auto& c : p->components) {
         specs.push_back({c.plugin, c.name, c.parameters, c.qos_overrides});
+        move_overrides_namespace(specs.back().qos_overrides, lf.ns, ns);
         if (run_id && specs.back().parameters["run_id"].as<std::string>("") == lf.ns) {
           specs.back().parameters = YAML::Clone(c.parameters);
           specs.back().parameters["run_id"] = run_id;

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <cstdio>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -172,6 +173,15 @@ std::string keep_local_interfaces(bridge::TransportConfig& tc) {
   }
   tc.interfaces = kept;
   return "";
+}
+
+void move_overrides_namespace(bridge::QosOverrides& overrides, const std::string& from, const std::string& to) {
+  if (from == to) return;
+  const std::string prefix = "/" + from + "/";
+  std::map<std::string, bridge::QosOverrides::Entry> moved;
+  for (auto& [topic, entry] : overrides.topics)
+    moved[topic.rfind(prefix, 0) == 0 ? "/" + to + "/" + topic.substr(prefix.size()) : topic] = entry;
+  overrides.topics = std::move(moved);
 }
 
 std::string pipeline_process_name(const std::string& process, int j) { return process + "_p" + std::to_string(j); }

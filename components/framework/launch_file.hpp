@@ -100,6 +100,10 @@ std::string keep_local_interfaces(bridge::TransportConfig& tc);
 /// The start barrier's name of each process of a run of J pipelines: a
 /// per_pipeline process is <name>_p0 .. <name>_p<J-1>, any other its name.
 std::vector<std::string> barrier_names(const LaunchFile& lf, int pipelines);
+/// qos_overrides keys name ROS topics in the launch file's namespace
+/// (/<run.namespace>/state); a run in another one (--ns, or mosaic_launch's
+/// own) applies them to the same topics there: /<from>/x becomes /<to>/x.
+void move_overrides_namespace(bridge::QosOverrides& overrides, const std::string& from, const std::string& to);
 /// The barrier name of pipeline j of a per_pipeline process.
 std::string pipeline_process_name(const std::string& process, int j);
 

@@ -128,12 +128,15 @@ TEST(LockStep, QosOverridesFromTheLaunchFileReachTheWire) {
   const fs::path file = launch_variant(out, "pendulum_distributed.yaml", "  transport: loopback",
                                        "  transport: loopback\n  qos_overrides:\n    /pendulum/state:\n      publisher: {reliability: best_effort}");
   const std::string log = (out / "launch.log").string();
+  // In a namespace of this process's own: the override, keyed by the launch
+  // file's namespace (/pendulum/state), applies to the same topic there.
+  const std::string ns = "qos_t" + std::to_string(getpid());
   const int rc = sh("timeout 60 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() +
-                    " --quick --seeds 1 --domain 46 --ready-timeout 4 --out " + out.string() + " > " + log + " 2>&1");
+                    " --quick --seeds 1 --domain 46 --ns " + ns + " --ready-timeout 4 --out " + out.string() + " > " + log + " 2>&1");
   const std::string got = slurp(log);
   EXPECT_NE(rc, 0) << got;
-  EXPECT_NE(got.find("incompatible QoS on rt/pendulum/state: RELIABILITY"), std::string::npos) << got;
-  EXPECT_NE(got.find("not every reader matched within 4 s: plant: rt/pendulum/state"), std::string::npos) << got;
+  EXPECT_NE(got.find("incompatible QoS on rt/" + ns + "/state: RELIABILITY"), std::string::npos) << got;
+  EXPECT_NE(got.find("not every reader matched within 4 s: plant: rt/" + ns + "/state"), std::string::npos) << got;
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain 46"), 0);
 }
