@@ -106,46 +106,72 @@ std::shared_ptr<Executor::Strand> Executor::make_strand(int lane) {
 }
 
 void Executor::Strand::push(Work w) {
-  bool schedule = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     queue_.push_back(std::move(w));
-    if (!scheduled_) schedule = scheduled_ = true;
+    queued_.fetch_add(1, std::memory_order_seq_cst);
   }
-  if (schedule) ex_->schedule(shared_from_this());
+  if (!owned_.exchange(true, std::memory_order_seq_cst)) ex_->schedule(shared_from_this());
 }
 
-bool Executor::Strand::run(int max, int& ran) {
-  for (int n = 0; n < max; ++n) {
-    Work w;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (queue_.empty()) {
-        scheduled_ = false;
-        return false;
-      }
-      w = std::move(queue_.front());
-      queue_.pop_front();
-    }
+bool Executor::Strand::release() {
+  owned_.store(false, std::memory_order_seq_cst);
+  // A pusher that found the strand owned left its item for the owner: take it back.
+  return queued_.load(std::memory_order_seq_cst) != 0 && !owned_.exchange(true, std::memory_order_seq_cst);
+}
+
+void Executor::Strand::invoke(const Work& w) {
+  if (failed_.load(std::memory_order_relaxed)) return;
+  // A throwing callback must not take the process down with an abort and
+  // no word of what happened: it is recorded and reported by the owner.
+  try {
+    w();
+  } catch (const std::exception& e) {
+    fail(e.what());
+  } catch (...) {
+    fail("an exception that is not a std::exception");
+  }
+}
+
+void Executor::Strand::deliver(const std::shared_ptr<const Delivery>& to, const std::shared_ptr<const void>& msg) {
+  // Idle (not owned) means nothing is queued that this message would overtake.
+  if (ex_->runs_here(lane_) && !owned_.load(std::memory_order_relaxed) && !owned_.exchange(true, std::memory_order_acquire)) {
     if (!failed_.load(std::memory_order_relaxed)) {
-      // A throwing callback must not take the process down with an abort and
-      // no word of what happened: it is recorded and reported by the owner.
       try {
-        w();
+        to->deliver(msg);
       } catch (const std::exception& e) {
         fail(e.what());
       } catch (...) {
         fail("an exception that is not a std::exception");
       }
     }
+    if (release()) ex_->schedule(shared_from_this());  // what arrived meanwhile runs from the lane
+    return;
+  }
+  post(to, msg);
+}
+
+bool Executor::Strand::run(int max, int& ran) {
+  for (int n = 0; n < max;) {
+    Work w;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!queue_.empty()) {
+        w = std::move(queue_.front());
+        queue_.pop_front();
+        queued_.fetch_sub(1, std::memory_order_seq_cst);
+      }
+    }
+    if (w.empty()) {
+      if (release()) continue;
+      return false;
+    }
+    invoke(w);
     ++ran;
+    ++n;
   }
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (queue_.empty()) {
-    scheduled_ = false;
-    return false;
-  }
-  return true;
+  if (queued_.load(std::memory_order_seq_cst) != 0) return true;
+  return release();
 }
 
 void Executor::Strand::fail(const std::string& what) {
@@ -166,6 +192,7 @@ void Executor::schedule(std::shared_ptr<Strand> s) {
 
 void Executor::worker(int lane) {
   Lane& l = *lanes_[lane];
+  l.runner.store(std::this_thread::get_id(), std::memory_order_relaxed);
   for (;;) {
     std::shared_ptr<Strand> s;
     {
@@ -183,19 +210,26 @@ void Executor::worker(int lane) {
 int Executor::spin_some(std::chrono::duration<double> timeout) {
   Lane& l = *lanes_[0];
   std::deque<std::shared_ptr<Strand>> batch;
+  if (threads_ > 1) {  // the workers run everything; just wait
+    // On a condition of its own: on lane 0's, a notify meant for its worker could wake this thread instead.
+    std::unique_lock<std::mutex> lock(stop_mutex_);
+    stop_cv_.wait_for(lock, timeout, [&] { return stopped_.load(); });
+    return 0;
+  }
   {
     std::unique_lock<std::mutex> lock(l.mutex);
-    if (threads_ > 1) {  // the workers run everything; just wait
-      l.cv.wait_for(lock, timeout, [&] { return stopped_.load(); });
-      return 0;
-    }
     l.cv.wait_for(lock, timeout, [&] { return !l.ready.empty() || stopped_; });
     batch.swap(l.ready);
   }
+  // This thread runs lane 0 while it spins (in-place deliveries to its
+  // strands); a strand with more work than a batch goes to the back of the
+  // lane, so a strand that work keeps coming back to (a lock-step plant) does
+  // not keep the caller from its ticks.
+  l.runner.store(std::this_thread::get_id(), std::memory_order_relaxed);
   int ran = 0;
   for (auto& s : batch)
-    while (s->run(1 << 20, ran)) {
-    }
+    if (s->run(256, ran)) schedule(std::move(s));
+  l.runner.store(std::thread::id(), std::memory_order_relaxed);
   return ran;
 }
 
@@ -206,6 +240,10 @@ void Executor::spin_for(std::chrono::duration<double> timeout) {
 
 void Executor::stop() {
   stopped_ = true;
+  {
+    std::lock_guard<std::mutex> lock(stop_mutex_);
+    stop_cv_.notify_all();
+  }
   for (auto& l : lanes_) {
     std::lock_guard<std::mutex> lock(l->mutex);  // no waiter misses the flag
     l->cv.notify_all();
@@ -230,26 +268,34 @@ std::shared_ptr<IntraProcess::Slot> IntraProcess::slot(const std::string& topic,
   return s;
 }
 
-int IntraProcess::Slot::add(Deliver d) {
+int IntraProcess::Slot::add(const std::shared_ptr<Executor::Strand>& strand, std::shared_ptr<const Delivery> to) {
   std::lock_guard<std::mutex> lock(mutex_);
-  deliver_.emplace_back(next_id_, std::move(d));
-  subscriptions_.store(static_cast<int>(deliver_.size()), std::memory_order_release);
+  const std::vector<Entry>* now = entries_.load(std::memory_order_relaxed);
+  auto next = std::make_unique<std::vector<Entry>>(now ? *now : std::vector<Entry>{});
+  next->push_back(Entry{next_id_, strand, strand.get(), std::move(to)});
+  entries_.store(next.get(), std::memory_order_release);
+  subscriptions_.store(static_cast<int>(next->size()), std::memory_order_release);
+  lists_.push_back(std::move(next));
   return next_id_++;
 }
 
 void IntraProcess::Slot::remove(int id) {
   std::lock_guard<std::mutex> lock(mutex_);
-  for (auto it = deliver_.begin(); it != deliver_.end(); ++it)
-    if (it->first == id) {
-      deliver_.erase(it);
-      break;
-    }
-  subscriptions_.store(static_cast<int>(deliver_.size()), std::memory_order_release);
+  const std::vector<Entry>* now = entries_.load(std::memory_order_relaxed);
+  if (!now) return;
+  auto next = std::make_unique<std::vector<Entry>>();
+  for (const Entry& e : *now)
+    if (e.id != id) next->push_back(e);
+  entries_.store(next.get(), std::memory_order_release);
+  subscriptions_.store(static_cast<int>(next->size()), std::memory_order_release);
+  lists_.push_back(std::move(next));
 }
 
 void IntraProcess::Slot::publish(const std::shared_ptr<const void>& msg) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const auto& [id, deliver] : deliver_) deliver(msg);
+  const std::vector<Entry>* entries = entries_.load(std::memory_order_acquire);
+  if (!entries) return;
+  for (const Entry& e : *entries)
+    if (!e.alive.expired()) e.strand->deliver(e.to, msg);
 }
 
 QosIncompatibleHandler Node::qos_handler() {

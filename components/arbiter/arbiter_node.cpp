@@ -8,7 +8,6 @@
 // Parameters: config, run_id, task (else the experiment file's). Runs the
 // core's arbiter_stage (control_step.hpp), the one the library learner runs.
 #include <algorithm>
-#include <map>
 
 #include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
@@ -33,8 +32,9 @@ class ArbiterNode final : public Component {
     resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos()));
     auto q = lockstep_qos();
     // Every message is input from another process: checked, then held until
-    // its step is taken, within kLockstepWindow steps of it.
-    s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) {
+    // its step is taken, within kLockstepWindow steps of it (shared, not copied).
+    using Owner = std::shared_ptr<const void>;
+    s1_ = node.create_shared_subscription<msg::State>(topics::state, q, [this](const msg::State& m, const Owner& owner) {
       // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
       if (m.step < next_state_ && m.run_id == run_id_) {
         action_pub_.replay();
@@ -42,27 +42,27 @@ class ArbiterNode final : public Component {
         return;
       }
       if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) {
-        states_[m.step] = m;
+        states_.put(m.step, m, owner);
         next_state_ = std::max(next_state_, m.step + 1);
       }
       pump();
     });
-    s2_ = node.create_subscription<msg::RlCandidates>(topics::rl_candidates, q, [this](const msg::RlCandidates& m) {
+    s2_ = node.create_shared_subscription<msg::RlCandidates>(topics::rl_candidates, q, [this](const msg::RlCandidates& m, const Owner& owner) {
       const size_t K = ids_.size();
       std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.td_error, K, "td_error", true);
       if (why.empty()) why = size_or_why(m.actions, K * static_cast<size_t>(m_), "actions", true);
       if (why.empty() && m.action_dim != static_cast<uint32_t>(m_)) why = "action_dim " + std::to_string(m.action_dim);
       if (why.empty()) why = finite_or_why(m.td_error, "td_error");
       if (why.empty()) why = finite_or_why(m.actions, "actions");
-      if (accept("rl/candidates", m.step, why)) cands_[m.step] = m;
+      if (accept("rl/candidates", m.step, why)) cands_.put(m.step, m, owner);
       pump();
     });
-    s3_ = node.create_subscription<msg::Responsibility>(topics::reward_responsibility, q, [this](const msg::Responsibility& m) {
-      if (accept("reward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(R_)))) lr_[m.step] = m;
+    s3_ = node.create_shared_subscription<msg::Responsibility>(topics::reward_responsibility, q, [this](const msg::Responsibility& m, const Owner& owner) {
+      if (accept("reward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(R_)))) lr_.put(m.step, m, owner);
       pump();
     });
-    s4_ = node.create_subscription<msg::Responsibility>(topics::forward_responsibility, q, [this](const msg::Responsibility& m) {
-      if (accept("forward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(F_)))) lf_[m.step] = m;
+    s4_ = node.create_shared_subscription<msg::Responsibility>(topics::forward_responsibility, q, [this](const msg::Responsibility& m, const Owner& owner) {
+      if (accept("forward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(F_)))) lf_.put(m.step, m, owner);
       pump();
     });
     require_readers(action_pub_.publisher(), 1);
@@ -92,17 +92,17 @@ class ArbiterNode final : public Component {
   bool accept(const char* topic, uint64_t step, const std::string& why) { return drops_.admit(topic, step, next_step_, why); }
   void pump() {
     while (!states_.empty()) {
-      const uint64_t k = states_.begin()->first;
-      auto c = cands_.find(k);
-      auto r = lr_.find(k);
-      auto f = lf_.find(k);
-      if (c == cands_.end() || r == lr_.end() || f == lf_.end()) return;
-      step(states_.begin()->second, c->second, r->second, f->second);
+      const uint64_t k = states_.first_step();
+      const msg::RlCandidates* c = cands_.find(k);
+      const msg::Responsibility* r = lr_.find(k);
+      const msg::Responsibility* f = lf_.find(k);
+      if (!c || !r || !f) return;
+      step(states_.first(), *c, *r, *f);
       next_step_ = k + 1;
-      states_.erase(states_.begin());
-      cands_.erase(cands_.begin(), std::next(c));
-      lr_.erase(lr_.begin(), std::next(r));
-      lf_.erase(lf_.begin(), std::next(f));
+      states_.drop_through(k);
+      cands_.drop_through(k);
+      lr_.drop_through(k);
+      lf_.drop_through(k);
     }
   }
 
@@ -118,7 +118,8 @@ class ArbiterNode final : public Component {
       seed_ = static_cast<int>(s.seed);
       arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
     }
-    const Observation o = observation_of(s);
+    Observation& o = obs_;
+    observe(s, o);
     lambda_r_ = as_vector(r.responsibility);
     lambda_f_ = as_vector(f.responsibility);
     td_ = as_vector(c.td_error);
@@ -126,21 +127,22 @@ class ArbiterNode final : public Component {
     actions_ = Eigen::Map<const Eigen::MatrixXd>(c.actions.data(), m, K);  // module-major: column k is u_k
     const Eigen::VectorXd& lambda_c =
         arbiter_stage(*arbiter_, o, td_, lambda_r_, lambda_f_, o.wants_action ? &actions_ : nullptr, u_);
-    msg::Responsibility out;
+    // The messages are filled in pooled samples (Replayable::next): no allocation per step.
+    msg::Responsibility& out = resp_pub_.next();
     stamp(out, s);
     out.layer = "rl";
     out.module_ids = ids_;
-    out.responsibility = to_std(lambda_c);
-    out.prior = to_std(arbiter_->signal().last_prior());
-    if (o.has_transition) out.log_likelihood = to_std(arbiter_->signal().log_likelihood());
+    assign(out.responsibility, lambda_c);
+    assign(out.prior, arbiter_->signal().last_prior());
+    if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
     out.error = c.td_error;
     if (o.wants_action) {
-      msg::Action a;
+      msg::Action& a = action_pub_.next();
       stamp(a, s);
-      a.u = to_std(u_);  // Eq 29
-      action_pub_.publish(std::move(a));
+      assign(a.u, u_);  // Eq 29
+      action_pub_.publish_next();
     }
-    resp_pub_.publish(std::move(out));
+    resp_pub_.publish_next();
     done_ = s.run_end;
   }
 
@@ -156,9 +158,10 @@ class ArbiterNode final : public Component {
   Eigen::VectorXd lambda_r_, lambda_f_, td_, u_;
   Eigen::MatrixXd actions_;
   std::vector<std::string> ids_;
-  std::map<uint64_t, msg::State> states_;
-  std::map<uint64_t, msg::RlCandidates> cands_;
-  std::map<uint64_t, msg::Responsibility> lr_, lf_;
+  Observation obs_;
+  StepInbox<msg::State> states_;
+  StepInbox<msg::RlCandidates> cands_;
+  StepInbox<msg::Responsibility> lr_, lf_;
   Replayable<msg::Action> action_pub_;
   Replayable<msg::Responsibility> resp_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> s1_;

@@ -68,10 +68,12 @@ class ForwardNode final : public Component {
       ckpt_.write(std::move(c), ended);
     }
     if (!bank_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
-    const Observation o = observation_of(s);
+    Observation& o = obs_;
+    observe(s, o);
     forward_stage(*bank_, o, stage_);  // Eqs 11-16, 22 and d xdot_hat / d u at x(k)
-    msg::ForwardPrediction p;
-    msg::Responsibility r;
+    // The messages are filled in pooled samples (Replayable::next): no allocation per step.
+    msg::ForwardPrediction& p = pred_pub_.next();
+    msg::Responsibility& r = resp_pub_.next();
     stamp(p, s);
     stamp(r, s);
     p.state_dim = static_cast<uint32_t>(stage_.space.dim());
@@ -79,23 +81,23 @@ class ForwardNode final : public Component {
     r.layer = "forward";
     r.module_ids = ids_;
     if (o.has_transition) {
-      p.xdot_hat = to_std(stage_.xdot_hat);
+      assign(p.xdot_hat, stage_.xdot_hat);
       const Eigen::MatrixXd& P = bank_->module_predictions();
       p.module_predictions.assign(P.data(), P.data() + P.size());
-      r.responsibility = to_std(*stage_.lambda);
-      r.prior = to_std(bank_->signal().last_prior());
-      r.log_likelihood = to_std(bank_->signal().log_likelihood());
+      assign(r.responsibility, *stage_.lambda);
+      assign(r.prior, bank_->signal().last_prior());
+      assign(r.log_likelihood, bank_->signal().log_likelihood());
       for (int i = 0; i < P.cols(); ++i) r.error.push_back((P.col(i) - stage_.xdot).norm());
     }
-    r.next_prior = to_std(*stage_.next_prior);
+    assign(r.next_prior, *stage_.next_prior);
     if (!o.has_transition) r.responsibility = r.prior = r.next_prior;
     if (o.wants_action && stage_.input_jacobian) {
       // row-major n x m; for m = 1 column-major is the same order
       for (Eigen::Index i = 0; i < stage_.J.rows(); ++i)
         for (Eigen::Index j = 0; j < stage_.J.cols(); ++j) p.input_jacobian.push_back(stage_.J(i, j));
     }
-    pred_pub_.publish(std::move(p));
-    resp_pub_.publish(std::move(r));
+    pred_pub_.publish_next();
+    resp_pub_.publish_next();
     done_ = s.run_end;
   }
   void use_seed(int seed) {
@@ -120,6 +122,7 @@ class ForwardNode final : public Component {
   StateSequence sequence_;
   DropCounter drops_{"forward"};
   std::vector<std::string> ids_;
+  Observation obs_;
   Replayable<msg::ForwardPrediction> pred_pub_;
   Replayable<msg::Responsibility> resp_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> sub_;

@@ -12,8 +12,11 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
+#include <atomic>
+#include <iterator>
 
 #include "mosaic/bridge/node.hpp"
 #include "mosaic/bridge/qos.hpp"
@@ -48,6 +51,20 @@ inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v)
   return {v.data(), static_cast<Eigen::Index>(v.size())};
 }
 inline std::vector<double> to_std(const Eigen::Ref<const Eigen::VectorXd>& v) { return {v.data(), v.data() + v.size()}; }
+/// out = v, in out's storage (no allocation once it has the capacity).
+inline void assign(std::vector<double>& out, const Eigen::Ref<const Eigen::VectorXd>& v) { out.assign(v.data(), v.data() + v.size()); }
+
+/// Empties every field of m: numbers 0, strings and sequences empty but
+/// keeping their capacity, so the message can be filled again without
+/// allocating (Replayable::next).
+template <class M>
+void clear_keeping_capacity(M& m) {
+  for_each_field(m, [](const char*, auto& v) {
+    using V = std::decay_t<decltype(v)>;
+    if constexpr (std::is_arithmetic_v<V>) v = V{};
+    else v.clear();
+  });
+}
 
 /// Input checks for messages from other processes: each returns "" when the
 /// message fits the run, else why not (a component drops it and counts it).
@@ -109,16 +126,89 @@ class Replayable {
   /// Publishes m and keeps it as the last message (one per publisher: only the
   /// step being waited for is ever asked again). Kept by sharing the sample
   /// the in-process subscribers get, so the control step copies nothing more.
-  void publish(M&& m) { last_ = pub_->publish_kept(std::move(m)); }
+  void publish(M&& m) {
+    auto kept = std::make_shared<M>(std::move(m));
+    msg_ = kept.get();
+    last_ = std::move(kept);
+    pub_->publish_shared(*msg_, last_);
+  }
+  /// The message to fill for publish_next(), a pooled sample: the last
+  /// message's own storage, emptied (clear_keeping_capacity), when no
+  /// subscriber holds it any more, else a new one. So a lock-step step in one
+  /// process allocates nothing for its messages. The last message is gone
+  /// once this is called: fill and publish it in the same callback.
+  M& next() {
+    if (last_ && last_.use_count() == 1) {
+      // The other holders have let go (their releases are ordered before this fence).
+      std::atomic_thread_fence(std::memory_order_acquire);
+      clear_keeping_capacity(*msg_);
+    } else {
+      auto fresh = std::make_shared<M>();
+      msg_ = fresh.get();
+      last_ = std::move(fresh);
+    }
+    return *msg_;
+  }
+  /// Publishes what next() returned and keeps it as the last message.
+  void publish_next() { pub_->publish_shared(*msg_, last_); }
   /// Publishes the last message again (if there was one).
   void replay() {
-    if (last_) pub_->publish(*last_);
+    if (last_) pub_->publish_shared(*msg_, last_);
   }
+  /// The last message published (null before the first).
+  const M* last() const { return last_ ? msg_ : nullptr; }
   const std::shared_ptr<bridge::Publisher<M>>& publisher() const { return pub_; }
 
  private:
   std::shared_ptr<bridge::Publisher<M>> pub_;
-  std::shared_ptr<const M> last_;
+  std::shared_ptr<const void> last_;  // owns *msg_ (type-erased: what the in-process subscribers share)
+  M* msg_ = nullptr;
+};
+
+/// The messages of one topic that a component holds until it takes their
+/// step, by step, each kept by sharing the published sample (no copy). The
+/// storage is allocated once: the admission window (kLockstepWindow steps,
+/// DropCounter::admit) bounds how many steps are ever held.
+template <class M>
+class StepInbox {
+ public:
+  StepInbox() { held_.reserve(kLockstepWindow + 1); }
+  /// Holds m, of step `step` (one of the same step replaces it); `owner`
+  /// keeps m alive (bridge::KeepingCallback).
+  void put(uint64_t step, const M& m, const std::shared_ptr<const void>& owner) {
+    auto it = held_.end();
+    while (it != held_.begin() && std::prev(it)->step >= step) --it;  // in step order: usually the end
+    if (it != held_.end() && it->step == step) {
+      it->msg = &m;
+      it->owner = owner;
+    } else {
+      held_.insert(it, Held{step, &m, owner});
+    }
+  }
+  /// The message of `step`, or null.
+  const M* find(uint64_t step) const {
+    for (const Held& h : held_)
+      if (h.step == step) return h.msg;
+    return nullptr;
+  }
+  bool empty() const { return held_.empty(); }
+  /// The earliest step held and its message (not empty()).
+  uint64_t first_step() const { return held_.front().step; }
+  const M& first() const { return *held_.front().msg; }
+  /// Lets go of every message of a step up to and including `step`.
+  void drop_through(uint64_t step) {
+    auto it = held_.begin();
+    while (it != held_.end() && it->step <= step) ++it;
+    held_.erase(held_.begin(), it);
+  }
+
+ private:
+  struct Held {
+    uint64_t step;
+    const M* msg;
+    std::shared_ptr<const void> owner;
+  };
+  std::vector<Held> held_;
 };
 
 /// The order of States a learner that takes each one as it comes accepts:
@@ -163,9 +253,21 @@ class StepDeadline {
   /// A new step is waited for from `now`.
   void begin(std::chrono::steady_clock::time_point now) {
     started_ = now;
+    pending_start_ = false;
+    in_a_row_ = 0;
+  }
+  /// A new step is waited for from the next check (the plant's next tick, at
+  /// most a tick period later: the container ticks every millisecond while it
+  /// runs, so this reads no clock on the control step).
+  void begin() {
+    pending_start_ = true;
     in_a_row_ = 0;
   }
   Verdict check(std::chrono::steady_clock::time_point now) {
+    if (pending_start_) {
+      started_ = now;
+      pending_start_ = false;
+    }
     if (now <= started_ + std::chrono::duration<double>(seconds_)) return Verdict::wait;
     ++misses_;
     started_ = now;
@@ -189,6 +291,7 @@ class StepDeadline {
   double seconds_;
   int limit_;
   std::chrono::steady_clock::time_point started_{};
+  bool pending_start_ = false;
   int misses_ = 0, in_a_row_ = 0;
 };
 
@@ -239,6 +342,22 @@ inline Observation observation_of(const msg::State& s) {
     o.r_prev = s.r_prev;
   }
   return o;
+}
+/// The same into `o`'s storage (no allocation once it has the sizes);
+/// without a transition x_prev and u_prev are emptied, as observation_of leaves them.
+inline void observe(const msg::State& s, Observation& o) {
+  o.x = as_vector(s.x);
+  o.has_transition = !s.trial_start;
+  o.wants_action = !s.trial_end;
+  if (o.has_transition) {
+    o.x_prev = as_vector(s.x_prev);
+    o.u_prev = as_vector(s.u_prev);
+    o.r_prev = s.r_prev;
+  } else {
+    o.x_prev.resize(0);
+    o.u_prev.resize(0);
+    o.r_prev = 0.0;
+  }
 }
 
 }  // namespace mosaic

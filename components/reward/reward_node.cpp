@@ -62,27 +62,30 @@ class RewardNode final : public Component {
       ckpt_.write(std::move(c), ended);
     }
     if (!bank_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
-    const Observation o = observation_of(s);
+    Observation& o = obs_;
+    observe(s, o);
     const RewardStageOutput out = reward_stage(*bank_, o);  // Eqs 1-5, 21 (or the prior at x(k))
-    msg::RewardEstimate e;
-    msg::Responsibility r;
+    // The messages are filled in pooled samples (Replayable::next): no allocation per step.
+    msg::RewardEstimate& e = estimate_pub_.next();
+    msg::Responsibility& r = resp_pub_.next();
     stamp(e, s);
     stamp(r, s);
     r.layer = "reward";
     r.module_ids = ids_;
-    r.responsibility = to_std(*out.lambda);
+    assign(r.responsibility, *out.lambda);
     if (o.has_transition) {
       e.r_hat = out.r_hat;
-      const Eigen::VectorXd rj = bank_->module_rewards();
-      e.module_rewards = to_std(rj);
-      r.prior = to_std(bank_->signal().last_prior());
-      r.log_likelihood = to_std(bank_->signal().log_likelihood());
-      r.error = to_std((s.r_prev - rj.array()).matrix());
+      rj_ = bank_->module_rewards();
+      assign(e.module_rewards, rj_);
+      assign(r.prior, bank_->signal().last_prior());
+      assign(r.log_likelihood, bank_->signal().log_likelihood());
+      r.error.resize(static_cast<size_t>(rj_.size()));
+      Eigen::Map<Eigen::VectorXd>(r.error.data(), rj_.size()) = (s.r_prev - rj_.array()).matrix();
     } else {
       r.prior = r.responsibility;
     }
-    estimate_pub_.publish(std::move(e));
-    resp_pub_.publish(std::move(r));
+    estimate_pub_.publish_next();
+    resp_pub_.publish_next();
     done_ = s.run_end;
   }
   void use_seed(int seed) {
@@ -106,6 +109,8 @@ class RewardNode final : public Component {
   StateSequence sequence_;
   DropCounter drops_{"reward"};
   std::vector<std::string> ids_;
+  Observation obs_;
+  Eigen::VectorXd rj_;  // r_hat_j of the step's transition (Eq 3)
   Replayable<msg::RewardEstimate> estimate_pub_;
   Replayable<msg::Responsibility> resp_pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> sub_;

@@ -13,7 +13,6 @@
 // runs them.
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
@@ -35,22 +34,23 @@ class RlNode final : public Component {
     pub_ = Replayable<msg::RlCandidates>(node.create_publisher<msg::RlCandidates>(topics::rl_candidates, lockstep_qos()));
     auto q = lockstep_qos();
     // Every message is input from another process: checked (misfit), then held
-    // until its step is taken, within kLockstepWindow steps of it.
-    s1_ = node.create_subscription<msg::State>(topics::state, q, [this](const msg::State& m) {
+    // until its step is taken, within kLockstepWindow steps of it (shared, not copied).
+    using Owner = std::shared_ptr<const void>;
+    s1_ = node.create_shared_subscription<msg::State>(topics::state, q, [this](const msg::State& m, const Owner& owner) {
       // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
       if (m.step < next_state_ && m.run_id == run_id_) return pub_.replay();
       if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) {
-        states_[m.step] = m;
+        states_.put(m.step, m, owner);
         next_state_ = std::max(next_state_, m.step + 1);
       }
       pump();
     });
-    s2_ = node.create_subscription<msg::RewardEstimate>(topics::reward_estimate, q, [this](const msg::RewardEstimate& m) {
+    s2_ = node.create_shared_subscription<msg::RewardEstimate>(topics::reward_estimate, q, [this](const msg::RewardEstimate& m, const Owner& owner) {
       std::string why = m.run_id != run_id_ ? "another run's" : std::isfinite(m.r_hat) ? "" : "r_hat is not finite";
-      if (accept("reward/estimate", m.step, why)) rewards_[m.step] = m;
+      if (accept("reward/estimate", m.step, why)) rewards_.put(m.step, m, owner);
       pump();
     });
-    s3_ = node.create_subscription<msg::ForwardPrediction>(topics::forward_prediction, q, [this](const msg::ForwardPrediction& m) {
+    s3_ = node.create_shared_subscription<msg::ForwardPrediction>(topics::forward_prediction, q, [this](const msg::ForwardPrediction& m, const Owner& owner) {
       std::string why = m.run_id != run_id_ ? "another run's" : "";
       if (why.empty()) why = size_or_why(m.xdot_hat, static_cast<size_t>(n_), "xdot_hat", true);
       if (why.empty()) why = size_or_why(m.input_jacobian, static_cast<size_t>(n_ * m_), "input_jacobian", true);
@@ -59,12 +59,12 @@ class RlNode final : public Component {
               std::to_string(n_) + " x " + std::to_string(m_);
       if (why.empty()) why = finite_or_why(m.xdot_hat, "xdot_hat");
       if (why.empty()) why = finite_or_why(m.input_jacobian, "input_jacobian");
-      if (accept("forward/prediction", m.step, why)) preds_[m.step] = m;
+      if (accept("forward/prediction", m.step, why)) preds_.put(m.step, m, owner);
       pump();
     });
-    s4_ = node.create_subscription<msg::Responsibility>(topics::rl_responsibility, q, [this](const msg::Responsibility& m) {
+    s4_ = node.create_shared_subscription<msg::Responsibility>(topics::rl_responsibility, q, [this](const msg::Responsibility& m, const Owner& owner) {
       const std::string why = responsibility_misfit(m, run_id_, static_cast<size_t>(K_));
-      if (accept("rl/responsibility", m.step, why)) resps_[m.step] = m;
+      if (accept("rl/responsibility", m.step, why)) resps_.put(m.step, m, owner);
       pump();
     });
     require_readers(pub_.publisher(), 1);
@@ -96,25 +96,25 @@ class RlNode final : public Component {
   void pump() {
     for (;;) {
       if (learning_pending_) {
-        auto it = resps_.find(pending_.step);
-        if (it == resps_.end()) return;
-        const Eigen::VectorXd lambda_c = as_vector(it->second.responsibility);
-        learn_stage(*rl_, pending_obs_, lambda_c);  // Eqs 25-27
-        if (pending_.trial_end && pending_.terminal) rl_->terminal(as_vector(pending_.x), terminal_, lambda_c);
-        resps_.erase(resps_.begin(), std::next(it));
+        const msg::Responsibility* resp = resps_.find(pending_.step);
+        if (!resp) return;
+        lambda_c_ = as_vector(resp->responsibility);
+        learn_stage(*rl_, pending_obs_, lambda_c_);  // Eqs 25-27
+        if (pending_.trial_end && pending_.terminal) rl_->terminal(as_vector(pending_x_), terminal_, lambda_c_);
+        resps_.drop_through(pending_.step);
         learning_pending_ = false;
         if (pending_.run_end) done_ = true;
       }
       if (states_.empty()) return;
-      const uint64_t k = states_.begin()->first;
-      auto r = rewards_.find(k);
-      auto p = preds_.find(k);
-      if (r == rewards_.end() || p == preds_.end()) return;
-      step(states_.begin()->second, r->second, p->second);
+      const uint64_t k = states_.first_step();
+      const msg::RewardEstimate* r = rewards_.find(k);
+      const msg::ForwardPrediction* p = preds_.find(k);
+      if (!r || !p) return;
+      step(states_.first(), *r, *p);
       next_step_ = k + 1;
-      states_.erase(states_.begin());
-      rewards_.erase(rewards_.begin(), std::next(r));
-      preds_.erase(preds_.begin(), std::next(p));
+      states_.drop_through(k);
+      rewards_.drop_through(k);
+      preds_.drop_through(k);
     }
   }
 
@@ -131,7 +131,8 @@ class RlNode final : public Component {
       seed_ = static_cast<int>(s.seed);
       rl_ = task_->value_modules(seed_);
     }
-    const Observation o = observation_of(s);
+    Observation& o = pending_obs_;  // learnt from once lambda_c(k) is here
+    observe(s, o);
     xdot_hat_ = as_vector(p.xdot_hat);
     // J arrives row-major n x m.
     const Eigen::Index n = static_cast<Eigen::Index>(p.state_dim), m = static_cast<Eigen::Index>(p.action_dim);
@@ -139,14 +140,17 @@ class RlNode final : public Component {
     for (Eigen::Index i = 0; i < J_.rows(); ++i)
       for (Eigen::Index j = 0; j < J_.cols(); ++j) J_(i, j) = p.input_jacobian.at(static_cast<size_t>(i * m + j));
     const RlStageOutput out = rl_stage(*rl_, o, r.r_hat, xdot_hat_, J_);  // Eqs 20, 28
-    msg::RlCandidates c;
+    msg::RlCandidates& c = pub_.next();  // a pooled sample: no allocation per step
     stamp(c, s);
     c.action_dim = static_cast<uint32_t>(task_->action_dim());
-    if (out.td_errors) c.td_error = to_std(*out.td_errors);
+    if (out.td_errors) assign(c.td_error, *out.td_errors);
     if (out.actions) c.actions.assign(out.actions->data(), out.actions->data() + out.actions->size());  // module-major
-    pub_.publish(std::move(c));
-    pending_ = s;
-    pending_obs_ = o;
+    pub_.publish_next();
+    pending_.step = s.step;
+    pending_.trial_end = s.trial_end;
+    pending_.terminal = s.terminal;
+    pending_.run_end = s.run_end;
+    pending_x_ = s.x;
     learning_pending_ = true;
   }
 
@@ -160,14 +164,18 @@ class RlNode final : public Component {
   uint64_t next_step_ = 0, next_state_ = 0;  // the step to take; one past the newest State held or taken
   std::string run_id_;
   DropCounter drops_{"rl"};
-  msg::State pending_;
+  struct Pending {  // the step taken and not learnt from yet
+    uint64_t step = 0;
+    bool trial_end = false, terminal = false, run_end = false;
+  } pending_;
+  std::vector<double> pending_x_;  // its x(k) (a terminal state is learnt at it)
   Observation pending_obs_;
-  Eigen::VectorXd xdot_hat_;
+  Eigen::VectorXd xdot_hat_, lambda_c_;
   Eigen::MatrixXd J_;
-  std::map<uint64_t, msg::State> states_;
-  std::map<uint64_t, msg::RewardEstimate> rewards_;
-  std::map<uint64_t, msg::ForwardPrediction> preds_;
-  std::map<uint64_t, msg::Responsibility> resps_;
+  StepInbox<msg::State> states_;
+  StepInbox<msg::RewardEstimate> rewards_;
+  StepInbox<msg::ForwardPrediction> preds_;
+  StepInbox<msg::Responsibility> resps_;
   Replayable<msg::RlCandidates> pub_;
   std::shared_ptr<bridge::Subscription<msg::State>> s1_;
   std::shared_ptr<bridge::Subscription<msg::RewardEstimate>> s2_;

@@ -45,22 +45,26 @@ class PendulumPlant final : public Component {
     plant_.emplace(run_.config.plant);
     steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
+    state_out_ = Replayable<msg::State>(state_pub_);
     summary_pub_ = node.create_publisher<msg::TrialSummary>(topics::trial_summary, trial_summary_qos());
-    action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(),
-                                                        [this](const msg::Action& a) {
-                                                          // input: this run's, one finite torque, a step being waited for
-                                                          const std::string why = action_misfit(a, run_.run_id, 1);
-                                                          if (why.empty() && !done_)
-                                                            if (const std::string c = answers_.check(a, actions_); !c.empty()) return fail(c);
-                                                          if (accept("action", a.step, why)) actions_[a.step] = a;
-                                                          advance();
-                                                        });
-    resp_sub_ = node.create_subscription<msg::Responsibility>(
-        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r) {
+    // The inputs are held by sharing the published samples (StepInbox), not copied.
+    using Owner = std::shared_ptr<const void>;
+    action_sub_ = node.create_shared_subscription<msg::Action>(topics::action, lockstep_qos(),
+                                                               [this](const msg::Action& a, const Owner& owner) {
+                                                                 // input: this run's, one finite torque, a step being waited for
+                                                                 const std::string why = action_misfit(a, run_.run_id, 1);
+                                                                 if (why.empty() && !done_)
+                                                                   if (const std::string c = answers_.check(a, actions_.find(a.step)); !c.empty())
+                                                                     return fail(c);
+                                                                 if (accept("action", a.step, why)) actions_.put(a.step, a, owner);
+                                                                 advance();
+                                                               });
+    resp_sub_ = node.create_shared_subscription<msg::Responsibility>(
+        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r, const Owner& owner) {
           std::string why = responsibility_misfit(r, run_.run_id, rl_modules_);
           if (why.empty()) why = size_or_why(r.error, rl_modules_, "error", true);
           if (why.empty()) why = finite_or_why(r.error, "error");
-          if (accept("rl/responsibility", r.step, why)) rl_[r.step] = r;
+          if (accept("rl/responsibility", r.step, why)) rl_.put(r.step, r, owner);
           advance();
         });
     require_readers(state_pub_, state_readers_);
@@ -103,11 +107,12 @@ class PendulumPlant final : public Component {
   void tick(std::chrono::steady_clock::time_point now) override {
     if (done_ || !waiting_) return;
     const auto missing = [&] {
-      std::string m = waiting_action_ && !actions_.count(step_) ? "action" : "";
-      if (!rl_.count(step_)) m += m.empty() ? "rl/responsibility" : " and rl/responsibility";
+      std::string m = waiting_action_ && !actions_.find(step_) ? "action" : "";
+      if (!rl_.find(step_)) m += m.empty() ? "rl/responsibility" : " and rl/responsibility";
       return m;
     };
-    if (const std::string failed = deadline_.on_tick(now, step_, missing, "plant", *state_pub_, *last_state_); !failed.empty()) fail(failed);
+    if (const std::string failed = deadline_.on_tick(now, step_, missing, "plant", *state_pub_, *state_out_.last()); !failed.empty())
+      fail(failed);
   }
   bool done() const override { return done_; }
   int exit_code() const override { return error_.empty() ? 0 : 1; }
@@ -141,13 +146,14 @@ class PendulumPlant final : public Component {
     lambda_sum_.clear();
     td2_sum_.clear();
     actions_count_ = transitions_ = 0;
-    msg::State s = base_state();
+    msg::State& s = base_state();
     s.trial_start = true;
     s.x = {x_[0], x_[1]};
-    publish(std::move(s), true);
+    publish(true);
   }
-  msg::State base_state() const {
-    msg::State s;
+  /// The next State, in a pooled sample (Replayable::next: no allocation per step).
+  msg::State& base_state() {
+    msg::State& s = state_out_.next();
     s.run_id = run_.run_id;
     s.step = next_step_;
     s.sim_time = static_cast<double>(next_step_) * run_.config.plant.dt;
@@ -158,13 +164,14 @@ class PendulumPlant final : public Component {
     s.sub_environment = sim::name(env_);
     return s;
   }
-  void publish(msg::State&& s, bool wants_action) {
-    step_ = s.step;
+  /// Publishes the State base_state() returned.
+  void publish(bool wants_action) {
+    step_ = state_out_.last()->step;
     ++next_step_;
     waiting_ = true;
     waiting_action_ = wants_action;
-    deadline_.begin(std::chrono::steady_clock::now());
-    last_state_ = state_pub_->publish_kept(std::move(s));  // published again if step k's inputs miss the deadline
+    deadline_.begin();  // from the next tick: no clock read per step
+    state_out_.publish_next();  // kept: published again if step k's inputs miss the deadline
   }
   void accumulate(const msg::Responsibility& r, bool action_step, bool transition) {
     if (lambda_sum_.empty()) {
@@ -183,16 +190,16 @@ class PendulumPlant final : public Component {
   /// Acts when the inputs of the current step are there (or the deadline passed).
   void advance() {
     while (!done_) {
-      auto rit = rl_.find(step_);
+      const msg::Responsibility* rit = rl_.find(step_);
       if (waiting_action_) {
-        auto ait = actions_.find(step_);
-        if (ait == actions_.end() || rit == rl_.end()) return;
-        answers_.used(ait->second);
-        const double T = plant_->clip(ait->second.u.at(0));
-        accumulate(rit->second, true, trial_steps_ > 0);
+        const msg::Action* ait = actions_.find(step_);
+        if (!ait || !rit) return;
+        answers_.used(*ait);
+        const double T = plant_->clip(ait->u.at(0));
+        accumulate(*rit, true, trial_steps_ > 0);
         waiting_ = false;
-        actions_.erase(actions_.begin(), actions_.upper_bound(step_));
-        rl_.erase(rl_.begin(), rl_.upper_bound(step_));
+        actions_.drop_through(step_);
+        rl_.drop_through(step_);
         const double r = sim::pendulum_reward(run_.config.task, env_, x_, T);
         cumulative_ += r * run_.config.plant.dt;
         const Eigen::Vector2d next = plant_->step(x_, T, sim::windy(env_), rng_);
@@ -206,27 +213,27 @@ class PendulumPlant final : public Component {
         ++trial_steps_;
         over_rotated_ = std::abs(next[1]) > run_.config.task.over_rotation_speed;
         const bool end = over_rotated_ || trial_steps_ == steps_per_trial_;
-        msg::State s = base_state();
+        msg::State& s = base_state();
         s.x = {next[0], next[1]};
         s.x_prev = {x_[0], x_[1]};
         s.u_prev = {T};
         s.r_prev = r;
         euler_derivative(space_, next, x_, run_.config.plant.dt, xdot_);
-        s.xdot_prev = to_std(xdot_);
+        assign(s.xdot_prev, xdot_);
         s.trial_end = end;
         s.terminal = over_rotated_;
         if (over_rotated_) s.terminal_reason = "over_rotation";
         s.run_end = end && is_last_trial();
         x_ = next;
-        publish(std::move(s), !end);
+        publish(!end);
         if (!end) return;
         continue;  // wait for the RL responsibility of the final transition
       }
       // The trial's last state: no action, but its TD error counts.
-      if (rit == rl_.end()) return;
+      if (!rit) return;
       waiting_ = false;
-      accumulate(rit->second, false, true);
-      rl_.erase(rl_.begin(), rl_.upper_bound(step_));
+      accumulate(*rit, false, true);
+      rl_.drop_through(step_);
       finish_trial();
       if (done_) return;
     }
@@ -287,8 +294,9 @@ class PendulumPlant final : public Component {
   std::shared_ptr<bridge::Publisher<msg::TrialSummary>> summary_pub_;
   std::shared_ptr<bridge::Subscription<msg::Action>> action_sub_;
   std::shared_ptr<bridge::Subscription<msg::Responsibility>> resp_sub_;
-  std::map<uint64_t, msg::Action> actions_;
-  std::map<uint64_t, msg::Responsibility> rl_;
+  Replayable<msg::State> state_out_;
+  StepInbox<msg::Action> actions_;
+  StepInbox<msg::Responsibility> rl_;
   std::mt19937_64 rng_;
   Eigen::Vector2d x_;
   Eigen::VectorXd xdot_;
@@ -301,7 +309,6 @@ class PendulumPlant final : public Component {
   AnswerCheck answers_;
   bool waiting_ = false, waiting_action_ = false, over_rotated_ = false, done_ = false;
   StepDeadline deadline_;
-  std::shared_ptr<const msg::State> last_state_;
   double cumulative_ = 0.0;
   int state_readers_ = 4;
   std::vector<double> lambda_sum_, td2_sum_;

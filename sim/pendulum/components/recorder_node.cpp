@@ -10,7 +10,9 @@
 // that does not fit the run (another run's, a seed, block or trial outside
 // it or already recorded, wrong sizes, values not finite) is dropped and
 // counted, so no input can make it write a wrong file or hold more than the
-// run's trials. Every 10 s it prints the progress (trials, rate, time left).
+// run's trials. On a terminal it shows the library runner's progress line
+// (blocks done, blocks/s, time left; every 0.5 s, erased at the end);
+// otherwise it prints the progress every 10 s (trials, rate, time left).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,12 +21,14 @@
 #include <optional>
 #include <set>
 #include <tuple>
+#include <unistd.h>
 
 #include "pendulum_checkpoint.hpp"
 #include "pendulum_results.hpp"
 #include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
+#include "pendulum_agents.hpp"
 #include "pendulum_run.hpp"
 #include "mosaic/msg/all.hpp"
 
@@ -39,6 +43,7 @@ class RecorderNode final : public Component {
     misses_.assign(run_.params.pipelines, 0);
     out_ = run_.params.out_dir.empty() ? "results/pendulum" : run_.params.out_dir;
     expected_ = static_cast<long long>(run_.config.seeds) * run_.schedule.blocks() * run_.schedule.trials_per_block;
+    blocks_total_ = run_.config.seeds * run_.schedule.blocks();
     modules_ = reported_rl_modules(run_);
     for (int j = 0; j < run_.params.pipelines; ++j) {
       subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, run_.params.pipelines),
@@ -57,7 +62,18 @@ class RecorderNode final : public Component {
   bool aggregates_pipelines() const override { return true; }
   void start() override { t0_ = last_progress_ = std::chrono::steady_clock::now(); }
   void tick(std::chrono::steady_clock::time_point now) override {
-    if (done_ || now - last_progress_ < std::chrono::seconds(10)) return;
+    if (done_) return;
+    if (tty_) {
+      // The line mosaic_pendulum prints (sim/pendulum/mosaic_pendulum_main.cpp).
+      if (now - last_progress_ < std::chrono::milliseconds(500)) return;
+      last_progress_ = now;
+      const double elapsed = std::chrono::duration<double>(now - t0_).count(), rate = blocks_done_ / std::max(elapsed, 1e-9);
+      std::fprintf(stderr, "\r[%s tau=%g] blocks %d/%d  %.1f blocks/s  %.0f s left   ", name(run_.config.agent.algorithm),
+                   run_.config.agent.rl.tau, blocks_done_, blocks_total_, rate, rate > 0 ? (blocks_total_ - blocks_done_) / rate : 0.0);
+      line_shown_ = true;
+      return;
+    }
+    if (now - last_progress_ < std::chrono::seconds(10)) return;
     last_progress_ = now;
     const double elapsed = std::chrono::duration<double>(now - t0_).count(), rate = received_ / std::max(elapsed, 1e-9);
     std::fprintf(stderr, "recorder: %lld/%lld trials (%.0f%%), %.0f trials/s, %.0f s left\n", received_, expected_,
@@ -89,6 +105,7 @@ class RecorderNode final : public Component {
     rec.mean_lambda_c = t.mean_lambda_c;
     rec.mean_td2 = t.mean_td2;
     seed.control_steps += rec.steps;
+    count_trial(rec.seed, rec.block);
     misses_[j] = t.deadline_misses;  // each pipeline's plant counts its own, over all its seeds
     if (log_.is_open()) {
       log_.append(format_row(trial_row(rec)));
@@ -121,7 +138,13 @@ class RecorderNode final : public Component {
     if (why.empty() && !recorded_.insert({t.seed, t.block, t.trial}).second) why = "this trial is recorded already";
     return why;
   }
+  /// One more trial of (seed, block) is in; a block is done when all its trials are.
+  void count_trial(int seed, int block) {
+    if (++block_trials_[{seed, block}] == run_.schedule.trials_per_block) ++blocks_done_;
+  }
   void finish() {
+    if (line_shown_) std::fprintf(stderr, "\r%*s\r", 70, "");  // as the library runner leaves it
+    line_shown_ = false;
     try {
       pretrain_all(run_);  // every seed at once (a no-op when this process's learners have them)
       std::vector<SeedResult> results;
@@ -186,6 +209,7 @@ class RecorderNode final : public Component {
           auto& seed = seeds_[rec.seed];
           seed.seed = rec.seed;
           seed.control_steps += rec.steps;
+          count_trial(rec.seed, rec.block);
           seed.trials.push_back(std::move(rec));
           ++received_;
         }
@@ -205,6 +229,10 @@ class RecorderNode final : public Component {
   bool done_ = false;
   std::map<int, SeedResult> seeds_;
   std::chrono::steady_clock::time_point t0_, last_progress_;
+  const bool tty_ = ::isatty(2) != 0;
+  bool line_shown_ = false;
+  int blocks_done_ = 0, blocks_total_ = 0;
+  std::map<std::pair<int, int>, int> block_trials_;  // (seed, block) -> trials in: bounded by the run's blocks
   size_t modules_ = 0;
   std::set<std::tuple<uint32_t, uint32_t, uint32_t>> recorded_;  // (seed, block, trial)
   DropCounter drops_{"recorder"};

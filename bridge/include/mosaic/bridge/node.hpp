@@ -38,11 +38,12 @@ std::shared_ptr<Backend> load_backend(const std::string& vendor, const Transport
 /// ROS 2 topic name mangling: "rt/<namespace>/<name>" (namespace may be empty).
 std::string ros_topic(const std::string& ns, const std::string& name);
 
-/// A subscription's callback as the executor sees it: called with the message.
+/// A subscription's callback as the executor sees it: called with the message
+/// (shared and immutable: the publisher's own sample in this process).
 class Delivery {
  public:
   virtual ~Delivery() = default;
-  virtual void deliver(const void* msg) const = 0;
+  virtual void deliver(const std::shared_ptr<const void>& msg) const = 0;
 };
 
 /// Runs subscription callbacks (posted from vendor threads) on executor
@@ -56,13 +57,21 @@ class Delivery {
 ///                 messages to each other (one pipeline) share a lane and
 ///                 never wait for a thread to wake up; independent pipelines
 ///                 on different lanes run in parallel.
+/// A message published in this process by a callback running on a strand's
+/// own lane is delivered in place (Strand::deliver): the subscriber's callback
+/// runs at once, inside the publish, when its strand is idle; else it is
+/// queued. So a lock-step step in one process passes references from
+/// component to component and takes one queue hop (where the chain comes back
+/// to a strand that is still busy), and the guarantees stay: one callback of
+/// a strand at a time, in arrival order, on an executor thread.
 class Executor {
   struct Work {
     std::shared_ptr<const Delivery> to;  // with msg; else fn
     std::shared_ptr<const void> msg;
     std::function<void()> fn;
+    bool empty() const { return !to && !fn; }
     void operator()() const {
-      if (to) to->deliver(msg.get());
+      if (to) to->deliver(msg);
       else fn();
     }
   };
@@ -76,6 +85,11 @@ class Executor {
     void post(std::shared_ptr<const Delivery> to, std::shared_ptr<const void> msg) {
       push(Work{std::move(to), std::move(msg), {}});
     }
+    /// The same, but at once on the calling thread when that thread is the one
+    /// running this strand's lane and the strand is idle (nothing queued, no
+    /// callback of it running, e.g. further up this thread's stack): no queue,
+    /// no copy of `msg`. Else posted.
+    void deliver(const std::shared_ptr<const Delivery>& to, const std::shared_ptr<const void>& msg);
     /// What the first callback or posted work that threw said ("" while none
     /// has). From then on the strand drops its work: the node's state may be
     /// half-updated, so its owner (the container) ends the run naming it.
@@ -88,14 +102,23 @@ class Executor {
    private:
     friend class Executor;
     void push(Work w);
-    /// Runs up to `max` items; true when items remain (the strand stays scheduled).
+    /// Runs up to `max` items; true when it still owns the strand (items may
+    /// remain: the caller schedules it again).
     bool run(int max, int& ran);
+    /// Gives up ownership; true when work arrived meanwhile and it owns the strand again.
+    bool release();
+    void invoke(const Work& w);
     void fail(const std::string& what);
     Executor* ex_;
     int lane_;
-    mutable std::mutex mutex_;
+    mutable std::mutex mutex_;  // queue_ and failure_
     std::deque<Work> queue_;
-    bool scheduled_ = false;
+    // Ownership: true while the strand is on its lane's ready list, running,
+    // or delivering in place; whoever sets it runs the strand. queued_ counts
+    // queue_ (pushers add before they try to own, owners check it after they
+    // let go, both sequentially consistent: no item is left unscheduled).
+    std::atomic<bool> owned_{false};
+    std::atomic<size_t> queued_{0};
     std::atomic<bool> failed_{false};
     std::string failure_;
   };
@@ -125,12 +148,19 @@ class Executor {
     std::mutex mutex;
     std::condition_variable cv;
     std::deque<std::shared_ptr<Strand>> ready;
+    // The thread running the lane's strands (its worker, or spin_some's caller
+    // while it spins): the thread that may deliver to them in place.
+    std::atomic<std::thread::id> runner{};
   };
+  /// True on the thread running `lane` now.
+  bool runs_here(int lane) const { return lanes_[lane]->runner.load(std::memory_order_relaxed) == std::this_thread::get_id(); }
   void schedule(std::shared_ptr<Strand> s);
   void worker(int lane);
   int threads_;
   std::vector<std::unique_ptr<Lane>> lanes_;
   std::atomic<bool> stopped_{false};
+  std::mutex stop_mutex_;  // spin_some's wait with worker threads
+  std::condition_variable stop_cv_;
   std::atomic<int> next_lane_{0};
   std::vector<std::thread> workers_;
   std::shared_ptr<Strand> default_;
@@ -140,10 +170,25 @@ template <class T>
 class TypedDelivery final : public Delivery {
  public:
   explicit TypedDelivery(std::function<void(const T&)> f) : f_(std::move(f)) {}
-  void deliver(const void* msg) const override { f_(*static_cast<const T*>(msg)); }
+  void deliver(const std::shared_ptr<const void>& msg) const override { f_(*static_cast<const T*>(msg.get())); }
 
  private:
   std::function<void(const T&)> f_;
+};
+
+/// A callback that may keep the sample: it gets the sample and its owner
+/// (copy `owner` to keep the sample alive; no copy of the sample is needed).
+template <class T>
+using KeepingCallback = std::function<void(const T& msg, const std::shared_ptr<const void>& owner)>;
+
+template <class T>
+class SharedDelivery final : public Delivery {
+ public:
+  explicit SharedDelivery(KeepingCallback<T> f) : f_(std::move(f)) {}
+  void deliver(const std::shared_ptr<const void>& msg) const override { f_(*static_cast<const T*>(msg.get()), msg); }
+
+ private:
+  KeepingCallback<T> f_;
 };
 
 /// In-process delivery, as rclcpp's intra-process manager does: a sample
@@ -151,13 +196,17 @@ class TypedDelivery final : public Delivery {
 /// same topic as a shared, immutable object, without serialisation; DDS
 /// carries it only when a reader in another participant is matched. Each
 /// (topic, type) is one Slot, looked up once when a publisher or subscription
-/// is made; publishing then touches only its slot.
+/// is made; publishing then touches only its slot. A sample reaches each
+/// subscription through its node's strand (Executor::Strand::deliver: in
+/// place when the publisher runs on the subscriber's lane, else queued).
+/// Subscriptions and their nodes are destroyed only when nothing publishes on
+/// their topics any more (the container shuts its executor down first): their
+/// callbacks hold the components.
 class IntraProcess {
  public:
-  using Deliver = std::function<void(const std::shared_ptr<const void>&)>;
   class Slot {
    public:
-    int add(Deliver d);
+    int add(const std::shared_ptr<Executor::Strand>& strand, std::shared_ptr<const Delivery> to);
     void remove(int id);
     void publish(const std::shared_ptr<const void>& msg) const;
     int subscriptions() const { return subscriptions_.load(std::memory_order_acquire); }
@@ -165,8 +214,19 @@ class IntraProcess {
     void add_publisher(int delta) { publishers_.fetch_add(delta, std::memory_order_acq_rel); }
 
    private:
+    struct Entry {
+      int id;
+      std::weak_ptr<Executor::Strand> alive;  // expires with the subscriber's node
+      Executor::Strand* strand;
+      std::shared_ptr<const Delivery> to;
+    };
+    // Publishing reads the current list without a lock; add and remove (under
+    // mutex_) install a new list and keep the old ones, which a publish on
+    // another thread may still be reading. So the lists grow with the
+    // subscriptions made on the topic, never with the samples published.
     mutable std::mutex mutex_;
-    std::vector<std::pair<int, Deliver>> deliver_;
+    std::atomic<const std::vector<Entry>*> entries_{nullptr};
+    std::vector<std::unique_ptr<const std::vector<Entry>>> lists_;
     int next_id_ = 1;
     std::atomic<int> subscriptions_{0}, publishers_{0};
   };
@@ -207,10 +267,18 @@ class Publisher {
   /// The same, returning the sample as published (shared, immutable) for a
   /// caller that keeps it (lock-step replays): no copy beyond publish(T&&)'s.
   std::shared_ptr<const T> publish_kept(T&& msg) {
-    write_to_dds(msg);
     auto kept = std::make_shared<const T>(std::move(msg));
-    if (slot_ && slot_->subscriptions() > 0) slot_->publish(kept);
+    publish_shared(kept);
     return kept;
+  }
+  /// Publishes the caller's shared sample itself: this process's subscribers
+  /// get a reference to it (no copy, no allocation). The caller must not change
+  /// it while anyone else holds it (see lockstep.hpp Replayable::next).
+  void publish_shared(const std::shared_ptr<const T>& msg) { publish_shared(*msg, msg); }
+  /// The same with the sample's owner type-erased (owner.get() == &msg).
+  void publish_shared(const T& msg, const std::shared_ptr<const void>& owner) {
+    write_to_dds(msg);
+    if (slot_ && slot_->subscriptions() > 0) slot_->publish(owner);
   }
   /// Readers in other participants, plus this process's subscriptions when
   /// delivering in-process.
@@ -305,11 +373,23 @@ class Node {
   template <class T>
   std::shared_ptr<Subscription<T>> create_subscription(const std::string& topic, const Qos& asked,
                                                        std::function<void(const T&)> callback) {
+    return subscribe<T>(topic, asked, std::make_shared<TypedDelivery<T>>(std::move(callback)));
+  }
+  /// The same for a callback that keeps samples: it gets each sample with its
+  /// owner (in this process the publisher's own sample), so keeping one copies nothing.
+  template <class T>
+  std::shared_ptr<Subscription<T>> create_shared_subscription(const std::string& topic, const Qos& asked, KeepingCallback<T> callback) {
+    return subscribe<T>(topic, asked, std::make_shared<SharedDelivery<T>>(std::move(callback)));
+  }
+
+ private:
+  QosIncompatibleHandler qos_handler();
+  template <class T>
+  std::shared_ptr<Subscription<T>> subscribe(const std::string& topic, const Qos& asked, std::shared_ptr<const Delivery> to) {
     const std::string wire = ros_topic(ns_, topic);
     const Qos qos = subscription_qos(topic, asked);
     auto sub = std::make_shared<Subscription<T>>(wire);
     std::weak_ptr<Executor::Strand> strand = strand_;
-    std::shared_ptr<const Delivery> to = std::make_shared<TypedDelivery<T>>(std::move(callback));
     auto handler = [strand, to](FromVendor convert, const void* sample) {
       auto msg = std::make_shared<T>();
       convert(sample, msg.get());
@@ -318,16 +398,11 @@ class Node {
     sub->attach(backend_->create_reader(wire, T::kName, qos, handler, qos_handler(), intra_));
     if (intra_) {
       auto slot = IntraProcess::instance().slot(wire, typeid(T));
-      const int id = slot->add([strand, to](const std::shared_ptr<const void>& m) {
-        if (auto st = strand.lock()) st->post(to, m);
-      });
+      const int id = slot->add(strand_, to);
       sub->attach_intra_process(std::move(slot), id);
     }
     return sub;
   }
-
- private:
-  QosIncompatibleHandler qos_handler();
 
   std::shared_ptr<Backend> backend_;
   std::string ns_, name_;
