@@ -135,7 +135,8 @@ void Executor::Strand::invoke(const Work& w) {
 
 void Executor::Strand::deliver(const std::shared_ptr<const Delivery>& to, const std::shared_ptr<const void>& msg) {
   // Idle (not owned) means nothing is queued that this message would overtake.
-  if (ex_->runs_here(lane_) && !owned_.load(std::memory_order_relaxed) && !owned_.exchange(true, std::memory_order_acquire)) {
+  if (in_place_.load(std::memory_order_relaxed) && ex_->runs_here(lane_) && !owned_.load(std::memory_order_relaxed) &&
+      !owned_.exchange(true, std::memory_order_acquire)) {
     if (!failed_.load(std::memory_order_relaxed)) {
       try {
         to->deliver(msg);

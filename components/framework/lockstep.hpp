@@ -127,42 +127,52 @@ class Replayable {
   /// step being waited for is ever asked again). Kept by sharing the sample
   /// the in-process subscribers get, so the control step copies nothing more.
   void publish(M&& m) {
-    auto kept = std::make_shared<M>(std::move(m));
-    msg_ = kept.get();
-    last_ = std::move(kept);
-    pub_->publish_shared(*msg_, last_);
+    next() = std::move(m);
+    publish_next();
   }
-  /// The message to fill for publish_next(), a pooled sample: the last
-  /// message's own storage, emptied (clear_keeping_capacity), when no
-  /// subscriber holds it any more, else a new one. So a lock-step step in one
-  /// process allocates nothing for its messages. The last message is gone
-  /// once this is called: fill and publish it in the same callback.
+  /// The message to fill for publish_next(), from a small pool of samples:
+  /// one that no subscriber holds any more (the last message's own storage
+  /// first), emptied by clear_keeping_capacity, else a new one. In one process
+  /// a subscriber lets go of step k's sample by step k + 1 or k + 2 (the
+  /// step it takes, or the queue hop that delivered it), so two samples take
+  /// turns and a lock-step step allocates nothing for its messages. The last
+  /// message is gone once this is called: fill and publish it in the same callback.
   M& next() {
-    if (last_ && last_.use_count() == 1) {
+    int pick = -1;
+    for (int i = 0; i < kPool && pick < 0; ++i) {
+      const int j = (last_ + i) % kPool;  // the last one first
+      if (pool_[j] && pool_[j].use_count() == 1) pick = j;
+    }
+    if (pick >= 0) {
       // The other holders have let go (their releases are ordered before this fence).
       std::atomic_thread_fence(std::memory_order_acquire);
-      clear_keeping_capacity(*msg_);
+      clear_keeping_capacity(*msgs_[pick]);
     } else {
+      // All held: a new sample in the slot after the last (its old sample stays with its holders).
+      pick = last_ < 0 ? 0 : (last_ + 1) % kPool;
       auto fresh = std::make_shared<M>();
-      msg_ = fresh.get();
-      last_ = std::move(fresh);
+      msgs_[pick] = fresh.get();
+      pool_[pick] = std::move(fresh);
     }
-    return *msg_;
+    last_ = pick;
+    return *msgs_[pick];
   }
   /// Publishes what next() returned and keeps it as the last message.
-  void publish_next() { pub_->publish_shared(*msg_, last_); }
+  void publish_next() { pub_->publish_shared(*msgs_[last_], pool_[last_]); }
   /// Publishes the last message again (if there was one).
   void replay() {
-    if (last_) pub_->publish_shared(*msg_, last_);
+    if (last_ >= 0) pub_->publish_shared(*msgs_[last_], pool_[last_]);
   }
   /// The last message published (null before the first).
-  const M* last() const { return last_ ? msg_ : nullptr; }
+  const M* last() const { return last_ >= 0 ? msgs_[last_] : nullptr; }
   const std::shared_ptr<bridge::Publisher<M>>& publisher() const { return pub_; }
 
  private:
+  static constexpr int kPool = 4;
   std::shared_ptr<bridge::Publisher<M>> pub_;
-  std::shared_ptr<const void> last_;  // owns *msg_ (type-erased: what the in-process subscribers share)
-  M* msg_ = nullptr;
+  std::shared_ptr<const void> pool_[kPool];  // owns *msgs_[i] (type-erased: what the in-process subscribers share)
+  M* msgs_[kPool] = {};
+  int last_ = -1;
 };
 
 /// The messages of one topic that a component holds until it takes their

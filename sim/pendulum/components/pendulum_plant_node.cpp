@@ -46,6 +46,8 @@ class PendulumPlant final : public Component {
     steps_per_trial_ = static_cast<int>(std::lround(run_.config.task.trial_seconds / run_.config.plant.dt));
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
     state_out_ = Replayable<msg::State>(state_pub_);
+    // The step's chain starts here: its inputs come through the queue (two a step), the learners' in place.
+    node.set_in_place_delivery(false);
     summary_pub_ = node.create_publisher<msg::TrialSummary>(topics::trial_summary, trial_summary_qos());
     // The inputs are held by sharing the published samples (StepInbox), not copied.
     using Owner = std::shared_ptr<const void>;

@@ -90,6 +90,9 @@ class Executor {
     /// callback of it running, e.g. further up this thread's stack): no queue,
     /// no copy of `msg`. Else posted.
     void deliver(const std::shared_ptr<const Delivery>& to, const std::shared_ptr<const void>& msg);
+    /// false: every sample is queued (the strand's callbacks always start from
+    /// its lane, never inside another callback's publish).
+    void set_in_place(bool on) { in_place_.store(on, std::memory_order_relaxed); }
     /// What the first callback or posted work that threw said ("" while none
     /// has). From then on the strand drops its work: the node's state may be
     /// half-updated, so its owner (the container) ends the run naming it.
@@ -120,6 +123,7 @@ class Executor {
     std::atomic<bool> owned_{false};
     std::atomic<size_t> queued_{0};
     std::atomic<bool> failed_{false};
+    std::atomic<bool> in_place_{true};
     std::string failure_;
   };
 
@@ -348,6 +352,12 @@ class Node {
   void post(std::function<void()> work) { strand_->post(std::move(work)); }
   /// "" or what the first of this node's callbacks that threw said (Strand::failure).
   std::string failure() const { return strand_->failure(); }
+  /// Whether samples published in this process may run this node's callbacks
+  /// in place (the default; Executor::Strand::deliver). A lock-step plant
+  /// turns it off: its inputs then always come through its queue, so each
+  /// step takes its one queue hop there (two samples: Action and the RL
+  /// responsibility) rather than wherever the chain of a step closes.
+  void set_in_place_delivery(bool on) { strand_->set_in_place(on); }
 
   /// Per-topic QoS changes (ROS 2 qos_overrides, keyed by "/ns/topic"),
   /// applied to every publisher and subscription this node creates from now.
