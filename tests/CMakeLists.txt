@@ -50,7 +50,7 @@ if(MOSAIC_BUILD_TESTS)
     add_executable(mosaic_interop_tests interop/wire_compat_test.cpp interop/introspection_cdr.cpp)
     target_link_libraries(mosaic_interop_tests PRIVATE mosaic_bridge mosaic_msgs_introspection_cpp GTest::gtest Threads::Threads)
     add_dependencies(mosaic_interop_tests ${MOSAIC_BACKENDS})
-    gtest_discover_tests(mosaic_interop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS "dds\\;ros2" RESOURCE_LOCK dds_runs)
+    gtest_discover_tests(mosaic_interop_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS dds RESOURCE_LOCK dds_runs)  # one label: a list here splits into words (and so lost RESOURCE_LOCK)
   endif()
 
   # The Python packages, mosaic_analysis (components/analysis) and mosaic_dds
