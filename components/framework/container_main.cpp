@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -110,6 +111,14 @@ int main(int argc, char** argv) {
   int domain = -1, seeds = 0, first_seed = -1, threads = 0, pipelines = 0;  // pipelines 0: the launch file's (1)
   std::string hosted_arg;  // --pipeline j[-k]: the pipelines this container runs of a per_pipeline process
   double ready_timeout = 60.0;
+  // [s] how long a component's required peers (the matched readers and
+  // writers it waited for at the start) may stay missing during the run before
+  // this container ends: the process that hosted them has left or is cut off.
+  // Under mosaic_launch the launcher ends the run first; a container started
+  // by hand on another host would otherwise wait for the next State forever.
+  // The default is the plant's own bound (deadline_misses_to_fail 12 x
+  // action_deadline 5 s), well above both vendors' 10 s lease.
+  double peer_timeout = 60.0;
   bool quick = false;
   std::string resume;         // --resume DIR: the run's --out, continued from its checkpoints
   int checkpoint_every = -1;  // blocks (0: no checkpoints; -1: the launch file's, else 10: see README)
@@ -135,6 +144,7 @@ int main(int argc, char** argv) {
     else if (a == "--first-seed") first_seed = int_arg(a, next());
     else if (a == "--out") out = next();
     else if (a == "--ready-timeout") ready_timeout = double_arg(a, next());
+    else if (a == "--peer-timeout") peer_timeout = double_arg(a, next());
     else if (a == "--executor") executor = next();
     else if (a == "--threads") threads = int_arg(a, next());
     else if (a == "--pipelines") pipelines = int_arg(a, next());
@@ -153,8 +163,10 @@ int main(int argc, char** argv) {
       std::cout << "usage: mosaic_container (--launch FILE --process NAME | --component PLUGIN[=NAME]... [--params FILE] [--qos FILE])\n"
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
-                   "       [--ready-timeout S] [--executor single|multi] [--threads N] [--security DIR [--identity NAME]]\n"
+                   "       [--ready-timeout S] [--peer-timeout S] [--executor single|multi] [--threads N] [--security DIR [--identity NAME]]\n"
                    "       [--checkpoint-every N] [--resume DIR]\n"
+                   "  --peer-timeout S: end (status 1, naming the topics) when a component's peers stay\n"
+                   "  unmatched for S seconds during the run (default 60)\n"
                    "  --checkpoint-every N: each component writes its part of the run's state every N\n"
                    "  blocks into OUT/checkpoints (default 10 when --out is given; 0: none)\n"
                    "  --resume DIR: continue the run whose --out was DIR from the last block every\n"
@@ -448,6 +460,9 @@ int main(int argc, char** argv) {
   };
   int code = 0;
   auto last_tick = std::chrono::steady_clock::now();
+  auto last_peer_check = last_tick;
+  // Since when each component has missed a required peer (none: all matched).
+  std::vector<std::optional<std::chrono::steady_clock::time_point>> peers_lost_since(components.size());
   for (;;) {
     executor_ptr->spin_some(std::chrono::milliseconds(10));
     const auto now = std::chrono::steady_clock::now();
@@ -469,6 +484,25 @@ int main(int argc, char** argv) {
         code = 1;
       }
       all_done = all_done && flags[i]->done;
+    }
+    if (now - last_peer_check >= std::chrono::seconds(1)) {  // matched counts: the vendors' listeners keep them
+      last_peer_check = now;
+      for (size_t i = 0; i < components.size(); ++i) {
+        const std::vector<std::string> missing = flags[i]->done ? std::vector<std::string>{} : components[i]->missing_readers();
+        if (missing.empty()) {
+          peers_lost_since[i].reset();
+        } else if (!peers_lost_since[i]) {
+          peers_lost_since[i] = now;
+        } else if (std::chrono::duration<double>(now - *peers_lost_since[i]).count() >= peer_timeout) {
+          std::string names;
+          for (const auto& m : missing) names += (names.empty() ? "" : ", ") + m;
+          std::fprintf(stderr,
+                       "mosaic_container: component '%s' failed: its peers have been gone for %.0f s (%s): the process "
+                       "that hosted them left the run or is cut off (--peer-timeout)\n",
+                       instance_names[i].c_str(), peer_timeout, names.c_str());
+          code = 1;
+        }
+      }
     }
     if (executor_ptr->threads() == 1) executor_ptr->spin_some(std::chrono::milliseconds(0));  // run the ticks just posted
     if (code || all_done) break;

@@ -338,23 +338,11 @@ class AnswerCheck {
   bool has_ = false;
 };
 
-/// A learner's view of a State message (core Observation): x(k) and, after a
-/// trial's first state, the transition k-1 -> k: x(k-1), u(k-1) as applied, r(k-1);
-/// an action is wanted except at a trial's last state.
-inline Observation observation_of(const msg::State& s) {
-  Observation o;
-  o.x = as_vector(s.x);
-  o.has_transition = !s.trial_start;
-  o.wants_action = !s.trial_end;
-  if (o.has_transition) {
-    o.x_prev = as_vector(s.x_prev);
-    o.u_prev = as_vector(s.u_prev);
-    o.r_prev = s.r_prev;
-  }
-  return o;
-}
-/// The same into `o`'s storage (no allocation once it has the sizes);
-/// without a transition x_prev and u_prev are emptied, as observation_of leaves them.
+/// A learner's view of a State message (core Observation) into `o`'s storage
+/// (no allocation once it has the sizes): x(k) and, after a trial's first
+/// state, the transition k-1 -> k: x(k-1), u(k-1) as applied, r(k-1); without
+/// a transition x_prev and u_prev are empty and r_prev 0. An action is wanted
+/// except at a trial's last state.
 inline void observe(const msg::State& s, Observation& o) {
   o.x = as_vector(s.x);
   o.has_transition = !s.trial_start;
@@ -368,6 +356,12 @@ inline void observe(const msg::State& s, Observation& o) {
     o.u_prev.resize(0);
     o.r_prev = 0.0;
   }
+}
+/// The same in a new Observation.
+inline Observation observation_of(const msg::State& s) {
+  Observation o;
+  observe(s, o);
+  return o;
 }
 
 }  // namespace mosaic

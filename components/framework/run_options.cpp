@@ -38,7 +38,7 @@ std::string positive_finite(const std::string& option, const std::string& v, dou
 }  // namespace
 
 bool run_option_takes_value(const std::string& a) {
-  return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" ||
+  return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" || a == "--peer-timeout" ||
          a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
          a == "--executor" || a == "--threads" || a == "--security" || a == "--identity" || a == "--resume" ||
          a == "--checkpoint-every" || a == "--pipeline";
@@ -73,7 +73,7 @@ std::string check_run_option(const std::string& a, const std::string& v) {
     if (!std::filesystem::is_directory(v, ec)) return a + ": " + v + " is not a folder (the --out of the run to continue)";
   }
   if (a == "--tau") return positive_finite(a, v, 1e4, "[s]");
-  if (a == "--ready-timeout") return positive_finite(a, v, 3600, "[s]");
+  if (a == "--ready-timeout" || a == "--peer-timeout") return positive_finite(a, v, 3600, "[s]");
   if (a == "--dds" && v != "fastdds" && v != "cyclonedds") return a + ": expected fastdds or cyclonedds, got '" + v + "'";
   if (a == "--executor" && v != "single" && v != "multi") return a + ": expected single or multi, got '" + v + "'";
   if (a == "--algorithm" && v != "mosaic-mr" && v != "flat" && v != "mmrl")

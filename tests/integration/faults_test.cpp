@@ -163,6 +163,49 @@ TEST(Faults, ContainersEndWhenTheirLauncherIsKilled) {
   clean_up(domain);
 }
 
+// Containers started by hand (another host's share of a run, no launcher to
+// stop them): when the plant's process dies, the learners and the recorder
+// see its writers unmatched (Cyclone: at its 10 s lease) and end after
+// --peer-timeout, status 1, naming the topic, instead of waiting forever.
+TEST(Faults, HandStartedContainersEndWhenThePlantIsGone) {
+  const int domain = 87;
+  const fs::path out = temp("plant_gone");
+  std::vector<std::thread> procs;
+  std::vector<int> status(4, -1);
+  const std::vector<std::string> names = {"plant", "models", "rl", "arbiter"};
+  for (size_t i = 0; i < names.size(); ++i)
+    procs.emplace_back([&, i] {
+      status[i] = sh(std::string(MOSAIC_CONTAINER_BIN) + " --launch " + kSource + "/launch_scripts/pendulum_distributed.yaml --process " +
+                     names[i] + " --seeds 1 --domain " + std::to_string(domain) + " --ns " + ns() + " --peer-timeout 3 --out " +
+                     (out / "run").string() + " > " + (out / (names[i] + ".log")).string() + " 2>&1");
+    });
+  const auto ready = [&] {
+    size_t n = 0;
+    for (const auto& p : names) n += slurp(out / (p + ".log")).find("component(s) ready") != std::string::npos;
+    return n == names.size();
+  };
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!ready() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(ready());
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // some steps into the run (a full seed takes minutes)
+  EXPECT_EQ(sh("pkill -KILL -f -- '[m]osaic_container.*--process plant .*--domain " + std::to_string(domain) + " '"), 0);
+  // The lease (10 s) plus --peer-timeout (3 s) plus the start above; the
+  // guard kills what is left so the test never hangs.
+  std::thread guard([&] {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " ") > 0 && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    clean_up(domain);
+  });
+  for (auto& t : procs) t.join();
+  guard.join();
+  for (size_t i = 1; i < names.size(); ++i) {
+    EXPECT_EQ(status[i], 1) << names[i] << ": " << slurp(out / (names[i] + ".log"));
+    EXPECT_NE(slurp(out / (names[i] + ".log")).find("its peers have been gone for 3 s"), std::string::npos) << names[i];
+  }
+  EXPECT_NE(slurp(out / "rl.log").find("state (0 of 1 writers)"), std::string::npos) << slurp(out / "rl.log");
+}
+
 TEST(Isolation, ASecondRunInTheSameNamespaceIsRefusedAndTheFirstIsUnharmed) {
   const int domain = 84;
   const fs::path out = temp("second");

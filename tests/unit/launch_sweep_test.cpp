@@ -10,6 +10,7 @@
 #include <functional>
 #include <string>
 
+#include "../support/text_files.hpp"
 #include "framework/launch_file.hpp"
 #include "framework/run_options.hpp"
 
@@ -17,20 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path write(const std::string& name, const std::string& text) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("mosaic-sweep-" + std::to_string(::getpid()) + "-" + name);
-  std::ofstream(p) << text;
-  return p;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+fs::path write(const std::string& name, const std::string& text) { return mosaic::test::write_text("mosaic-sweep", name, text); }
+using mosaic::test::error_of;
 
 }  // namespace
 

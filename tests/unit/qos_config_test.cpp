@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../support/text_files.hpp"
 #include "framework/launch_file.hpp"
 #include "framework/qos_config.hpp"
 #include "mosaic/bridge/node.hpp"
@@ -17,20 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 using mosaic::bridge::Qos;
 
-fs::path write(const std::string& name, const std::string& text) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("mosaic-qos-" + std::to_string(::getpid()) + "-" + name);
-  std::ofstream(p) << text;
-  return p;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+fs::path write(const std::string& name, const std::string& text) { return mosaic::test::write_text("mosaic-qos", name, text); }
+using mosaic::test::error_of;
 
 TEST(QosFile, ShippedFileEqualsTheBuiltInProfiles) {
   const auto f = mosaic::load_qos_file(MOSAIC_SOURCE_DIR "/launch_scripts/qos.yaml");
