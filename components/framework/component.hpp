@@ -46,6 +46,9 @@ class Component {
     }
     return out;
   }
+  /// How many readers and writers the component declared it needs (the size
+  /// missing_readers() has when none is matched).
+  size_t required_peers() const { return requirements_.size(); }
   /// Called by the container between callbacks, at least every 10 ms.
   virtual void tick(std::chrono::steady_clock::time_point) {}
   /// Starts the run once every component in the process is configured and

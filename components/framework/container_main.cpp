@@ -488,7 +488,10 @@ int main(int argc, char** argv) {
     if (now - last_peer_check >= std::chrono::seconds(1)) {  // matched counts: the vendors' listeners keep them
       last_peer_check = now;
       for (size_t i = 0; i < components.size(); ++i) {
-        const std::vector<std::string> missing = flags[i]->done ? std::vector<std::string>{} : components[i]->missing_readers();
+        std::vector<std::string> missing = flags[i]->done ? std::vector<std::string>{} : components[i]->missing_readers();
+        // A component that gathers every pipeline (the recorder) outlives the
+        // pipelines that finished first: it has lost its peers only when all are gone.
+        if (components[i]->aggregates_pipelines() && missing.size() < components[i]->required_peers()) missing.clear();
         if (missing.empty()) {
           peers_lost_since[i].reset();
         } else if (!peers_lost_since[i]) {
