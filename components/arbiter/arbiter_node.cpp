@@ -107,13 +107,9 @@ class ArbiterNode final : public Component {
   }
 
   void step(const msg::State& s, const msg::RlCandidates& c, const msg::Responsibility& r, const msg::Responsibility& f) {
-    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
-        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
-      Checkpoint ck;
+    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& ck) {
       put_arbiter(ck, "arbiter", *arbiter_);
-      ck.put_integer("next_step", static_cast<long long>(s.step));
-      ckpt_.write(std::move(ck), ended);
-    }
+    });
     if (!arbiter_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       arbiter_ = std::make_unique<Arbiter>(task_->arbiter());

@@ -12,6 +12,7 @@
 // that as the seed changing), so every component writes the same cuts.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -136,5 +137,21 @@ class BlockTracker {
   int seed_ = -1, block_ = 0;
   ResumeCut written_;
 };
+
+/// What a learner does with each State it takes, before its step: tells
+/// `blocks` the State's (seed, block); when that ends a block at a cut
+/// (ComponentCheckpoints::due), `fill` puts the component's learned state
+/// into a checkpoint, written with next_step = `step` (the State a resume
+/// starts from: the learned state is the one after the ended block).
+template <class Fill>
+void checkpoint_at_block_end(BlockTracker& blocks, const ComponentCheckpoints& ckpt, int seed, int block, uint64_t step,
+                             Fill&& fill) {
+  const auto [ended, seed_ends] = blocks.next(seed, block);
+  if (!ended.valid() || !ckpt.due(ended.block, seed_ends)) return;
+  Checkpoint c;
+  fill(c);
+  c.put_integer("next_step", static_cast<long long>(step));
+  ckpt.write(std::move(c), ended);
+}
 
 }  // namespace mosaic

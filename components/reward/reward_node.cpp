@@ -54,13 +54,9 @@ class RewardNode final : public Component {
       case StateSequence::Arrival::next: break;
     }
     // A block has ended: the bank as it is now (after the block's last state) is the cut's.
-    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
-        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
-      Checkpoint c;
+    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       put_bank(c, "reward", bank_->bank());
-      c.put_integer("next_step", static_cast<long long>(s.step));
-      ckpt_.write(std::move(c), ended);
-    }
+    });
     if (!bank_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     Observation& o = obs_;
     observe(s, o);

@@ -120,13 +120,9 @@ class RlNode final : public Component {
 
   void step(const msg::State& s, const msg::RewardEstimate& r, const msg::ForwardPrediction& p) {
     // A block has ended (its last learning, and any terminal update, is done): the cut's model.
-    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
-        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
-      Checkpoint c;
+    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       put_value_modules(c, "rl", *rl_);
-      c.put_integer("next_step", static_cast<long long>(s.step));
-      ckpt_.write(std::move(c), ended);
-    }
+    });
     if (!rl_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       rl_ = task_->value_modules(seed_);

@@ -71,14 +71,10 @@ class AgentNode final : public Component {
       case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
       case StateSequence::Arrival::next: break;
     }
-    if (const auto [ended, seed_ends] = blocks_.next(static_cast<int>(s.seed), static_cast<int>(s.block));
-        ended.valid() && ckpt_.due(ended.block, seed_ends)) {
-      Checkpoint c;
+    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       agent_->save_learned(c);
       c.put_rng("rng", rng_);
-      c.put_integer("next_step", static_cast<long long>(s.step));
-      ckpt_.write(std::move(c), ended);
-    }
+    });
     if (!agent_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     if (s.trial_start) agent_->begin_trial();
     const Observation obs = observation_of(s);
