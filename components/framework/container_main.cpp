@@ -56,14 +56,6 @@ void on_signal(int s) {
   std::exit(code);
 }
 
-fs::path exe_dir() {
-  char buf[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return fs::current_path();
-  buf[n] = 0;
-  return fs::path(buf).parent_path();
-}
-
 /// A whole-string number for `option`, or exit 2 naming the option and the text.
 template <class T>
 T number_arg(const std::string& option, const std::string& text) {
