@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
   bool quick = false;
   std::string resume;         // --resume DIR: the run's --out, continued from its checkpoints
   int checkpoint_every = -1;  // blocks (0: no checkpoints; -1: the launch file's, else 10: see README)
+  int observers = 0;          // readers outside the run the plants wait for (RunParameters::observers)
   std::vector<std::string> component_args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -147,6 +148,7 @@ int main(int argc, char** argv) {
     else if (a == "--identity") identity = next();
     else if (a == "--resume") resume = next();
     else if (a == "--checkpoint-every") checkpoint_every = int_arg(a, next());
+    else if (a == "--observers") observers = int_arg(a, next());
     else if (a == "--tau") {
       tau = double_arg(a, next());
       if (!(tau > 0.0)) fail(2, "--tau: must be > 0 [s]");
@@ -156,13 +158,15 @@ int main(int argc, char** argv) {
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
                    "       [--ready-timeout S] [--peer-timeout S] [--executor single|multi] [--threads N] [--security DIR [--identity NAME]]\n"
-                   "       [--checkpoint-every N] [--resume DIR]\n"
+                   "       [--checkpoint-every N] [--resume DIR] [--observers N]\n"
                    "  --peer-timeout S: end (status 1, naming the topics) when a component's peers stay\n"
                    "  unmatched for S seconds during the run (default 60)\n"
                    "  --checkpoint-every N: each component writes its part of the run's state every N\n"
                    "  blocks into OUT/checkpoints (default 10 when --out is given; 0: none)\n"
                    "  --resume DIR: continue the run whose --out was DIR from the last block every\n"
                    "  component of the launch file checkpointed (same options as the first start)\n"
+                   "  --observers N: the plant starts step 0 only when N readers outside the run (a live\n"
+                   "  monitor, an rclpy recorder) have matched its trial summaries, so they get every trial\n"
                    "  --executor multi: N worker threads (default: the cores) run the components'\n"
                    "  callbacks, each component's one at a time (single: all on the main thread)\n"
                    "  --pipelines J: J copies of the run (the recorder once), each on its share of\n"
@@ -364,6 +368,7 @@ int main(int argc, char** argv) {
       run.checkpoint_dir = checkpoint_dir;
       run.checkpoint_every = checkpoint_every;
       run.resume_cuts = cuts;
+      run.observers = observers;
       YAML::Node params = s.parameters ? YAML::Clone(s.parameters) : YAML::Node(YAML::NodeType::Map);
       for (const auto& kv : run_parameter_overrides(run, !config.empty(), !out.empty()))
         params[kv.first.as<std::string>()] = kv.second;

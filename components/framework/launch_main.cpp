@@ -7,7 +7,7 @@
 //   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
 //                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
 //                 [--algorithm A] [--tau T] [--config FILE] [--pipelines J] [--executor E] [--threads N]
-//                 [--security DIR]
+//                 [--security DIR] [--observers N]
 //
 // Each launch runs in a namespace of its own, <run.namespace>_<16 hex digits>
 // (the hex of its run id), so two launches on one domain never meet; --ns NS
@@ -184,14 +184,16 @@ int main(int argc, char** argv) {
                  "                            [--first-seed N] [--domain D] [--ns NS] [--ready-timeout S]\n"
                  "                            [--algorithm A] [--tau T] [--config FILE] [--pipelines J]\n"
                  "                            [--executor single|multi] [--threads N] [--security DIR]\n"
-                 "                            [--checkpoint-every N] [--resume DIR]\n"
+                 "                            [--checkpoint-every N] [--resume DIR] [--observers N]\n"
                  "--resume DIR continues a run whose --out was DIR (killed, or stopped) from the last\n"
                  "block that every component checkpointed; give the options it was started with.\n"
                  "Each launch gets a namespace of its own (<run.namespace>_<hex>, printed at the start);\n"
                  "--ns NS chooses it (needed to meet containers started by hand on other hosts).\n"
                  "A per_pipeline process runs once per pipeline (--pipelines J, else run.pipelines).\n"
                  "--security DIR (or run.security): DDS Security, each process as the identity of its name\n"
-                 "(credentials: launch_scripts/mosaic security make DIR).\n";
+                 "(credentials: launch_scripts/mosaic security make DIR).\n"
+                 "--observers N: step 0 waits until N readers outside the run (a live monitor, an rclpy\n"
+                 "recorder) have matched the trial summaries, so they see every trial of a short run.\n";
     return argc < 2 ? 2 : 0;
   }
   const std::string file = argv[1];

@@ -95,6 +95,7 @@ RunParameters declare_run_parameters(Parameters& p) {
   r.checkpoint_dir = p.string("checkpoint_dir", "");
   r.checkpoint_every = p.integer("checkpoint_every", 10, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in [0, 1000000] blocks"; });
   r.resume_cuts = p.string("resume_cuts", "");
+  r.observers = p.integer("observers", 0, [](int v) { return v >= 0 && v <= 64 ? "" : "must lie in [0, 64]"; });
   p.known("task");  // read by make_learner_task
   return r;
 }
@@ -115,6 +116,7 @@ YAML::Node run_parameter_overrides(const RunParameters& r, bool has_config, bool
     o["checkpoint_every"] = r.checkpoint_every;
   }
   if (!r.resume_cuts.empty()) o["resume_cuts"] = r.resume_cuts;
+  if (r.observers > 0) o["observers"] = r.observers;
   return o;
 }
 

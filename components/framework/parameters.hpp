@@ -63,6 +63,13 @@ struct RunParameters {
   std::string checkpoint_dir;
   int checkpoint_every = 10;
   std::string resume_cuts;
+  // Readers outside the run (a live monitor, an rclpy or cyclonedds recorder)
+  // that each plant's trial-summary writer waits for, beside the run's own
+  // recorder, before step 0. Trial summaries are reliable and transient-local,
+  // but a reader that has not matched the writer before the writer's process
+  // ends gets nothing: a --quick run is over in half a second, sooner than a
+  // Python participant on a loaded host finishes discovery. 0: wait for none.
+  int observers = 0;
 };
 RunParameters declare_run_parameters(Parameters& p);
 

@@ -41,7 +41,7 @@ bool run_option_takes_value(const std::string& a) {
   return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" || a == "--peer-timeout" ||
          a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
          a == "--executor" || a == "--threads" || a == "--security" || a == "--identity" || a == "--resume" ||
-         a == "--checkpoint-every" || a == "--pipeline";
+         a == "--checkpoint-every" || a == "--pipeline" || a == "--observers";
 }
 
 bool parse_pipeline_share(const std::string& text, int& first, int& last) {
@@ -63,6 +63,7 @@ std::string check_run_option(const std::string& a, const std::string& v) {
   if (a == "--pipelines") return whole(a, v, 1, kMaxPipelines);
   if (a == "--threads") return whole(a, v, 1, kMaxThreads);
   if (a == "--checkpoint-every") return whole(a, v, 0, 1000000);
+  if (a == "--observers") return whole(a, v, 0, kMaxObservers);
   if (a == "--pipeline") {
     int first = 0, last = 0;
     if (!parse_pipeline_share(v, first, last))

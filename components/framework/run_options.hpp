@@ -11,6 +11,8 @@ namespace mosaic {
 /// Upper bounds on what a command line can size (checked before anything is allocated).
 inline constexpr int kMaxSeeds = 10000;
 inline constexpr int kMaxPipelines = 256;
+/// --observers: readers outside the run (monitors, rclpy recorders) a plant waits for.
+inline constexpr int kMaxObservers = 64;
 inline constexpr int kMaxThreads = 256;
 /// DDS domain ids 0..232 (the RTPS port formula's range); ids above about
 /// 101 can meet Linux's ephemeral ports (a run there may stall at start).

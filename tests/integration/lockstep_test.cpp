@@ -141,6 +141,22 @@ TEST(LockStep, QosOverridesFromTheLaunchFileReachTheWire) {
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain 46"), 0);
 }
 
+TEST(LockStep, ObserversHoldStepZeroUntilTheyHaveMatched) {
+  // --observers 1 with nobody watching: the plant's trial summaries have only
+  // the recorder, so the run must not start, and the ready timeout names the
+  // topic and the count it waited for.
+  const fs::path out = temp("observers");
+  const std::string log = (out / "launch.log").string();
+  const std::string ns = "observers_t" + std::to_string(getpid());
+  const int rc = sh("timeout 60 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_single_process.yaml" +
+                    " --quick --seeds 1 --domain 46 --ns " + ns + " --observers 1 --ready-timeout 3 --out " + out.string() + " > " + log + " 2>&1");
+  const std::string got = slurp(log);
+  EXPECT_NE(rc, 0) << got;
+  EXPECT_NE(got.find("rt/" + ns + "/trial_summary (1 of 2 readers)"), std::string::npos) << got;
+  EXPECT_FALSE(fs::exists(out / "trials.csv"));
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain 46"), 0);
+}
+
 TEST(LockStep, DistributedOnFastDdsWithSharedMemoryMatchesTheLibraryRunner) {
   // transport from the launch YAML: the loopback profile plus Fast DDS's
   // shared-memory transport.

@@ -68,6 +68,7 @@ TEST(Parameters, TheContainersOptionsOverrideTheLaunchFilesRunParameters) {
   cli.tau = 0.5;
   cli.pipelines = 2;
   cli.pipeline = 1;
+  cli.observers = 2;
   YAML::Node params = YAML::Load("{config: other.yaml, seeds: 10, run_id: pendulum}");
   for (const auto& kv : run_parameter_overrides(cli, true, true)) params[kv.first.as<std::string>()] = kv.second;
   Parameters p({"rl", params, "run.yaml"});
@@ -81,6 +82,7 @@ TEST(Parameters, TheContainersOptionsOverrideTheLaunchFilesRunParameters) {
   EXPECT_DOUBLE_EQ(r.tau, 0.5);
   EXPECT_EQ(r.pipelines, 2);
   EXPECT_EQ(r.pipeline, 1);
+  EXPECT_EQ(r.observers, 2);
   EXPECT_EQ(r.run_id, "pendulum") << "a launch-file value no option overrides stays";
   const std::string e = error_of([] {
     Parameters q(context("{seeds: 0}"));

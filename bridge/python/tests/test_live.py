@@ -28,8 +28,7 @@ def wait_for_line(path, text, timeout=20.0):
 
 def longer_quick_run(tmp_path):
     """The shipped single-process launch file over a --quick schedule of 60
-    trials per block (about 500 trials, a few seconds): long enough for the
-    subscribers' discovery, which on a loaded machine can take a second."""
+    trials per block (480 trials a seed, under a second with two seeds)."""
     params = (SOURCE / "launch_scripts" / "pendulum.yaml").read_text()
     head, tail = params.split("quick_schedule:", 1)
     tail = tail.replace("trials_per_block: 10", "trials_per_block: 60", 1)
@@ -50,8 +49,13 @@ def test_monitor_and_record_follow_a_run(children, tmp_path, vendor, domain):
     assert wait_for_line(tmp_path / "monitor.log", "monitor: cyclonedds"), (tmp_path / "monitor.log").read_text()
     assert wait_for_line(tmp_path / "record.log", "record: cyclonedds"), (tmp_path / "record.log").read_text()
     # --ns: the monitor's default namespace (a launch's own is unique by default).
+    # --observers 2: step 0 waits until the monitor and the recorder have
+    # matched the trial summaries. The run is over sooner than a Python
+    # participant's discovery on a loaded host: without it, under two busy
+    # loops, 2 of 10 Fast DDS runs ended before the monitor had seen the
+    # plant's writer, and the monitor and the recorder got no trial at all.
     run = children.start([BIN / "mosaic_launch", longer_quick_run(tmp_path), "--dds", vendor, "--domain", domain, "--quick",
-                          "--ns", "pendulum", "--seeds", 2, "--out", tmp_path / "run"], tmp_path / "run.log")
+                          "--ns", "pendulum", "--seeds", 2, "--observers", 2, "--out", tmp_path / "run"], tmp_path / "run.log")
     assert run.wait(120) == 0, (tmp_path / "run.log").read_text()
     assert rec.wait(30) == 0, (tmp_path / "record.log").read_text()
     assert mon.wait(30) == 0, (tmp_path / "monitor.log").read_text()

@@ -70,7 +70,7 @@ class PendulumPlant final : public Component {
           advance();
         });
     require_readers(state_pub_, state_readers_);
-    require_readers(summary_pub_, 1);
+    require_readers(summary_pub_, 1 + run_.params.observers);  // the recorder and --observers
     require_writers(action_sub_);
     require_writers(resp_sub_);
     // Resuming: where the schedule stood after the cut, read and checked now

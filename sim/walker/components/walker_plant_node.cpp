@@ -79,7 +79,8 @@ class WalkerPlant final : public Component {
         advance();
       });
     require_readers(state_pub_, state_readers_);
-    require_readers(trial_pub_, 1);   // the recorder: walker_sample is volatile, so it must be matched before step 0
+    // The recorder (and --observers); walker_sample is volatile, so the recorder must be matched before step 0.
+    require_readers(trial_pub_, 1 + run_.params.observers);
     require_readers(sample_pub_, 1);
     require_writers(action_sub_);
     for (auto& s : resp_sub_) require_writers(s);
