@@ -232,6 +232,42 @@ TEST(Isolation, ASecondRunInTheSameNamespaceIsRefusedAndTheFirstIsUnharmed) {
   clean_up(domain);
 }
 
+TEST(Isolation, TwentyRunsAtOnceOnOneDomainDoNotMeet) {
+  // Twenty single-process launches started together on one domain, ten on
+  // each vendor, each in the namespace of its own a launch takes by default:
+  // every one ends with status 0, the library runner's trials and no sample
+  // from another run (none dropped). Twenty is Cyclone's share of the
+  // loopback participant indices with room to spare, and ten Fast DDS
+  // participants of its fifteen (README "Faults").
+  const int domain = 98, runs = 20;
+  const fs::path out = temp("twenty");
+  const fs::path ref = out / "library";
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 1 --out " +
+               ref.string() + " > /dev/null"),
+            0);
+  // Each run's status into a file of its own, then wait for all of them.
+  std::string script;
+  for (int i = 0; i < runs; ++i) {
+    const std::string n = std::to_string(i);
+    script += "( timeout 120 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/pendulum_single_process.yaml --dds " +
+              (i % 2 ? "fastdds" : "cyclonedds") + " --quick --seeds 1 --domain " + std::to_string(domain) + " --out " +
+              (out / ("run" + n)).string() + " > " + (out / ("run" + n + ".log")).string() + " 2>&1; echo $? > " +
+              (out / ("run" + n + ".rc")).string() + " ) & ";
+  }
+  ASSERT_EQ(sh(script + "wait"), 0);
+  const std::string expected = slurp(ref / "trials.csv");
+  for (int i = 0; i < runs; ++i) {
+    const std::string n = std::to_string(i);
+    const std::string log = slurp(out / ("run" + n + ".log"));
+    EXPECT_EQ(slurp(out / ("run" + n + ".rc")), "0\n") << "run " << n << ": " << log;
+    EXPECT_EQ(slurp(out / ("run" + n) / "trials.csv"), expected) << "run " << n << ": " << log;
+    EXPECT_NE(slurp(out / ("run" + n) / "summary.json").find("\"deadline_misses\": 0"), std::string::npos) << "run " << n;
+    EXPECT_EQ(log.find("dropped"), std::string::npos) << "run " << n << " received another run's samples: " << log;
+  }
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
+
 TEST(Isolation, AStrangerAnsweringEveryStateEndsTheRunInsteadOfChangingIt) {
   // The stranger copies the run id from the State it reads, so only the
   // second, different answer for a step gives it away (AnswerCheck).
