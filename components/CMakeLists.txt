@@ -33,7 +33,8 @@ add_library(mosaic_task_support STATIC
   task/src/experiment_io.cpp
   task/src/pretraining_data.cpp
   task/src/modules_file.cpp
-  task/src/checkpoint.cpp)
+  task/src/checkpoint.cpp
+  task/src/durable_file.cpp)
 target_include_directories(mosaic_task_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/task/include)
 target_link_libraries(mosaic_task_support PUBLIC mosaic_core yaml-cpp)
 

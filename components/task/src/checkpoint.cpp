@@ -1,5 +1,7 @@
 #include "mosaic/task/checkpoint.hpp"
 
+#include "mosaic/task/durable_file.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -28,12 +30,6 @@ constexpr long long kMaxEntries = 1ll << 24;
 constexpr long long kMaxRecords = 1ll << 20;
 /// A file larger than this is refused before it is read.
 constexpr std::uintmax_t kMaxFileBytes = 1ull << 30;
-
-std::string hex(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
 
 void check_name(const std::string& name) {
   if (name.empty() || name.find_first_of(" \t\r\n") != std::string::npos)
@@ -192,41 +188,7 @@ std::string file_bytes(const std::string& path) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {
-  const fs::path final_path(path);
-  const fs::path dir = final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
-  const fs::path tmp = dir / ("." + final_path.filename().string() + ".tmp." + std::to_string(::getpid()));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw CheckpointError(tmp.string() + ": cannot write: " + std::strerror(errno));
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw CheckpointError(tmp.string() + ": write failed: " + err);
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const std::string err = std::strerror(errno);
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw CheckpointError(tmp.string() + ": fsync failed: " + err);
-  }
-  if (::close(fd) != 0 || ::rename(tmp.c_str(), final_path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw CheckpointError(path + ": rename failed: " + err);
-  }
-  // The rename itself is durable only once the folder is synced.
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) throw CheckpointError(dir.string() + ": cannot open the folder to sync it: " + std::strerror(errno));
-  const int rc = ::fsync(dfd);
-  const std::string err = rc ? std::strerror(errno) : "";
-  ::close(dfd);
-  if (rc) throw CheckpointError(dir.string() + ": fsync of the folder failed: " + err);
+  if (const std::string why = write_file_atomically_or_why(path, text); !why.empty()) throw CheckpointError(why);
 }
 
 void write_checkpoint(const std::string& path, const Checkpoint& c) {
@@ -257,7 +219,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
     o += "matrix " + name + ' ' + std::to_string(M.rows()) + ' ' + std::to_string(M.cols());
     for (Eigen::Index i = 0; i < M.size(); ++i) {
       o += ' ';
-      o += hex(M.data()[i]);
+      o += hex_float(M.data()[i]);
     }
     o += '\n';
     ++records;
@@ -508,7 +470,7 @@ std::string format_row(const std::vector<double>& row) {
   std::string o;
   for (size_t i = 0; i < row.size(); ++i) {
     if (i) o += ' ';
-    o += hex(row[i]);
+    o += hex_float(row[i]);
   }
   o += '\n';
   return o;
@@ -583,12 +545,12 @@ std::uint64_t derived_modules_fingerprint(const LqrModuleBank& bank) {
   std::uint64_t h = AppendLog::kEmptyHash;
   const auto add = [&h](const Eigen::MatrixXd& M) {
     h = AppendLog::extend(h, std::to_string(M.rows()) + 'x' + std::to_string(M.cols()));
-    for (Eigen::Index i = 0; i < M.size(); ++i) h = AppendLog::extend(h, ' ' + hex(M.data()[i]));
+    for (Eigen::Index i = 0; i < M.size(); ++i) h = AppendLog::extend(h, ' ' + hex_float(M.data()[i]));
   };
   for (int k = 0; k < bank.modules(); ++k) {
     const LqrModule& m = bank.module(k);
-    h = AppendLog::extend(h, "module " + std::to_string(m.reward) + ' ' + std::to_string(m.forward) + ' ' + hex(m.tau) + ' ' +
-                                 hex(m.value.v));
+    h = AppendLog::extend(h, "module " + std::to_string(m.reward) + ' ' + std::to_string(m.forward) + ' ' + hex_float(m.tau) + ' ' +
+                                 hex_float(m.value.v));
     add(m.value.P);
     add(m.value.p);
     add(m.B);

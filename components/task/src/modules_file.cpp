@@ -1,5 +1,7 @@
 #include "mosaic/task/modules_file.hpp"
 
+#include "mosaic/task/durable_file.hpp"
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -25,15 +27,9 @@ constexpr int kVersion = 1;
 /// responsibility tables): a bound checked before anything is allocated.
 constexpr long kMaxEntries = 1 << 16;
 
-std::string hex(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
-
 void put(std::ostream& o, const Eigen::MatrixXd& M) {
   o << ' ' << M.rows() << ' ' << M.cols();
-  for (Eigen::Index i = 0; i < M.size(); ++i) o << ' ' << hex(M.data()[i]);
+  for (Eigen::Index i = 0; i < M.size(); ++i) o << ' ' << hex_float(M.data()[i]);
 }
 
 struct Reader {
@@ -136,32 +132,7 @@ void write_modules_file(const std::string& path, const ModulesHeader& header, co
     o << '\n';
   }
   o << "end\n";
-  const std::string text = o.str();
-  const fs::path final_path(path);
-  const fs::path tmp = final_path.parent_path() / ("." + final_path.filename().string() + ".tmp." + std::to_string(::getpid()));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw ModulesFileError(tmp.string() + ": cannot write: " + std::strerror(errno));
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw ModulesFileError(tmp.string() + ": write failed: " + err);
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    throw ModulesFileError(tmp.string() + ": fsync failed: " + std::strerror(errno));
-  }
-  if (::rename(tmp.c_str(), final_path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    throw ModulesFileError(path + ": rename failed: " + err);
-  }
+  if (const std::string why = write_file_atomically_or_why(path, o.str()); !why.empty()) throw ModulesFileError(why);
 }
 
 std::map<std::string, Eigen::MatrixXd> read_modules_file(const std::string& path, const ModulesHeader& expected,
