@@ -3,7 +3,10 @@
 // starts one container per pipeline beside one recorder, which gathers every
 // seed; the gathered trials.csv equals the library runner's byte for byte.
 // Also: a launch without --ns runs in a namespace of its own (issue 14 item
-// 1), and --pipeline is refused where it does not apply. On loopback.
+// 1), and --pipeline is refused where it does not apply. The walker's sweep
+// (launch_scripts/walker_sweep.yaml: the walker plant and the generic
+// learners per pipeline, the walker recorder once) likewise gives the walker
+// library runner's files. On loopback.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -44,6 +47,32 @@ TEST(Sweep, ThreePipelineProcessesAndARecorderMatchTheLibraryRunner) {
   EXPECT_NE(text.find("(this launch's own; --ns chooses one)"), std::string::npos) << text;
   EXPECT_EQ(slurp(out / "run" / "trials.csv"), slurp(out / "library" / "trials.csv")) << "the sweep differs from the library runner";
   EXPECT_EQ(count_processes("[m]osaic_container.*--launch " + kSource + "/launch_scripts/pendulum_sweep.yaml.*--domain 47 "), 0);
+}
+
+// The walker in per_pipeline processes: seeds_p0 .. seeds_p2 each run the
+// walker plant and the generic reward, forward, rl and arbiter plug-ins on
+// one seed; the walker recorder gathers the three into the library runner's
+// trials.csv, trajectory.csv and modules.json, byte for byte.
+TEST(Sweep, WalkerThreePipelineProcessesAndARecorderMatchTheLibraryRunner) {
+  const fs::path out = temp("walker-three");
+  ASSERT_EQ(sh(std::string(MOSAIC_WALKER_BIN) + " --config " + kSource + "/launch_scripts/walker.yaml --quick --seeds 3 --out " +
+               (out / "library").string() + " > /dev/null"),
+            0);
+  const std::string log = (out / "launch.log").string();
+  ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource +
+               "/launch_scripts/walker_sweep.yaml --quick --seeds 3 --pipelines 3 --domain 102 --ns walker_sweep_t" +
+               std::to_string(getpid()) + " --ready-timeout 120 --out " + (out / "run").string() + " > " + log + " 2>&1"),
+            0)
+      << slurp(log);
+  const std::string text = slurp(log);
+  for (const char* p : {"[seeds_p0]", "[seeds_p1]", "[seeds_p2]", "[recorder]"}) EXPECT_NE(text.find(p), std::string::npos) << p << "\n" << text;
+  for (const char* f : {"trials.csv", "trajectory.csv", "modules.json"}) {
+    const std::string expected = slurp(out / "library" / f);
+    ASSERT_FALSE(expected.empty()) << f;
+    EXPECT_EQ(slurp(out / "run" / f), expected) << f << " of the walker sweep differs from the library runner";
+  }
+  EXPECT_NE(slurp(out / "run" / "summary.json").find("\"deadline_misses\": 0"), std::string::npos) << slurp(out / "run" / "summary.json");
+  EXPECT_EQ(count_processes("[m]osaic_container.*--launch " + kSource + "/launch_scripts/walker_sweep.yaml.*--domain 102 "), 0);
 }
 
 TEST(Sweep, PipelineSharesAreRefusedWhereTheyDoNotApply) {
