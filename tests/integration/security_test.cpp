@@ -14,8 +14,11 @@
 //    message when not root or tshark is missing);
 //  - a secure mixed-vendor launch is refused with one line naming the reason;
 //  - one of the runs takes its credentials from the launch file's run.security;
-//  - a process whose identity the folder lacks stops naming the file.
-// Each test has its own domain (90-97) and namespace, and ends every process it starts.
+//  - a process whose identity the folder lacks stops naming the file;
+//  - a per_pipeline group's containers (seeds_p<j> of pendulum_sweep.yaml)
+//    run as the group's identity (`seeds`), and a secure sweep of three
+//    pipelines gives the library runner's trials.csv.
+// Each test has its own domain (90-97, 103) and namespace, and ends every process it starts.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -59,7 +62,8 @@ fs::path credentials(const std::string& key) {
   const fs::path dir = temp("creds-" + key) / "creds";
   const std::string log = dir.string() + ".log";
   EXPECT_EQ(sh(kSource + "/launch_scripts/make_security " + dir.string() + " --key " + key + " --ns " + ns() + " --launch " +
-               kSource + "/launch_scripts/pendulum_distributed.yaml > " + log + " 2>&1"),
+               kSource + "/launch_scripts/pendulum_distributed.yaml --launch " + kSource + "/launch_scripts/pendulum_sweep.yaml > " + log +
+               " 2>&1"),
             0)
       << slurp(log);
   return made[key] = dir;
@@ -283,4 +287,34 @@ TEST(Security, AProcessWithoutAnIdentityIsRefusedNamingTheFile) {
   EXPECT_EQ(got, "mosaic_container: security: " + creds + "/all/cert.pem is not a readable file (no identity 'all' in " + creds +
                      ": make_security makes one per process name)\n");
   EXPECT_FALSE(fs::exists(out / "trials.csv"));
+}
+
+// A per_pipeline group is one identity: seeds_p0 .. seeds_p2 all run as
+// `seeds` (its grants cover the p<j>/ topics of every pipeline), so the
+// credentials do not depend on --pipelines. The secure sweep of three seeds
+// over three pipelines and a recorder equals the library runner.
+TEST(Security, APerPipelineSweepRunsAsTheGroupsIdentityAndMatchesTheLibraryRunner) {
+  const fs::path out = temp("sweep-103");
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 3 --out " +
+               (out / "library").string() + " > /dev/null"),
+            0);
+  const std::string log = (out / "launch.log").string();
+  ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource +
+               "/launch_scripts/pendulum_sweep.yaml --quick --seeds 3 --pipelines 3 --dds cyclonedds --domain 103 --ns " + ns() +
+               " --security " + credentials("ec").string() + " --out " + (out / "run").string() + " > " + log + " 2>&1"),
+            0)
+      << slurp(log);
+  const std::string text = slurp(log);
+  for (const char* p : {"[seeds_p0]", "[seeds_p1]", "[seeds_p2]"})
+    EXPECT_NE(text.find(std::string(p) + " "), std::string::npos) << p << "\n" << text;
+  // Every pipeline's container and the recorder say whose credentials they use.
+  size_t as_seeds = 0;
+  for (size_t at = text.find("DDS Security as 'seeds'"); at != std::string::npos; at = text.find("DDS Security as 'seeds'", at + 1)) ++as_seeds;
+  EXPECT_EQ(as_seeds, 3u) << text;
+  EXPECT_NE(text.find("DDS Security as 'recorder'"), std::string::npos) << text;
+  const std::string expected = slurp(out / "library" / "trials.csv");
+  ASSERT_FALSE(expected.empty());
+  EXPECT_EQ(slurp(out / "run" / "trials.csv"), expected) << "the secure sweep differs from the library runner";
+  EXPECT_NE(slurp(out / "run" / "summary.json").find("\"deadline_misses\": 0"), std::string::npos);
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain 103 "), 0);
 }
