@@ -18,7 +18,7 @@
 //  - a per_pipeline group's containers (seeds_p<j> of pendulum_sweep.yaml)
 //    run as the group's identity (`seeds`), and a secure sweep of three
 //    pipelines gives the library runner's trials.csv.
-// Each test has its own domain (90-97, 103) and namespace, and ends every process it starts.
+// Each test has its own domain (90-97, 36) and namespace, and ends every process it starts.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -294,13 +294,13 @@ TEST(Security, AProcessWithoutAnIdentityIsRefusedNamingTheFile) {
 // credentials do not depend on --pipelines. The secure sweep of three seeds
 // over three pipelines and a recorder equals the library runner.
 TEST(Security, APerPipelineSweepRunsAsTheGroupsIdentityAndMatchesTheLibraryRunner) {
-  const fs::path out = temp("sweep-103");
+  const fs::path out = temp("sweep-36");
   ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 3 --out " +
                (out / "library").string() + " > /dev/null"),
             0);
   const std::string log = (out / "launch.log").string();
   ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource +
-               "/launch_scripts/pendulum_sweep.yaml --quick --seeds 3 --pipelines 3 --dds cyclonedds --domain 103 --ns " + ns() +
+               "/launch_scripts/pendulum_sweep.yaml --quick --seeds 3 --pipelines 3 --dds cyclonedds --domain 36 --ns " + ns() +
                " --security " + credentials("ec").string() + " --out " + (out / "run").string() + " > " + log + " 2>&1"),
             0)
       << slurp(log);
@@ -316,5 +316,5 @@ TEST(Security, APerPipelineSweepRunsAsTheGroupsIdentityAndMatchesTheLibraryRunne
   ASSERT_FALSE(expected.empty());
   EXPECT_EQ(slurp(out / "run" / "trials.csv"), expected) << "the secure sweep differs from the library runner";
   EXPECT_NE(slurp(out / "run" / "summary.json").find("\"deadline_misses\": 0"), std::string::npos);
-  EXPECT_EQ(count_processes("[m]osaic_container.*--domain 103 "), 0);
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain 36 "), 0);
 }

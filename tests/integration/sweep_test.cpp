@@ -60,7 +60,7 @@ TEST(Sweep, WalkerThreePipelineProcessesAndARecorderMatchTheLibraryRunner) {
             0);
   const std::string log = (out / "launch.log").string();
   ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource +
-               "/launch_scripts/walker_sweep.yaml --quick --seeds 3 --pipelines 3 --domain 102 --ns walker_sweep_t" +
+               "/launch_scripts/walker_sweep.yaml --quick --seeds 3 --pipelines 3 --domain 35 --ns walker_sweep_t" +
                std::to_string(getpid()) + " --ready-timeout 120 --out " + (out / "run").string() + " > " + log + " 2>&1"),
             0)
       << slurp(log);
@@ -72,7 +72,7 @@ TEST(Sweep, WalkerThreePipelineProcessesAndARecorderMatchTheLibraryRunner) {
     EXPECT_EQ(slurp(out / "run" / f), expected) << f << " of the walker sweep differs from the library runner";
   }
   EXPECT_NE(slurp(out / "run" / "summary.json").find("\"deadline_misses\": 0"), std::string::npos) << slurp(out / "run" / "summary.json");
-  EXPECT_EQ(count_processes("[m]osaic_container.*--launch " + kSource + "/launch_scripts/walker_sweep.yaml.*--domain 102 "), 0);
+  EXPECT_EQ(count_processes("[m]osaic_container.*--launch " + kSource + "/launch_scripts/walker_sweep.yaml.*--domain 35 "), 0);
 }
 
 TEST(Sweep, PipelineSharesAreRefusedWhereTheyDoNotApply) {
