@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "run_options.hpp"
+
 namespace mosaic {
 
 Parameters::Parameters(const ComponentContext& ctx)
@@ -95,7 +97,9 @@ RunParameters declare_run_parameters(Parameters& p) {
   r.checkpoint_dir = p.string("checkpoint_dir", "");
   r.checkpoint_every = p.integer("checkpoint_every", 10, [](int v) { return v >= 0 && v <= 1000000 ? "" : "must lie in [0, 1000000] blocks"; });
   r.resume_cuts = p.string("resume_cuts", "");
-  r.observers = p.integer("observers", 0, [](int v) { return v >= 0 && v <= 64 ? "" : "must lie in [0, 64]"; });
+  r.observers = p.integer("observers", 0, [](int v) {
+    return v >= 0 && v <= kMaxObservers ? "" : "must lie in [0, " + std::to_string(kMaxObservers) + "]";
+  });
   p.known("task");  // read by make_learner_task
   return r;
 }

@@ -234,7 +234,7 @@ TEST(Isolation, ASecondRunInTheSameNamespaceIsRefusedAndTheFirstIsUnharmed) {
 
 TEST(Isolation, TwentyRunsAtOnceOnOneDomainDoNotMeet) {
   // Twenty single-process launches started together on one domain, ten on
-  // each vendor, each in the namespace of its own a launch takes by default:
+  // each vendor, each in the namespace of its own that a launch takes by default:
   // every one ends with status 0, the library runner's trials and no sample
   // from another run (none dropped). Twenty is Cyclone's share of the
   // loopback participant indices with room to spare, and ten Fast DDS
