@@ -51,8 +51,12 @@ LaunchFile load_launch_file(const std::string& path) {
     std::string qos_file;
     run.string("qos", qos_file);
     if (!qos_file.empty()) {
-      if (!std::filesystem::exists(resolve(qos_file))) run.fail("qos", "no such file '" + resolve(qos_file) + "'");
-      lf.qos = load_qos_file(resolve(qos_file));
+      // The non-throwing test: a name the file system refuses (too long, a
+      // loop of links) is this file's error, not a filesystem_error naming none.
+      std::error_code ec;
+      const std::string q = resolve(qos_file);
+      if (!std::filesystem::exists(q, ec)) run.fail("qos", (ec ? "cannot read '" + q + "' (" + ec.message() + ")" : "no such file '" + q + "'"));
+      lf.qos = load_qos_file(q);
     }
     run.string("security", lf.security);
     if (!lf.security.empty()) {

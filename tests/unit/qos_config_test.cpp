@@ -177,3 +177,14 @@ TEST(QosFile, AMapWhereANameBelongsNamesFileAndLine) {
   const std::string e = error_of([&] { mosaic::load_qos_file(f.string()); });
   EXPECT_EQ(e, f.string() + ":4: qos_profiles: expected a name, not a map");
 }
+
+TEST(LaunchFile, AQosFileNameTheFileSystemRefusesIsTheLaunchFilesError) {
+  // Found by fuzz.launch_file: a qos: name longer than a file name may be
+  // (255 bytes) made std::filesystem throw its own error, naming no file.
+  const auto f = write("long_qos.yaml", "run:\n  qos: " + std::string(300, 'q') + ".yaml\nprocesses:\n  - {name: a, components: [{plugin: X}]}\n");
+  const std::string e = error_of([&] { mosaic::load_launch_file(f.string()); });
+  EXPECT_EQ(e.rfind(f.string() + ":2:", 0), 0u) << e;
+  EXPECT_NE(e.find("qos: cannot read '"), std::string::npos) << e;
+  EXPECT_NE(e.find("(File name too long)"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+}
