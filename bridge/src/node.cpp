@@ -120,12 +120,13 @@ bool Executor::Strand::release() {
   return queued_.load(std::memory_order_seq_cst) != 0 && !owned_.exchange(true, std::memory_order_seq_cst);
 }
 
-void Executor::Strand::invoke(const Work& w) {
+template <class F>
+void Executor::Strand::guarded(F&& f) {
   if (failed_.load(std::memory_order_relaxed)) return;
   // A throwing callback must not take the process down with an abort and
   // no word of what happened: it is recorded and reported by the owner.
   try {
-    w();
+    f();
   } catch (const std::exception& e) {
     fail(e.what());
   } catch (...) {
@@ -137,15 +138,7 @@ void Executor::Strand::deliver(const std::shared_ptr<const Delivery>& to, const 
   // Idle (not owned) means nothing is queued that this message would overtake.
   if (in_place_.load(std::memory_order_relaxed) && ex_->runs_here(lane_) && !owned_.load(std::memory_order_relaxed) &&
       !owned_.exchange(true, std::memory_order_acquire)) {
-    if (!failed_.load(std::memory_order_relaxed)) {
-      try {
-        to->deliver(msg);
-      } catch (const std::exception& e) {
-        fail(e.what());
-      } catch (...) {
-        fail("an exception that is not a std::exception");
-      }
-    }
+    guarded([&] { to->deliver(msg); });
     if (release()) ex_->schedule(shared_from_this());  // what arrived meanwhile runs from the lane
     return;
   }
@@ -167,7 +160,7 @@ bool Executor::Strand::run(int max, int& ran) {
       if (release()) continue;
       return false;
     }
-    invoke(w);
+    guarded(w);
     ++ran;
     ++n;
   }
@@ -274,9 +267,7 @@ int IntraProcess::Slot::add(const std::shared_ptr<Executor::Strand>& strand, std
   const std::vector<Entry>* now = entries_.load(std::memory_order_relaxed);
   auto next = std::make_unique<std::vector<Entry>>(now ? *now : std::vector<Entry>{});
   next->push_back(Entry{next_id_, strand, strand.get(), std::move(to)});
-  entries_.store(next.get(), std::memory_order_release);
-  subscriptions_.store(static_cast<int>(next->size()), std::memory_order_release);
-  lists_.push_back(std::move(next));
+  install(std::move(next));
   return next_id_++;
 }
 
@@ -287,6 +278,10 @@ void IntraProcess::Slot::remove(int id) {
   auto next = std::make_unique<std::vector<Entry>>();
   for (const Entry& e : *now)
     if (e.id != id) next->push_back(e);
+  install(std::move(next));
+}
+
+void IntraProcess::Slot::install(std::unique_ptr<const std::vector<Entry>> next) {
   entries_.store(next.get(), std::memory_order_release);
   subscriptions_.store(static_cast<int>(next->size()), std::memory_order_release);
   lists_.push_back(std::move(next));

@@ -5,18 +5,18 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <cstdint>
 #include <functional>
+#include <iterator>
 #include <map>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
-#include <atomic>
-#include <iterator>
 
 #include "mosaic/bridge/node.hpp"
 #include "mosaic/bridge/qos.hpp"
@@ -161,7 +161,7 @@ class Replayable {
   void publish_next() { pub_->publish_shared(*msgs_[last_], pool_[last_]); }
   /// Publishes the last message again (if there was one).
   void replay() {
-    if (last_ >= 0) pub_->publish_shared(*msgs_[last_], pool_[last_]);
+    if (last_ >= 0) publish_next();
   }
   /// The last message published (null before the first).
   const M* last() const { return last_ >= 0 ? msgs_[last_] : nullptr; }

@@ -110,7 +110,9 @@ class Executor {
     bool run(int max, int& ran);
     /// Gives up ownership; true when work arrived meanwhile and it owns the strand again.
     bool release();
-    void invoke(const Work& w);
+    /// Runs f unless the strand has failed; what f throws fails the strand.
+    template <class F>
+    void guarded(F&& f);
     void fail(const std::string& what);
     Executor* ex_;
     int lane_;
@@ -228,6 +230,8 @@ class IntraProcess {
     // mutex_) install a new list and keep the old ones, which a publish on
     // another thread may still be reading. So the lists grow with the
     // subscriptions made on the topic, never with the samples published.
+    /// Makes `next` the current list (under mutex_), keeping the old ones.
+    void install(std::unique_ptr<const std::vector<Entry>> next);
     mutable std::mutex mutex_;
     std::atomic<const std::vector<Entry>*> entries_{nullptr};
     std::vector<std::unique_ptr<const std::vector<Entry>>> lists_;
