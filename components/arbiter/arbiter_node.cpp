@@ -73,16 +73,12 @@ class ArbiterNode final : public Component {
     require_writers(s4_);
     // Resuming: the cut's selection counts (and E^c).
     ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
-      const Checkpoint c = ckpt_.read(cut);
+    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
       seed_ = cut.seed;
       arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
       restore_arbiter(c, "arbiter", *arbiter_);
       next_step_ = static_cast<uint64_t>(c.integer("next_step"));
-      blocks_.resume(cut);
-    } else {
-      ckpt_.clear();
-    }
+    });
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }

@@ -154,4 +154,16 @@ void checkpoint_at_block_end(BlockTracker& blocks, const ComponentCheckpoints& c
   ckpt.write(std::move(c), ended);
 }
 
+/// A learner's start, the other end of checkpoint_at_block_end: resuming,
+/// `restore(c, cut)` puts the cut's checkpoint (this component's file of it,
+/// read and checked) back into the learner and `blocks` goes on from the cut;
+/// starting afresh, this component's files of an earlier run in the folder go.
+template <class Restore>
+void resume_at_cut(BlockTracker& blocks, const ComponentCheckpoints& ckpt, Restore&& restore) {
+  const ResumeCut cut = ckpt.resume_cut();
+  if (!cut.valid()) return ckpt.clear();
+  restore(ckpt.read(cut), cut);
+  blocks.resume(cut);
+}
+
 }  // namespace mosaic

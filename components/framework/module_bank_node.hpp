@@ -49,15 +49,11 @@ class ModuleBankNode : public Component {
     require_writers(sub_);
     // Resuming: the bank of the cut's seed as it was at the cut's end.
     ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
-      const Checkpoint c = ckpt_.read(cut);
+    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
       use_seed(cut.seed);
       restore_bank(c, part_.name, bank_->bank_for_test());
       sequence_.resume(static_cast<uint64_t>(c.integer("next_step")) - 1);
-      blocks_.resume(cut);
-    } else {
-      ckpt_.clear();
-    }
+    });
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }

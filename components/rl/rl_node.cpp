@@ -74,16 +74,12 @@ class RlNode final : public Component {
     require_writers(s4_);
     // Resuming: the value modules of the cut's seed as they were at the cut's end.
     ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
-      const Checkpoint c = ckpt_.read(cut);
+    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
       seed_ = cut.seed;
       rl_ = task_->value_modules(seed_);
       restore_value_modules(c, "rl", *rl_);
       next_step_ = static_cast<uint64_t>(c.integer("next_step"));
-      blocks_.resume(cut);
-    } else {
-      ckpt_.clear();
-    }
+    });
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }

@@ -38,15 +38,11 @@ class AgentNode final : public Component {
     require_writers(sub_);
     // Resuming: the cut's learner, built for its seed as a run builds it, then its learned state.
     ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
-    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
-      const Checkpoint c = ckpt_.read(cut);
+    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
       use_seed(cut.seed);
       agent_->restore_learned(c);
       rng_ = c.rng("rng");
-      blocks_.resume(cut);
-    } else {
-      ckpt_.clear();
-    }
+    });
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }

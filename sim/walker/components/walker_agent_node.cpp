@@ -37,15 +37,11 @@ class WalkerAgentNode final : public Component {
     require_writers(sub_);
     // Resuming: the cut's learner, built for its seed as a run builds it, then its learned state.
     ckpt_ = ComponentCheckpoints(ctx.name, "walker", run_.params);
-    if (const ResumeCut cut = ckpt_.resume_cut(); cut.valid()) {
-      const Checkpoint c = ckpt_.read(cut);
+    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
       use_seed(cut.seed);
       agent_->restore_learned(c);
       sequence_.resume(static_cast<uint64_t>(c.integer("next_step")) - 1);
-      blocks_.resume(cut);
-    } else {
-      ckpt_.clear();
-    }
+    });
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
