@@ -52,7 +52,8 @@ add_library(mosaic_framework SHARED
   framework/launch_file.cpp
   framework/qos_config.cpp
   framework/start_barrier.cpp
-  framework/checkpoints.cpp)
+  framework/checkpoints.cpp
+  framework/journal.cpp)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_task_support PRIVATE ${CMAKE_DL_LIBS})
 

@@ -10,6 +10,7 @@
 #include <algorithm>
 
 #include "framework/checkpoints.hpp"
+#include "framework/journal.hpp"
 #include "framework/component.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
@@ -34,7 +35,8 @@ class ArbiterNode final : public Component {
     // Every message is input from another process: checked, then held until
     // its step is taken, within kLockstepWindow steps of it (shared, not copied).
     using Owner = std::shared_ptr<const void>;
-    s1_ = node.create_shared_subscription<msg::State>(topics::state, q, [this](const msg::State& m, const Owner& owner) {
+    // (The callbacks are also the journal's: a rejoin replays the inputs through them.)
+    const auto on_state = [this](const msg::State& m, const Owner& owner) {
       // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
       if (m.step < next_state_ && m.run_id == run_id_) {
         action_pub_.replay();
@@ -46,8 +48,8 @@ class ArbiterNode final : public Component {
         next_state_ = std::max(next_state_, m.step + 1);
       }
       pump();
-    });
-    s2_ = node.create_shared_subscription<msg::RlCandidates>(topics::rl_candidates, q, [this](const msg::RlCandidates& m, const Owner& owner) {
+    };
+    const auto on_candidates = [this](const msg::RlCandidates& m, const Owner& owner) {
       const size_t K = ids_.size();
       std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.td_error, K, "td_error", true);
       if (why.empty()) why = size_or_why(m.actions, K * static_cast<size_t>(m_), "actions", true);
@@ -56,15 +58,21 @@ class ArbiterNode final : public Component {
       if (why.empty()) why = finite_or_why(m.actions, "actions");
       if (accept("rl/candidates", m.step, why)) cands_.put(m.step, m, owner);
       pump();
-    });
-    s3_ = node.create_shared_subscription<msg::Responsibility>(topics::reward_responsibility, q, [this](const msg::Responsibility& m, const Owner& owner) {
+    };
+    const auto on_reward = [this](const msg::Responsibility& m, const Owner& owner) {
       if (accept("reward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(R_)))) lr_.put(m.step, m, owner);
       pump();
-    });
-    s4_ = node.create_shared_subscription<msg::Responsibility>(topics::forward_responsibility, q, [this](const msg::Responsibility& m, const Owner& owner) {
+    };
+    const auto on_forward = [this](const msg::Responsibility& m, const Owner& owner) {
       if (accept("forward/responsibility", m.step, responsibility_misfit(m, run_id_, static_cast<size_t>(F_)))) lf_.put(m.step, m, owner);
       pump();
-    });
+    };
+    s1_ = node.create_shared_subscription<msg::State>(topics::state, q, on_state);
+    s2_ = node.create_shared_subscription<msg::RlCandidates>(topics::rl_candidates, q, on_candidates);
+    s3_ = node.create_shared_subscription<msg::Responsibility>(topics::reward_responsibility, q, on_reward);
+    s4_ = node.create_shared_subscription<msg::Responsibility>(topics::forward_responsibility, q, on_forward);
+    tags_ = {journal_.topic<msg::State>(on_state), journal_.topic<msg::RlCandidates>(on_candidates),
+             journal_.topic<msg::Responsibility>(on_reward), journal_.topic<msg::Responsibility>(on_forward)};
     require_readers(action_pub_.publisher(), 1);
     require_readers(resp_pub_.publisher(), 2);
     require_writers(s1_);
@@ -73,7 +81,7 @@ class ArbiterNode final : public Component {
     require_writers(s4_);
     // Resuming: the cut's selection counts (and E^c).
     ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
+    resume_at_cut(blocks_, ckpt_, journal_, {&action_pub_, &resp_pub_}, [&](const Checkpoint& c, ResumeCut cut) {
       seed_ = cut.seed;
       arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
       restore_arbiter(c, "arbiter", *arbiter_);
@@ -82,6 +90,7 @@ class ArbiterNode final : public Component {
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
+  bool can_rejoin() const override { return true; }
 
  private:
   /// Held when it fits and its step is the next one or within the window after it.
@@ -103,9 +112,13 @@ class ArbiterNode final : public Component {
   }
 
   void step(const msg::State& s, const msg::RlCandidates& c, const msg::Responsibility& r, const msg::Responsibility& f) {
-    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& ck) {
+    checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& ck) {
       put_arbiter(ck, "arbiter", *arbiter_);
     });
+    journal_.used(tags_.state, s);
+    journal_.used(tags_.candidates, c);
+    journal_.used(tags_.reward, r);
+    journal_.used(tags_.forward, f);
     if (!arbiter_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
@@ -128,6 +141,7 @@ class ArbiterNode final : public Component {
     assign(out.prior, arbiter_->signal().last_prior());
     if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
     out.error = c.td_error;
+    journal_.commit();  // before anything computed from this step's inputs leaves
     if (o.wants_action) {
       msg::Action& a = action_pub_.next();
       stamp(a, s);
@@ -140,6 +154,10 @@ class ArbiterNode final : public Component {
 
   ComponentCheckpoints ckpt_;
   BlockTracker blocks_;
+  InputJournal journal_;
+  struct {
+    int state, candidates, reward, forward;
+  } tags_{};
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<Arbiter> arbiter_;
   int seed_ = -1, n_ = 0, m_ = 0, R_ = 0, F_ = 0;

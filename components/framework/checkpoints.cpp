@@ -15,22 +15,43 @@ std::string component_checkpoint_path(const std::string& dir, const std::string&
   return dir + "/" + component + "_seed" + std::to_string(cut.seed) + "_block" + std::to_string(cut.block) + ".ckpt";
 }
 
-std::vector<ResumeCut> component_cuts(const std::string& dir, const std::string& component) {
+std::string component_journal_path(const std::string& dir, const std::string& component, ResumeCut cut) {
+  if (!cut.valid()) return dir + "/" + component + "_start.journal";
+  return dir + "/" + component + "_seed" + std::to_string(cut.seed) + "_block" + std::to_string(cut.block) + ".journal";
+}
+
+namespace {
+/// The cuts of `component`'s files "<component>_seed<s>_block<b><suffix>" in dir, in run order.
+std::vector<ResumeCut> cuts_of_files(const std::string& dir, const std::string& component, const std::string& suffix) {
   std::set<std::pair<int, int>> found;
   std::error_code ec;
   const std::string prefix = component + "_seed";
+  const std::string pattern = "%d_block%d%" + std::to_string(suffix.size() + 1) + "s";
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string f = it->path().filename().string();
-    if (f.rfind(prefix, 0) != 0 || f.size() < 5 || f.compare(f.size() - 5, 5, ".ckpt") != 0) continue;
+    if (f.rfind(prefix, 0) != 0 || f.size() < suffix.size() || f.compare(f.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
     int s = -1, b = -1;
-    char tail[8] = {};
-    // "<seed>_block<block>.ckpt", nothing else (another component's name may extend this one's).
-    if (std::sscanf(f.c_str() + prefix.size(), "%d_block%d%7s", &s, &b, tail) == 3 && std::string(tail) == ".ckpt" && s >= 0 &&
-        b >= 1 && f == fs::path(component_checkpoint_path(dir, component, {s, b})).filename().string())
+    char tail[16] = {};
+    // "<seed>_block<block><suffix>", nothing else (another component's name may extend this one's).
+    if (std::sscanf(f.c_str() + prefix.size(), pattern.c_str(), &s, &b, tail) == 3 && std::string(tail) == suffix && s >= 0 &&
+        b >= 1 && f == component + "_seed" + std::to_string(s) + "_block" + std::to_string(b) + suffix)
       found.insert({s, b});
   }
   std::vector<ResumeCut> out;
   for (const auto& [s, b] : found) out.push_back({s, b});
+  return out;
+}
+}  // namespace
+
+std::vector<ResumeCut> component_cuts(const std::string& dir, const std::string& component) {
+  return cuts_of_files(dir, component, ".ckpt");
+}
+
+std::vector<ResumeCut> component_journal_cuts(const std::string& dir, const std::string& component) {
+  std::vector<ResumeCut> out;
+  std::error_code ec;
+  if (fs::exists(component_journal_path(dir, component, {}), ec)) out.push_back({});
+  for (const ResumeCut& c : cuts_of_files(dir, component, ".journal")) out.push_back(c);
   return out;
 }
 
@@ -99,7 +120,8 @@ std::vector<ResumeCut> parse_cuts(const std::string& text) {
 }
 
 ComponentCheckpoints::ComponentCheckpoints(const std::string& component, const std::string& task, const RunParameters& run)
-    : dir_(run.checkpoint_dir), component_(component), task_(task), every_(run.checkpoint_every), pipeline_(run.pipeline) {
+    : dir_(run.checkpoint_dir), component_(component), task_(task), every_(run.checkpoint_every), pipeline_(run.pipeline),
+      rejoin_(run.rejoin), journal_(run.journal) {
   if (!run.resume_cuts.empty()) cuts_ = parse_cuts(run.resume_cuts);
   if (dir_.empty()) return;
   char tau_hex[64];
@@ -128,11 +150,22 @@ void ComponentCheckpoints::write(Checkpoint c, ResumeCut cut, std::function<void
     const auto lane = [&lane_of](int seed) { return lane_of ? lane_of(seed) : 0; };
     const std::vector<ResumeCut> mine = component_cuts(dir, component);  // in run order
     int newer = 0;
+    ResumeCut oldest_kept = cut;
     for (auto it = mine.rbegin(); it != mine.rend(); ++it) {
       if (lane(it->seed) != lane(cut.seed)) continue;
-      if (++newer <= kKeep) continue;
+      if (++newer <= kKeep) {
+        oldest_kept = *it;
+        continue;
+      }
       std::error_code ec;
       fs::remove(component_checkpoint_path(dir, component, *it), ec);
+    }
+    // A rejoin replays from the latest checkpoint on (journal.hpp): the
+    // segments before the oldest one kept, and the start's, are not needed.
+    for (const ResumeCut& j : component_journal_cuts(dir, component)) {
+      if (j.valid() && (lane(j.seed) != lane(cut.seed) || !mosaic::before(j, oldest_kept))) continue;
+      std::error_code ec;
+      fs::remove(component_journal_path(dir, component, j), ec);
     }
   });
 }
@@ -157,6 +190,29 @@ void ComponentCheckpoints::clear() const {
     std::error_code ec;
     fs::remove(component_checkpoint_path(dir_, component_, cut), ec);
   }
+  for (const auto& cut : component_journal_cuts(dir_, component_)) {
+    std::error_code ec;
+    fs::remove(component_journal_path(dir_, component_, cut), ec);
+  }
+}
+
+void ComponentCheckpoints::drop_after(ResumeCut cut) const {
+  if (dir_.empty()) return;
+  for (const auto& c : component_cuts(dir_, component_))
+    if (before(cut, c)) {
+      std::error_code ec;
+      fs::remove(component_checkpoint_path(dir_, component_, c), ec);
+    }
+  for (const auto& c : component_journal_cuts(dir_, component_))
+    if (!c.valid() || before(cut, c)) {
+      std::error_code ec;
+      fs::remove(component_journal_path(dir_, component_, c), ec);
+    }
+}
+
+ResumeCut ComponentCheckpoints::latest_cut() const {
+  const std::vector<ResumeCut> mine = component_cuts(dir_, component_);
+  return mine.empty() ? ResumeCut{} : mine.back();
 }
 
 }  // namespace mosaic

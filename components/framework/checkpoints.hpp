@@ -31,12 +31,23 @@ struct ResumeCut {
   bool valid() const { return seed >= 0; }
   bool operator==(const ResumeCut& o) const { return seed == o.seed && block == o.block; }
 };
+/// Run order of cuts (an invalid cut, the run's start, comes first).
+inline bool before(ResumeCut a, ResumeCut b) {
+  if (!a.valid() || !b.valid()) return !a.valid() && b.valid();
+  return a.seed != b.seed ? a.seed < b.seed : a.block < b.block;
+}
 
 /// The checkpoint file of `component` for a cut.
 std::string component_checkpoint_path(const std::string& dir, const std::string& component, ResumeCut cut);
 
 /// The cuts present in `dir` for `component` (its files), in (seed, block) order.
 std::vector<ResumeCut> component_cuts(const std::string& dir, const std::string& component);
+
+/// The input-journal segment of `component` after `cut` (invalid cut: from
+/// the run's start), beside its checkpoints (framework/journal.hpp).
+std::string component_journal_path(const std::string& dir, const std::string& component, ResumeCut cut);
+/// The segments present for `component`, in run order; the start segment, if there, first (as an invalid cut).
+std::vector<ResumeCut> component_journal_cuts(const std::string& dir, const std::string& component);
 
 /// The latest cut every one of `components` has a file for; invalid when one has none.
 /// Seeds run in increasing order within a pipeline, so (seed, block) order is run order.
@@ -92,8 +103,17 @@ class ComponentCheckpoints {
   std::optional<Checkpoint> read_latest(const std::string& log) const;
   /// This component's log `log` in the folder: <dir>/<component>.<log>.
   std::string log_path(const std::string& log) const { return dir_ + "/" + component_ + "." + log; }
-  /// Starting afresh: removes this component's files of an earlier run in the folder.
+  /// Starting afresh: removes this component's files (checkpoints and
+  /// journal segments) of an earlier run in the folder.
   void clear() const;
+  /// Resuming at `cut`: removes this component's files of later cuts (an
+  /// earlier start of the run wrote them; a rejoin must not take them for this one's).
+  void drop_after(ResumeCut cut) const;
+  /// This component's own latest checkpoint in the folder (a rejoin's start; invalid: none).
+  ResumeCut latest_cut() const;
+  /// This process rejoins a running run (RunParameters::rejoin) / journals its inputs (RunParameters::journal).
+  bool rejoining() const { return rejoin_; }
+  bool journaling() const { return journal_ && enabled(); }
   const std::string& dir() const { return dir_; }
   const std::string& component() const { return component_; }
   const std::string& key() const { return key_; }
@@ -101,6 +121,7 @@ class ComponentCheckpoints {
  private:
   std::string dir_, component_, task_, key_;
   int every_ = 0, pipeline_ = 0;
+  bool rejoin_ = false, journal_ = false;
   std::vector<ResumeCut> cuts_;
   std::function<int(int)> lane_of_;
 };
@@ -137,33 +158,5 @@ class BlockTracker {
   int seed_ = -1, block_ = 0;
   ResumeCut written_;
 };
-
-/// What a learner does with each State it takes, before its step: tells
-/// `blocks` the State's (seed, block); when that ends a block at a cut
-/// (ComponentCheckpoints::due), `fill` puts the component's learned state
-/// into a checkpoint, written with next_step = `step` (the State a resume
-/// starts from: the learned state is the one after the ended block).
-template <class Fill>
-void checkpoint_at_block_end(BlockTracker& blocks, const ComponentCheckpoints& ckpt, int seed, int block, uint64_t step,
-                             Fill&& fill) {
-  const auto [ended, seed_ends] = blocks.next(seed, block);
-  if (!ended.valid() || !ckpt.due(ended.block, seed_ends)) return;
-  Checkpoint c;
-  fill(c);
-  c.put_integer("next_step", static_cast<long long>(step));
-  ckpt.write(std::move(c), ended);
-}
-
-/// A learner's start, the other end of checkpoint_at_block_end: resuming,
-/// `restore(c, cut)` puts the cut's checkpoint (this component's file of it,
-/// read and checked) back into the learner and `blocks` goes on from the cut;
-/// starting afresh, this component's files of an earlier run in the folder go.
-template <class Restore>
-void resume_at_cut(BlockTracker& blocks, const ComponentCheckpoints& ckpt, Restore&& restore) {
-  const ResumeCut cut = ckpt.resume_cut();
-  if (!cut.valid()) return ckpt.clear();
-  restore(ckpt.read(cut), cut);
-  blocks.resume(cut);
-}
 
 }  // namespace mosaic

@@ -61,6 +61,10 @@ class Component {
   /// True for a component that is made once per run even with --pipelines
   /// (it subscribes to every pipeline's topics, see ComponentContext).
   virtual bool aggregates_pipelines() const { return false; }
+  /// True for a component that can be restarted alone and rejoin a running
+  /// run (restart: rejoin; framework/journal.hpp): a learner that journals its
+  /// inputs. A plant, which holds the run's clock, cannot.
+  virtual bool can_rejoin() const { return false; }
 
  protected:
   /// Declares that `publisher` needs `readers` matched readers before the run starts.

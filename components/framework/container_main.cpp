@@ -7,7 +7,12 @@
 //          --first-seed N, --out DIR, --ready-timeout S, --executor single,
 //          --pipelines J [--pipeline j[-k]] (of a per_pipeline process: only these),
 //          --security DIR [--identity NAME] (DDS Security; NAME defaults to the
-//          process name, or the only component's name)
+//          process name, or the only component's name), --rejoin (see below)
+// --rejoin: this process's learners join a run that is going on, each from its
+// own latest checkpoint and input journal in OUT/checkpoints (the process
+// has restart: rejoin; framework/journal.hpp); mosaic_launch restarts a
+// failed `restart: rejoin` process this way, and by hand on another host it
+// is the same command line with --rejoin added. No start barrier: the run has started.
 // Exit status: 0 when every component finished, 1 when one failed (named on
 // stderr), 2 for bad input (unknown plug-in, missing library, duplicate
 // name, bad parameter), 130/143 after SIGINT/SIGTERM (stopped within 2 s).
@@ -115,6 +120,8 @@ int main(int argc, char** argv) {
   std::string resume;         // --resume DIR: the run's --out, continued from its checkpoints
   int checkpoint_every = -1;  // blocks (0: no checkpoints; -1: the launch file's, else 10: see README)
   int observers = 0;          // readers outside the run the plants wait for (RunParameters::observers)
+  bool rejoin = false;        // --rejoin: join the run that is going on (RunParameters::rejoin)
+  bool journal = false;       // the process has restart: rejoin: its learners journal their inputs
   std::vector<std::string> component_args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -133,6 +140,7 @@ int main(int argc, char** argv) {
     else if (a == "--params") params_file = next();
     else if (a == "--qos") qos_file = next();
     else if (a == "--quick") quick = true;
+    else if (a == "--rejoin") rejoin = true;
     else if (a == "--seeds") seeds = int_arg(a, next());
     else if (a == "--first-seed") first_seed = int_arg(a, next());
     else if (a == "--out") out = next();
@@ -158,13 +166,15 @@ int main(int argc, char** argv) {
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
                    "       [--ready-timeout S] [--peer-timeout S] [--executor single|multi] [--threads N] [--security DIR [--identity NAME]]\n"
-                   "       [--checkpoint-every N] [--resume DIR] [--observers N]\n"
+                   "       [--checkpoint-every N] [--resume DIR] [--observers N] [--rejoin]\n"
                    "  --peer-timeout S: end (status 1, naming the topics) when a component's peers stay\n"
                    "  unmatched for S seconds during the run (default 60)\n"
                    "  --checkpoint-every N: each component writes its part of the run's state every N\n"
                    "  blocks into OUT/checkpoints (default 10 when --out is given; 0: none)\n"
                    "  --resume DIR: continue the run whose --out was DIR from the last block every\n"
                    "  component of the launch file checkpointed (same options as the first start)\n"
+                   "  --rejoin: join the run that is going on: each component from its own latest checkpoint\n"
+                   "  and input journal in OUT/checkpoints (a process with restart: rejoin, restarted)\n"
                    "  --observers N: the plant starts step 0 only when N readers outside the run (a live\n"
                    "  monitor, an rclpy recorder) have matched its trial summaries, so they get every trial\n"
                    "  --executor multi: N worker threads (default: the cores) run the components'\n"
@@ -209,6 +219,7 @@ int main(int argc, char** argv) {
       if (checkpoint_every < 0) checkpoint_every = lf.checkpoint_every;
       if (pipelines == 0) pipelines = lf.pipelines;
       per_pipeline = p->per_pipeline;
+      journal = p->rejoin;
       if (const std::string problem = keep_local_interfaces(transport); !problem.empty()) fail(2, launch + ": " + problem);
       // Started by mosaic_launch: the launch's own run id (MOSAIC_RUN_ID,
       // "<ns>-<random hex>") replaces the launch file's default one (the
@@ -274,9 +285,18 @@ int main(int argc, char** argv) {
       fail(2, "--resume " + resume + " continues the run whose --out was that folder; drop --out or give the same folder");
     out = resume;
   }
+  // restart: rejoin (framework/journal.hpp): a rejoin is this process's
+  // restart alone, into the run where it is, from what OUT/checkpoints holds.
+  journal = journal || rejoin;
+  if (rejoin && !resume.empty()) fail(2, "--rejoin joins the run that is going on; --resume starts the whole run again: give one");
+  if (rejoin && out.empty()) fail(2, "--rejoin needs --out, the run's folder (its checkpoints and input journals are there)");
+  if (journal && executor != "single")
+    fail(2, "restart: rejoin needs --executor single (a rejoin replays the journal while the components are configured, "
+            "before any callback of theirs may run)");
   if (checkpoint_every < 0) checkpoint_every = 10;
   std::string checkpoint_dir, cuts;
   if (!out.empty() && checkpoint_every > 0) checkpoint_dir = (std::filesystem::path(out) / "checkpoints").string();
+  if (rejoin && checkpoint_dir.empty()) fail(2, "--rejoin needs checkpoints (--checkpoint-every 0 turns them off)");
   if (!resume.empty()) {
     checkpoint_dir = (std::filesystem::path(out) / "checkpoints").string();
     std::vector<std::string> run_components;
@@ -332,7 +352,7 @@ int main(int argc, char** argv) {
   // components (whose configure can pretrain for seconds) so its own
   // discovery is done by then.
   std::unique_ptr<StartBarrier> barrier;
-  if (launch_processes.size() > 1) barrier = std::make_unique<StartBarrier>(backend, ns, barrier_own, launch_processes, executor_ptr);
+  if (launch_processes.size() > 1 && !rejoin) barrier = std::make_unique<StartBarrier>(backend, ns, barrier_own, launch_processes, executor_ptr);
   std::vector<std::unique_ptr<Component>> components;
   std::vector<std::unique_ptr<bridge::Node>> nodes;
   std::vector<std::string> instance_names;
@@ -340,6 +360,9 @@ int main(int argc, char** argv) {
     // One instance, or with --pipelines J one per pipeline (name_p<j> in
     // <ns>/p<j>, on executor lane j) unless the component aggregates the run.
     std::unique_ptr<Component> first = component_registry().at(s.plugin)();
+    if (journal && !first->can_rejoin())
+      fail(2, "component '" + s.name + "' (" + s.plugin + ") cannot rejoin a running run, so its process '" + process +
+                  "' cannot have restart: rejoin (that is for learners; a plant holds the run's clock: give it restart: on-failure)");
     const bool replicate = pipelines > 1 && !first->aggregates_pipelines();
     if (per_pipeline && pipelines > 1 && !replicate)
       fail(2, "component '" + s.name + "' gathers every pipeline; it cannot be in per_pipeline process '" + process +
@@ -369,6 +392,8 @@ int main(int argc, char** argv) {
       run.checkpoint_every = checkpoint_every;
       run.resume_cuts = cuts;
       run.observers = observers;
+      run.journal = journal && !checkpoint_dir.empty();
+      run.rejoin = rejoin;
       YAML::Node params = s.parameters ? YAML::Clone(s.parameters) : YAML::Node(YAML::NodeType::Map);
       for (const auto& kv : run_parameter_overrides(run, !config.empty(), !out.empty()))
         params[kv.first.as<std::string>()] = kv.second;

@@ -73,8 +73,10 @@ LaunchFile load_launch_file(const std::string& path) {
       pm.string("dds", p.dds);
       std::string restart = "never";
       pm.string("restart", restart);
-      if (restart != "never" && restart != "on-failure") pm.fail("restart", "expected never or on-failure, got '" + restart + "'");
+      if (restart != "never" && restart != "on-failure" && restart != "rejoin")
+        pm.fail("restart", "expected never, on-failure or rejoin, got '" + restart + "'");
       p.restart_on_failure = restart == "on-failure";
+      p.rejoin = restart == "rejoin";
       pm.boolean("per_pipeline", p.per_pipeline);
       if (p.name.empty()) pm.fail("name", "every process needs a name");
       if (!process_names.insert(p.name).second) pm.fail("name", "duplicate process name '" + p.name + "'");

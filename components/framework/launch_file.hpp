@@ -13,7 +13,8 @@
 //     checkpoint_every: 5        # blocks between checkpoints into OUT/checkpoints (default 10, 0 none);
 //                                #   --checkpoint-every wins (framework/checkpoints.hpp)
 //     qos: qos.yaml              # QoS profiles (qos_config.hpp), relative to this file
-//     restart_limit: 3           # restarts of the run a failing `restart: on-failure` process may cause
+//     restart_limit: 3           # restarts of the run a failing `restart: on-failure` process may
+//                                #   cause; of each `restart: rejoin` process, its restarts
 //     security: creds            # DDS Security credentials (launch_scripts/make_security), relative
 //                                #   to this file; --security wins; absent: no security
 //     pipelines: 3               # copies of the run, each on its share of the seeds (default 1);
@@ -31,6 +32,9 @@
 //       dds: fastdds             # optional, per process
 //       restart: on-failure      # never (default) | on-failure: when it fails, mosaic_launch
 //                                #   restarts the whole run from its last checkpoint (--resume OUT)
+//                                #   | rejoin: only this process is restarted, and its learners
+//                                #   rejoin the waiting run from their checkpoints and input
+//                                #   journals (framework/journal.hpp; needs --out, no plant)
 //       per_pipeline: true       # one container per pipeline (<name>_p0 .. <name>_p<J-1>):
 //                                #   mosaic_launch starts J of them, by hand give each
 //                                #   --pipeline j (or j-k for several); default false: one
@@ -62,6 +66,7 @@ struct LaunchComponent {
 struct LaunchProcess {
   std::string name, dds;
   bool restart_on_failure = false;  // restart: on-failure
+  bool rejoin = false;              // restart: rejoin
   bool per_pipeline = false;        // per_pipeline: one container per pipeline
   std::vector<LaunchComponent> components;
 };

@@ -2,7 +2,9 @@
 // YAML, prefixes and collects their output, forwards SIGINT/SIGTERM, and ends
 // the run with a non-zero status naming the process if one dies; when that
 // process has `restart: on-failure`, restarts the whole run from its last
-// checkpoint instead (--resume OUT, with back-off, at most run.restart_limit times).
+// checkpoint instead (--resume OUT, with back-off, at most run.restart_limit times);
+// when it has `restart: rejoin`, restarts that process alone with --rejoin
+// while the others wait for it (framework/journal.hpp; back-off and limit alike).
 //
 //   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
 //                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
@@ -29,6 +31,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <random>
 #include <string>
@@ -55,6 +58,11 @@ struct Child {
   bool running = true;
   int status = 0;
   bool restart_on_failure = false;
+  bool rejoin = false;  // restart: rejoin
+  size_t start = 0;     // which Start (main) it is
+  // restart: rejoin: restarts so far, and when the pending one is due (none: 0).
+  int rejoins = 0;
+  std::chrono::steady_clock::time_point rejoin_at{};
 };
 
 std::string exe_dir() {
@@ -107,16 +115,34 @@ struct Outcome {
   bool restartable = false;  // it has restart: on-failure
 };
 
+/// A failed `restart: rejoin` process: the launcher's decision (main).
+/// Returns true when it will be started again (at c.rejoin_at), so the run goes on.
+using RejoinPolicy = std::function<bool(Child& c, const std::string& how)>;
+/// Starts c again with --rejoin (main); false when it cannot be started.
+using Respawn = std::function<bool(Child& c)>;
+
 /// Prefixes and prints the children's output until every one has ended;
 /// stops the others a grace second after the first failure, or on a signal.
-Outcome supervise(std::vector<Child>& children) {
+/// A failed process that `rejoin` takes is started again by `respawn` when
+/// its back-off is over, and the others go on meanwhile.
+Outcome supervise(std::vector<Child>& children, const RejoinPolicy& rejoin, const Respawn& respawn) {
   Outcome o;
   std::chrono::steady_clock::time_point grace_until{};
+  const auto drain = [](Child& c) {
+    if (c.fd < 0) return;
+    char buf[4096];
+    ssize_t n;
+    while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
+    flush_lines(c, true);
+    ::close(c.fd);
+    c.fd = -1;
+  };
   for (;;) {
     std::vector<pollfd> fds;
     for (auto& c : children)
       if (c.fd >= 0) fds.push_back({c.fd, POLLIN, 0});
     if (!fds.empty()) ::poll(fds.data(), fds.size(), 50);
+    else std::this_thread::sleep_for(std::chrono::milliseconds(50));
     for (auto& c : children) {
       if (c.fd < 0) continue;
       char buf[4096];
@@ -131,6 +157,17 @@ Outcome supervise(std::vector<Child>& children) {
     }
     bool any_running = false;
     for (auto& c : children) {
+      if (c.rejoin_at != std::chrono::steady_clock::time_point{}) {  // a rejoin waits for its back-off
+        if (o.failed.empty() && !g_signal && std::chrono::steady_clock::now() >= c.rejoin_at) {
+          c.rejoin_at = {};
+          if (!respawn(c) && o.failed.empty()) {
+            o.failed = c.name;
+            o.exit_code = 1;
+          }
+        }
+        any_running = any_running || c.running || c.rejoin_at != std::chrono::steady_clock::time_point{};
+        continue;
+      }
       if (!c.running) continue;
       int st;
       if (::waitpid(c.pid, &st, WNOHANG) == c.pid) {
@@ -138,10 +175,18 @@ Outcome supervise(std::vector<Child>& children) {
         c.status = st;
         const int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
         if (code != 0 && o.failed.empty()) {
+          const std::string how = std::string(WIFEXITED(st) ? "exited with status " : "was killed by signal ") +
+                                  std::to_string(WIFEXITED(st) ? code : WTERMSIG(st));
+          drain(c);  // its last words first
+          // Status 2 is bad input (a launch file or option the container
+          // refused): it would fail the same way again.
+          if (!g_signal && !(WIFEXITED(st) && code == 2) && rejoin(c, how)) {
+            any_running = true;
+            continue;
+          }
+          std::fprintf(stderr, "mosaic launch: process '%s' %s; stopping the run\n", c.name.c_str(), how.c_str());
           o.failed = c.name;
           o.restartable = c.restart_on_failure;
-          std::fprintf(stderr, "mosaic launch: process '%s' %s %d; stopping the run\n", c.name.c_str(),
-                       WIFEXITED(st) ? "exited with status" : "was killed by signal", WIFEXITED(st) ? code : WTERMSIG(st));
           o.exit_code = 1;
         }
       }
@@ -164,14 +209,7 @@ Outcome supervise(std::vector<Child>& children) {
     }
     if (!any_running) break;
   }
-  for (auto& c : children)
-    if (c.fd >= 0) {
-      char buf[4096];
-      ssize_t n;
-      while ((n = ::read(c.fd, buf, sizeof buf)) > 0) c.pending.append(buf, static_cast<size_t>(n));
-      flush_lines(c, true);
-      ::close(c.fd);
-    }
+  for (auto& c : children) drain(c);
   return o;
 }
 
@@ -320,41 +358,91 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i + 1 < pass.size(); ++i)
     if (pass[i] == "--out") out_dir = pass[i + 1];
   int restarts = 0;
+  // Starts the container of starts[i] (with --rejoin: the run is going on) into c; false when it cannot.
+  const auto spawn = [&](size_t i, bool rejoin, Child& c) {
+    const Start& st = starts[i];
+    const LaunchProcess& p = *st.process;
+    int pipefd[2];
+    if (::pipe(pipefd) != 0) return false;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, pipefd[1], 1);
+    posix_spawn_file_actions_adddup2(&fa, pipefd[1], 2);
+    posix_spawn_file_actions_addclose(&fa, pipefd[0]);
+    std::vector<std::string> args = {container, "--launch", file, "--process", p.name};
+    if (st.pipeline >= 0) {
+      args.push_back("--pipeline");
+      args.push_back(std::to_string(st.pipeline));
+    }
+    for (size_t k = 0; k < pass.size(); ++k) {
+      if (rejoin && pass[k] == "--resume") {  // a rejoin joins the run where it is, not at the cut (after a whole-run restart)
+        ++k;
+        continue;
+      }
+      args.push_back(pass[k]);
+    }
+    if (rejoin) args.push_back("--rejoin");
+    std::vector<char*> argvv;
+    for (auto& a : args) argvv.push_back(a.data());
+    argvv.push_back(nullptr);
+    c.name = st.name;
+    c.start = i;
+    c.restart_on_failure = p.restart_on_failure;
+    c.rejoin = p.rejoin;
+    const bool ok = posix_spawn(&c.pid, container.c_str(), &fa, nullptr, argvv.data(), environ) == 0;
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(pipefd[1]);
+    if (!ok) {
+      ::close(pipefd[0]);
+      std::cerr << "mosaic launch: cannot start " << container << " for process '" << st.name << "'\n";
+      return false;
+    }
+    c.fd = pipefd[0];
+    c.running = true;
+    c.pending.clear();
+    ::fcntl(c.fd, F_SETFL, O_NONBLOCK);
+    return true;
+  };
+  // restart: rejoin. Only the failed process starts again: its learners
+  // reload their own checkpoints and replay their input journals (needs
+  // --out), while the plant holds its State and the others wait.
+  const RejoinPolicy rejoin = [&](Child& c, const std::string& how) {
+    if (!c.rejoin) return false;
+    if (out_dir.empty()) {
+      std::fprintf(stderr, "mosaic launch: process '%s' %s; it has restart: rejoin, but without --out it has no checkpoints and journal to rejoin from\n",
+                   c.name.c_str(), how.c_str());
+      return false;
+    }
+    if (c.rejoins == lf.restart_limit) {
+      std::fprintf(stderr, "mosaic launch: process '%s' %s; %d restart(s) of at most %d (run.restart_limit) used\n", c.name.c_str(), how.c_str(),
+                   c.rejoins, lf.restart_limit);
+      return false;
+    }
+    ++c.rejoins;
+    const int wait = 1 << std::min(c.rejoins - 1, 5);  // back-off: 1, 2, 4 ... 32 s
+    std::fprintf(stderr, "mosaic launch: process '%s' %s; restarting it alone in %d s to rejoin the run (restart %d of at most %d)\n",
+                 c.name.c_str(), how.c_str(), wait, c.rejoins, lf.restart_limit);
+    std::fflush(stderr);
+    c.rejoin_at = std::chrono::steady_clock::now() + std::chrono::seconds(wait);
+    return true;
+  };
+  const Respawn respawn = [&](Child& c) {
+    const int rejoins = c.rejoins;
+    if (!spawn(c.start, true, c)) return false;
+    c.rejoins = rejoins;
+    return true;
+  };
   for (;;) {
     std::vector<Child> children;
-    for (const auto& st : starts) {
-      const LaunchProcess& p = *st.process;
-      int pipefd[2];
-      if (::pipe(pipefd) != 0) return 1;
-      posix_spawn_file_actions_t fa;
-      posix_spawn_file_actions_init(&fa);
-      posix_spawn_file_actions_adddup2(&fa, pipefd[1], 1);
-      posix_spawn_file_actions_adddup2(&fa, pipefd[1], 2);
-      posix_spawn_file_actions_addclose(&fa, pipefd[0]);
-      std::vector<std::string> args = {container, "--launch", file, "--process", p.name};
-      if (st.pipeline >= 0) {
-        args.push_back("--pipeline");
-        args.push_back(std::to_string(st.pipeline));
-      }
-      args.insert(args.end(), pass.begin(), pass.end());
-      std::vector<char*> argvv;
-      for (auto& a : args) argvv.push_back(a.data());
-      argvv.push_back(nullptr);
+    for (size_t i = 0; i < starts.size(); ++i) {
       Child c;
-      c.name = st.name;
-      c.restart_on_failure = p.restart_on_failure;
-      if (posix_spawn(&c.pid, container.c_str(), &fa, nullptr, argvv.data(), environ) != 0) {
-        std::cerr << "mosaic launch: cannot start " << container << " for process '" << st.name << "'\n";
+      if (!spawn(i, false, c)) {
         stop_all(children, SIGTERM);
         return 1;
       }
-      posix_spawn_file_actions_destroy(&fa);
-      ::close(pipefd[1]);
-      c.fd = pipefd[0];
-      ::fcntl(c.fd, F_SETFL, O_NONBLOCK);
       children.push_back(std::move(c));
     }
-    const Outcome o = supervise(children);
+    const Outcome o = supervise(children, rejoin, respawn);
     if (o.exit_code == 0 || !o.restartable || g_signal) return o.exit_code;
     // restart: on-failure. The lock-step is one consistent cut, so the whole
     // run goes back to the last block every component checkpointed (a single

@@ -59,6 +59,18 @@ std::string StepDeadline::describe(uint64_t step, const std::string& missing) co
 
 std::string StepDeadline::on_tick(std::chrono::steady_clock::time_point now, uint64_t step, const std::function<std::string()>& missing,
                                   const char* who, bridge::Publisher<msg::State>& pub, const msg::State& last) {
+  // A reader that has (re)joined the State topic while the plant waits (a
+  // learner process restarted by restart: rejoin, framework/journal.hpp)
+  // gets State(step) at once rather than at the deadline. The first look
+  // only counts: the readers of the run's start are matched already.
+  const int readers = pub.matched_readers();
+  const bool joined = readers_ >= 0 && readers > readers_;
+  readers_ = readers;
+  if (joined) {
+    std::fprintf(stderr, "%s: a reader of State joined while step %llu waits; publishing State(%llu) again\n", who,
+                 static_cast<unsigned long long>(step), static_cast<unsigned long long>(step));
+    pub.publish(last);
+  }
   const Verdict v = check(now);
   if (v == Verdict::wait) return "";
   const std::string what = describe(step, missing());

@@ -118,8 +118,18 @@ class DropCounter {
 /// drop what they have already used; each resend moves every stuck learner on
 /// by at least one message, so the step completes and a run that recovers
 /// writes the bytes of one that never stalled.
+/// A publisher a rejoin's replay silences (framework/journal.hpp): while
+/// muted it keeps its last message as if published, and sends nothing.
+class Mutable {
+ public:
+  void set_muted(bool muted) { muted_ = muted; }
+
+ protected:
+  bool muted_ = false;
+};
+
 template <class M>
-class Replayable {
+class Replayable : public Mutable {
  public:
   Replayable() = default;
   explicit Replayable(std::shared_ptr<bridge::Publisher<M>> publisher) : pub_(std::move(publisher)) {}
@@ -158,7 +168,9 @@ class Replayable {
     return *msgs_[pick];
   }
   /// Publishes what next() returned and keeps it as the last message.
-  void publish_next() { pub_->publish_shared(*msgs_[last_], pool_[last_]); }
+  void publish_next() {
+    if (!muted_) pub_->publish_shared(*msgs_[last_], pool_[last_]);
+  }
   /// Publishes the last message again (if there was one).
   void replay() {
     if (last_ >= 0) publish_next();
@@ -294,6 +306,7 @@ class StepDeadline {
   /// A plant's tick while it waits for step `step`: after a miss, logs it as
   /// `who` and publishes `last` (State(step)) again, or, at the limit, returns
   /// why the run has failed (else ""). `missing` names the inputs not there.
+  /// A new reader of `pub` (a rejoined learner) gets `last` at once.
   std::string on_tick(std::chrono::steady_clock::time_point now, uint64_t step, const std::function<std::string()>& missing,
                       const char* who, bridge::Publisher<msg::State>& pub, const msg::State& last);
 
@@ -303,6 +316,7 @@ class StepDeadline {
   std::chrono::steady_clock::time_point started_{};
   bool pending_start_ = false;
   int misses_ = 0, in_a_row_ = 0;
+  int readers_ = -1;  // the State writer's matched readers at the last tick (-1: not looked yet)
 };
 
 /// A plant's check that each step has one answer. It takes the first Action(k)

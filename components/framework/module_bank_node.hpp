@@ -3,7 +3,8 @@
 // State, answered with the layer's output message and its Responsibility
 // message; an answer the plant lost is published again when the plant resends
 // the State; the bank is checkpointed at every block's end and restored from
-// the cut on --resume.
+// the cut on --resume, and its input (the States) is journaled for a rejoin
+// (framework/journal.hpp).
 //
 // A component derives from ModuleBankNode<Bank, Output>, names its Part, and
 // gives the bank of a seed (pretrained) and the step (step): the plumbing
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "framework/checkpoints.hpp"
+#include "framework/journal.hpp"
 #include "framework/component.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
@@ -44,12 +46,13 @@ class ModuleBankNode : public Component {
     out_pub_ = Replayable<Output>(node.create_publisher<Output>(part_.output_topic, lockstep_qos()));
     resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(part_.responsibility_topic, lockstep_qos()));
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
+    state_tag_ = journal_.topic<msg::State>([this](const msg::State& s, const InputJournal::Owner&) { on_state(s); });
     require_readers(out_pub_.publisher(), 1);
     require_readers(resp_pub_.publisher(), task_->responsibility_readers());
     require_writers(sub_);
     // Resuming: the bank of the cut's seed as it was at the cut's end.
     ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
+    resume_at_cut(blocks_, ckpt_, journal_, {&out_pub_, &resp_pub_}, [&](const Checkpoint& c, ResumeCut cut) {
       use_seed(cut.seed);
       restore_bank(c, part_.name, bank_->bank_for_test());
       sequence_.resume(static_cast<uint64_t>(c.integer("next_step")) - 1);
@@ -57,6 +60,7 @@ class ModuleBankNode : public Component {
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
+  bool can_rejoin() const override { return true; }
 
  protected:
   explicit ModuleBankNode(Part part) : part_(part), drops_(part.name) {}
@@ -87,9 +91,10 @@ class ModuleBankNode : public Component {
       case StateSequence::Arrival::next: break;
     }
     // A block has ended: the bank as it is now (after the block's last state) is the cut's.
-    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
+    checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       put_bank(c, part_.name, bank_->bank());
     });
+    journal_.used(state_tag_, s);
     if (!bank_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     observe(s, obs_);
     // The messages are filled in pooled samples (Replayable::next): no allocation per step.
@@ -100,6 +105,7 @@ class ModuleBankNode : public Component {
     r.layer = part_.name;
     r.module_ids = ids_;
     step(s, obs_, out, r);
+    journal_.commit();  // before anything computed from s leaves
     out_pub_.publish_next();
     resp_pub_.publish_next();
     done_ = s.run_end;
@@ -114,9 +120,10 @@ class ModuleBankNode : public Component {
   Part part_;
   ComponentCheckpoints ckpt_;
   BlockTracker blocks_;
+  InputJournal journal_;
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<Bank> bank_;
-  int seed_ = -1, n_ = 0, m_ = 0;
+  int seed_ = -1, n_ = 0, m_ = 0, state_tag_ = 0;
   bool done_ = false;
   StateSequence sequence_;
   DropCounter drops_;

@@ -100,6 +100,8 @@ RunParameters declare_run_parameters(Parameters& p) {
   r.observers = p.integer("observers", 0, [](int v) {
     return v >= 0 && v <= kMaxObservers ? "" : "must lie in [0, " + std::to_string(kMaxObservers) + "]";
   });
+  r.journal = p.boolean("journal", false);
+  r.rejoin = p.boolean("rejoin", false);
   p.known("task");  // read by make_learner_task
   return r;
 }
@@ -121,6 +123,8 @@ YAML::Node run_parameter_overrides(const RunParameters& r, bool has_config, bool
   }
   if (!r.resume_cuts.empty()) o["resume_cuts"] = r.resume_cuts;
   if (r.observers > 0) o["observers"] = r.observers;
+  if (r.journal) o["journal"] = true;
+  if (r.rejoin) o["rejoin"] = true;
   return o;
 }
 

@@ -70,6 +70,12 @@ struct RunParameters {
   // ends gets nothing: a --quick run is over in half a second, sooner than a
   // Python participant on a loaded host finishes discovery. 0: wait for none.
   int observers = 0;
+  // restart: rejoin (framework/journal.hpp): `journal`, every learner of this
+  // process journals its inputs beside its checkpoints; `rejoin`, this process
+  // was restarted alone and joins the run where it is, from its own latest
+  // checkpoint and journal, instead of starting it.
+  bool journal = false;
+  bool rejoin = false;
 };
 RunParameters declare_run_parameters(Parameters& p);
 

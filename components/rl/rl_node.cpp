@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "framework/checkpoints.hpp"
+#include "framework/journal.hpp"
 #include "framework/component.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
@@ -36,7 +37,8 @@ class RlNode final : public Component {
     // Every message is input from another process: checked (misfit), then held
     // until its step is taken, within kLockstepWindow steps of it (shared, not copied).
     using Owner = std::shared_ptr<const void>;
-    s1_ = node.create_shared_subscription<msg::State>(topics::state, q, [this](const msg::State& m, const Owner& owner) {
+    // (The callbacks are also the journal's: a rejoin replays the inputs through them.)
+    const auto on_state = [this](const msg::State& m, const Owner& owner) {
       // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
       if (m.step < next_state_ && m.run_id == run_id_) return pub_.replay();
       if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) {
@@ -44,13 +46,13 @@ class RlNode final : public Component {
         next_state_ = std::max(next_state_, m.step + 1);
       }
       pump();
-    });
-    s2_ = node.create_shared_subscription<msg::RewardEstimate>(topics::reward_estimate, q, [this](const msg::RewardEstimate& m, const Owner& owner) {
+    };
+    const auto on_reward = [this](const msg::RewardEstimate& m, const Owner& owner) {
       std::string why = m.run_id != run_id_ ? "another run's" : std::isfinite(m.r_hat) ? "" : "r_hat is not finite";
       if (accept("reward/estimate", m.step, why)) rewards_.put(m.step, m, owner);
       pump();
-    });
-    s3_ = node.create_shared_subscription<msg::ForwardPrediction>(topics::forward_prediction, q, [this](const msg::ForwardPrediction& m, const Owner& owner) {
+    };
+    const auto on_prediction = [this](const msg::ForwardPrediction& m, const Owner& owner) {
       std::string why = m.run_id != run_id_ ? "another run's" : "";
       if (why.empty()) why = size_or_why(m.xdot_hat, static_cast<size_t>(n_), "xdot_hat", true);
       if (why.empty()) why = size_or_why(m.input_jacobian, static_cast<size_t>(n_ * m_), "input_jacobian", true);
@@ -61,12 +63,18 @@ class RlNode final : public Component {
       if (why.empty()) why = finite_or_why(m.input_jacobian, "input_jacobian");
       if (accept("forward/prediction", m.step, why)) preds_.put(m.step, m, owner);
       pump();
-    });
-    s4_ = node.create_shared_subscription<msg::Responsibility>(topics::rl_responsibility, q, [this](const msg::Responsibility& m, const Owner& owner) {
+    };
+    const auto on_responsibility = [this](const msg::Responsibility& m, const Owner& owner) {
       const std::string why = responsibility_misfit(m, run_id_, static_cast<size_t>(K_));
       if (accept("rl/responsibility", m.step, why)) resps_.put(m.step, m, owner);
       pump();
-    });
+    };
+    s1_ = node.create_shared_subscription<msg::State>(topics::state, q, on_state);
+    s2_ = node.create_shared_subscription<msg::RewardEstimate>(topics::reward_estimate, q, on_reward);
+    s3_ = node.create_shared_subscription<msg::ForwardPrediction>(topics::forward_prediction, q, on_prediction);
+    s4_ = node.create_shared_subscription<msg::Responsibility>(topics::rl_responsibility, q, on_responsibility);
+    tags_ = {journal_.topic<msg::State>(on_state), journal_.topic<msg::RewardEstimate>(on_reward),
+             journal_.topic<msg::ForwardPrediction>(on_prediction), journal_.topic<msg::Responsibility>(on_responsibility)};
     require_readers(pub_.publisher(), 1);
     require_writers(s1_);
     require_writers(s2_);
@@ -74,7 +82,7 @@ class RlNode final : public Component {
     require_writers(s4_);
     // Resuming: the value modules of the cut's seed as they were at the cut's end.
     ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
+    resume_at_cut(blocks_, ckpt_, journal_, {&pub_}, [&](const Checkpoint& c, ResumeCut cut) {
       seed_ = cut.seed;
       rl_ = task_->value_modules(seed_);
       restore_value_modules(c, "rl", *rl_);
@@ -83,6 +91,7 @@ class RlNode final : public Component {
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
+  bool can_rejoin() const override { return true; }
 
  private:
   /// Held when it fits and its step is the one being taken or within the window after it.
@@ -94,6 +103,7 @@ class RlNode final : public Component {
       if (learning_pending_) {
         const msg::Responsibility* resp = resps_.find(pending_.step);
         if (!resp) return;
+        journal_.used(tags_.responsibility, *resp);
         lambda_c_ = as_vector(resp->responsibility);
         learn_stage(*rl_, pending_obs_, lambda_c_);  // Eqs 25-27
         if (pending_.trial_end && pending_.terminal) rl_->terminal(as_vector(pending_x_), terminal_, lambda_c_);
@@ -116,9 +126,12 @@ class RlNode final : public Component {
 
   void step(const msg::State& s, const msg::RewardEstimate& r, const msg::ForwardPrediction& p) {
     // A block has ended (its last learning, and any terminal update, is done): the cut's model.
-    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
+    checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       put_value_modules(c, "rl", *rl_);
     });
+    journal_.used(tags_.state, s);
+    journal_.used(tags_.reward, r);
+    journal_.used(tags_.prediction, p);
     if (!rl_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       rl_ = task_->value_modules(seed_);
@@ -137,6 +150,7 @@ class RlNode final : public Component {
     c.action_dim = static_cast<uint32_t>(task_->action_dim());
     if (out.td_errors) assign(c.td_error, *out.td_errors);
     if (out.actions) c.actions.assign(out.actions->data(), out.actions->data() + out.actions->size());  // module-major
+    journal_.commit();  // before anything computed from this step's inputs leaves
     pub_.publish_next();
     pending_.step = s.step;
     pending_.trial_end = s.trial_end;
@@ -148,6 +162,10 @@ class RlNode final : public Component {
 
   ComponentCheckpoints ckpt_;
   BlockTracker blocks_;
+  InputJournal journal_;
+  struct {
+    int state, reward, prediction, responsibility;
+  } tags_{};
   std::unique_ptr<LearnerTask> task_;
   std::unique_ptr<ValueModules> rl_;
   TerminalReward terminal_;

@@ -348,7 +348,100 @@ void kill_rl_of_a_restartable_run(const std::string& launch, const std::string& 
   clean_up(domain);
 }
 
+/// pendulum_distributed.yaml with `restart: rejoin` on process `process`
+/// and the plant's action_deadline at 1 s: once `component` has written a
+/// checkpoint, `process`'s container is killed with -9 (inside a block, so
+/// its journal holds the steps since). The launcher starts that process alone
+/// again (--rejoin): its components load their own latest checkpoints, replay
+/// their journals, and the plant, which held State meanwhile, goes on. The
+/// plant and the other processes are never restarted, and trials.csv equals
+/// the library runner's byte for byte.
+void kill_a_rejoining_process(const std::string& process, const std::string& component, const std::string& vendor, int domain) {
+  const fs::path out = temp("rejoin-" + process), ref = out / "library", run = out / "run";
+  const std::string log = (out / "launch.log").string();
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
+               ref.string() + " > /dev/null"),
+            0);
+  fs::path file = variant(out, "{action_deadline: 1.0}");
+  std::string text = slurp(file.string());
+  const std::string name = "  - name: " + process + "\n";
+  const auto at = text.find(name);
+  ASSERT_NE(at, std::string::npos) << name;
+  text.insert(at + name.size(), "    restart: rejoin\n");
+  std::ofstream(file) << text;
+  int rc = -1;
+  std::thread launcher([&] {
+    rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --checkpoint-every 1 --dds " + vendor +
+            " --domain " + std::to_string(domain) + " --ns " + ns() + " --out " + run.string() + " > " + log + " 2>&1");
+  });
+  const bool ready = wait_ready(log, std::chrono::seconds(60));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool checkpointed = false;
+  while (ready && !checkpointed && std::chrono::steady_clock::now() < end) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run / "checkpoints", ec))
+      if (e.path().filename().string().rfind(component + "_seed", 0) == 0 && e.path().extension() == ".ckpt") checkpointed = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the next block: the journal has steps to replay
+  const int pid = container_pid(process, domain);
+  if (pid > 0) ::kill(pid, SIGKILL);
+  launcher.join();
+  const std::string got = slurp(log);
+  ASSERT_TRUE(ready && checkpointed) << got;
+  ASSERT_GT(pid, 0) << got;
+  ASSERT_EQ(rc, 0) << got;
+  EXPECT_NE(got.find("process '" + process + "' was killed by signal 9; restarting it alone in 1 s to rejoin the run (restart 1 of at most 3)"),
+            std::string::npos)
+      << got;
+  EXPECT_NE(got.find("[" + process + "] " + component + ": rejoins the run from its checkpoint after seed "), std::string::npos) << got;
+  EXPECT_EQ(got.find("stopping the run"), std::string::npos) << got;
+  // Every other process was started once: four "ready" lines, and one more from the rejoined one.
+  size_t ready_lines = 0;
+  for (size_t p = got.find("component(s) ready"); p != std::string::npos; p = got.find("component(s) ready", p + 1)) ++ready_lines;
+  EXPECT_EQ(ready_lines, 5u) << got;
+  EXPECT_EQ(slurp(run / "trials.csv"), slurp(ref / "trials.csv")) << "the run with a rejoined " << process << " differs from the library runner";
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
+
 }  // namespace
+
+// restart: rejoin (framework/journal.hpp): one learner process restarted in
+// place while the run waits for it, for each learner process of the
+// shipped layout: rl; reward + forward; arbiter + recorder (the recorder's
+// journal is its trial log). Both vendors.
+TEST(Faults, AKilledRlProcessWithRestartRejoinRejoinsAloneAndTheBytesDoNotChange) {
+  kill_a_rejoining_process("rl", "rl", "cyclonedds", 69);
+}
+TEST(Faults, AKilledModelsProcessWithRestartRejoinRejoinsAloneAndTheBytesDoNotChange) {
+  kill_a_rejoining_process("models", "forward", "fastdds", 70);
+}
+TEST(Faults, AKilledArbiterAndRecorderProcessWithRestartRejoinRejoinsAloneAndTheBytesDoNotChange) {
+  kill_a_rejoining_process("arbiter", "recorder", "fastdds", 72);
+}
+
+TEST(Faults, APlantCannotHaveRestartRejoin) {
+  const int domain = 71;
+  const fs::path out = temp("rejoin-plant");
+  fs::path file = variant(out, "{action_deadline: 1.0}");
+  std::string text = slurp(file.string());
+  const auto at = text.find("  - name: plant\n");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 16, "    restart: rejoin\n");
+  std::ofstream(file) << text;
+  const std::string log = (out / "launch.log").string();
+  const int rc = sh("timeout 60 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 1 --domain " +
+                    std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
+  const std::string got = slurp(log);
+  EXPECT_NE(rc, 0) << got;
+  EXPECT_NE(got.find("component 'plant' (mosaic::PendulumPlant) cannot rejoin a running run, so its process 'plant' cannot have restart: rejoin"),
+            std::string::npos)
+      << got;
+  EXPECT_EQ(got.find("restarting it alone"), std::string::npos) << "bad input is not restarted: " << got;
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
 
 TEST(Faults, AProcessWithRestartOnFailureRestartsTheRunFromItsLastCheckpoint) {
   const fs::path out = temp("restart"), ref = out / "library";

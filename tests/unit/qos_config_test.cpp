@@ -158,15 +158,19 @@ TEST(Pipelines, SeedsAreDealtContiguouslyAndCompletely) {
 
 TEST(LaunchRestart, OnFailurePerProcessAndALimitPerRun) {
   const auto ok = write("r1.yaml", "run: {restart_limit: 5}\nprocesses:\n  - {name: a, restart: on-failure, components: [{plugin: X}]}\n"
-                                   "  - {name: b, components: [{plugin: Y}]}\n");
+                                   "  - {name: b, components: [{plugin: Y}]}\n  - {name: c, restart: rejoin, components: [{plugin: Z}]}\n");
   const auto lf = mosaic::load_launch_file(ok.string());
   EXPECT_EQ(lf.restart_limit, 5);
   EXPECT_TRUE(lf.processes[0].restart_on_failure);
+  EXPECT_FALSE(lf.processes[0].rejoin);
   EXPECT_FALSE(lf.processes[1].restart_on_failure);  // never, by default
+  EXPECT_FALSE(lf.processes[1].rejoin);
+  EXPECT_FALSE(lf.processes[2].restart_on_failure);  // rejoin: this process alone, not the run
+  EXPECT_TRUE(lf.processes[2].rejoin);
   const auto bad = write("r2.yaml", "run: {}\nprocesses:\n  - {name: a, restart: always, components: [{plugin: X}]}\n");
   const std::string e = error_of([&] { mosaic::load_launch_file(bad.string()); });
   EXPECT_NE(e.find(":3:"), std::string::npos) << e;
-  EXPECT_NE(e.find("restart: expected never or on-failure, got 'always'"), std::string::npos) << e;
+  EXPECT_NE(e.find("restart: expected never, on-failure or rejoin, got 'always'"), std::string::npos) << e;
   const auto limit = write("r3.yaml", "run: {restart_limit: 1000}\nprocesses:\n  - {name: a, components: [{plugin: X}]}\n");
   EXPECT_NE(error_of([&] { mosaic::load_launch_file(limit.string()); }).find("restart_limit: must lie in 0..100"), std::string::npos);
 }

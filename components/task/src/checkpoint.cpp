@@ -466,6 +466,21 @@ void reopen_log(AppendLog& log, const Checkpoint& c, const std::string& name, co
   log.open(path, bytes, hash);
 }
 
+std::vector<std::vector<double>> rejoin_log(AppendLog& log, const Checkpoint* c, const std::string& name, const std::string& path,
+                                            size_t width) {
+  std::error_code ec;
+  std::string text = c || std::filesystem::exists(path, ec) ? slurp(path, "a rejoin's log") : std::string();
+  text.resize(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);  // whole rows only
+  if (c) {
+    const auto [bytes, hash] = log_cut(*c, name);
+    if (text.size() < bytes || AppendLog::extend(AppendLog::kEmptyHash, text.substr(0, bytes)) != hash)
+      throw CheckpointError(path + ": does not begin with the rows its checkpoint recorded (" + std::to_string(bytes) + " bytes)");
+  }
+  std::vector<std::vector<double>> rows = parse_rows(text, path, width);
+  log.open(path, text.size(), AppendLog::extend(AppendLog::kEmptyHash, text));
+  return rows;
+}
+
 std::string format_row(const std::vector<double>& row) {
   std::string o;
   for (size_t i = 0; i < row.size(); ++i) {

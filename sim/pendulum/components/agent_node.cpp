@@ -15,6 +15,7 @@
 #include "pendulum_agents.hpp"
 #include "pendulum_results.hpp"
 #include "framework/checkpoints.hpp"
+#include "framework/journal.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
 #include "pendulum_run.hpp"
@@ -32,13 +33,14 @@ class AgentNode final : public Component {
     action_pub_ = Replayable<msg::Action>(node.create_publisher<msg::Action>(topics::action, lockstep_qos()));
     resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos()));
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
+    state_tag_ = journal_.topic<msg::State>([this](const msg::State& s, const InputJournal::Owner&) { on_state(s); });
     terminal_ = over_rotation_terminal(run_.config.task, run_.config.plant.dt);
     require_readers(action_pub_.publisher(), 1);
     require_readers(resp_pub_.publisher(), 1);
     require_writers(sub_);
     // Resuming: the cut's learner, built for its seed as a run builds it, then its learned state.
     ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
-    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
+    resume_at_cut(blocks_, ckpt_, journal_, {&action_pub_, &resp_pub_}, [&](const Checkpoint& c, ResumeCut cut) {
       use_seed(cut.seed);
       agent_->restore_learned(c);
       rng_ = c.rng("rng");
@@ -46,6 +48,7 @@ class AgentNode final : public Component {
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
+  bool can_rejoin() const override { return true; }
 
  private:
   void use_seed(int seed) {
@@ -67,10 +70,11 @@ class AgentNode final : public Component {
       case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
       case StateSequence::Arrival::next: break;
     }
-    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
+    checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       agent_->save_learned(c);
       c.put_rng("rng", rng_);
     });
+    journal_.used(state_tag_, s);
     if (!agent_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     if (s.trial_start) agent_->begin_trial();
     const Observation obs = observation_of(s);
@@ -82,6 +86,7 @@ class AgentNode final : public Component {
     r.responsibility = to_std(agent_->rl_responsibility());
     r.error = to_std(agent_->td_errors());
     if (s.trial_end && s.terminal) agent_->terminal(obs.x, terminal_.reward_rate, terminal_.steps);
+    journal_.commit();  // before anything computed from s leaves
     if (!s.trial_end) {
       msg::Action a;
       stamp(a, s);
@@ -95,6 +100,8 @@ class AgentNode final : public Component {
   PendulumRun run_;
   ComponentCheckpoints ckpt_;
   BlockTracker blocks_;
+  InputJournal journal_;
+  int state_tag_ = 0;
   PretrainedModules modules_;
   std::mt19937_64 rng_;
   std::unique_ptr<PendulumAgent> agent_;

@@ -2,7 +2,8 @@
 // blocks.csv, modules.json, summary.json) from the topics alone.
 //
 // Ports:
-//   subscribes trial_summary  mosaic_msgs/TrialSummary (lock-step QoS); with
+//   subscribes trial_summary  mosaic_msgs/TrialSummary (profile lockstep_log, transient-local
+//              as the plant's writer: a rejoined recorder gets the trials it missed); with
 //              --pipelines J, p0/trial_summary .. p<J-1>/trial_summary
 // Parameters: config, run_id; the output folder is the container's --out.
 // modules.json is rebuilt from the seeds (pretraining is deterministic per
@@ -26,6 +27,7 @@
 #include "pendulum_checkpoint.hpp"
 #include "pendulum_results.hpp"
 #include "framework/checkpoints.hpp"
+#include "framework/journal.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
 #include "pendulum_agents.hpp"
@@ -47,7 +49,7 @@ class RecorderNode final : public Component {
     modules_ = reported_rl_modules(run_);
     for (int j = 0; j < run_.params.pipelines; ++j) {
       subs_.push_back(node.create_subscription<msg::TrialSummary>(pipeline_topic(topics::trial_summary, j, run_.params.pipelines),
-                                                                  lockstep_qos(), [this, j](const msg::TrialSummary& t) { on_trial(t, j); }));
+                                                                  trial_summary_qos(), [this, j](const msg::TrialSummary& t) { on_trial(t, j); }));
       require_writers(subs_.back());
     }
     ckpt_ = ComponentCheckpoints(ctx.name, "pendulum", run_.params);
@@ -55,8 +57,10 @@ class RecorderNode final : public Component {
     ckpt_.set_lanes([first = run_.config.first_seed, seeds = run_.config.seeds, pipelines = run_.params.pipelines](int seed) {
       return pipeline_of_seed(first, seeds, pipelines, seed);
     });
-    if (ckpt_.enabled() || !ckpt_.resume_cuts().empty()) resume();
+    if (ckpt_.rejoining()) rejoin();
+    else if (ckpt_.enabled() || !ckpt_.resume_cuts().empty()) resume();
   }
+  bool can_rejoin() const override { return true; }
   bool aggregates_pipelines() const override { return true; }
   void start() override { t0_ = last_progress_ = std::chrono::steady_clock::now(); }
   void tick(std::chrono::steady_clock::time_point now) override {
@@ -89,7 +93,12 @@ class RecorderNode final : public Component {
   /// t from pipeline j's plant.
   void on_trial(const msg::TrialSummary& t, int j) {
     if (done_) return;
-    if (const std::string why = misfit(t); !why.empty()) return drops_.drop("trial_summary", t.step, why);
+    if (const std::string why = misfit(t); !why.empty()) {
+      // A rejoined recorder gets the plants' last trials again from their
+      // writers' history: those in its log are expected, not drops.
+      if (ckpt_.rejoining() && why == kRecordedAlready) return;
+      return drops_.drop("trial_summary", t.step, why);
+    }
     auto& seed = seeds_[static_cast<int>(t.seed)];
     seed.seed = static_cast<int>(t.seed);
     TrialRecord rec;
@@ -132,7 +141,7 @@ class RecorderNode final : public Component {
     if (why.empty()) why = finite_or_why(t.mean_lambda_c, "mean_lambda_c");
     if (why.empty()) why = finite_or_why(t.mean_td2, "mean_td2");
     if (why.empty() && !std::isfinite(t.cumulative_reward)) why = "cumulative_reward is not finite";
-    if (why.empty() && !recorded_.insert({t.seed, t.block, t.trial}).second) why = "this trial is recorded already";
+    if (why.empty() && !recorded_.insert({t.seed, t.block, t.trial}).second) why = kRecordedAlready;
     return why;
   }
   /// One more trial of (seed, block) is in; a block is done when all its trials are.
@@ -164,6 +173,34 @@ class RecorderNode final : public Component {
     done_ = true;
   }
 
+  /// A row of the log: a trial recorded before (once: a row past a cut comes again).
+  void take_logged(TrialRecord rec) {
+    if (!recorded_.insert({static_cast<uint32_t>(rec.seed), static_cast<uint32_t>(rec.block), static_cast<uint32_t>(rec.trial)}).second) return;
+    auto& seed = seeds_[rec.seed];
+    seed.seed = rec.seed;
+    seed.control_steps += rec.steps;
+    count_trial(rec.seed, rec.block);
+    seed.trials.push_back(std::move(rec));
+    ++received_;
+  }
+  /// restart: rejoin (framework/journal.hpp): the recorder's journal is its
+  /// log. Every whole row of it is taken (the plant sends no trial twice),
+  /// and the trials the plants sent while this process was away come from
+  /// their writers' history (trial_summary is transient-local, the last 1000
+  /// trials; in lock-step no more than the few since the learners stopped).
+  void rejoin() {
+    const std::string log_path = ckpt_.log_path("trials");
+    const ResumeCut cut = ckpt_.latest_cut();
+    std::optional<Checkpoint> c;
+    if (cut.valid()) c = ckpt_.read(cut);
+    const int K = static_cast<int>(reported_rl_modules(run_));
+    const std::vector<std::vector<double>> rows = rejoin_log(log_, c ? &*c : nullptr, "trials", log_path, trial_row_width(K));
+    if (c)
+      for (size_t p = 0; p < misses_.size(); ++p) misses_[p] = static_cast<unsigned>(c->integer("deadline_misses." + std::to_string(p)));
+    for (size_t i = 0; i < rows.size(); ++i) take_logged(trial_from_row(rows[i], K, log_path, i));
+    log_rejoin(ckpt_.component(), cut, static_cast<long long>(rows.size()));
+  }
+
   /// Starting afresh: a new log. Resuming: the rows of every pipeline up to
   /// its cut (from the recorder's latest file among the cuts; rows past a
   /// cut are left out: that pipeline's plant sends them again).
@@ -182,21 +219,13 @@ class RecorderNode final : public Component {
         // The log is kept as it is and appended to: a row past a cut comes
         // again (the same numbers) and is taken once.
         const std::vector<std::vector<double>> rows = logged_rows(c, "trials", log_path, trial_row_width(K));
-        std::set<std::tuple<int, int, int>> taken;
         for (size_t p = 0; p < misses_.size(); ++p) misses_[p] = static_cast<unsigned>(c.integer("deadline_misses." + std::to_string(p)));
         for (size_t i = 0; i < rows.size(); ++i) {
           TrialRecord rec = trial_from_row(rows[i], K, log_path, i);
           const int j = pipeline_of_seed(run_.config.first_seed, run_.config.seeds, run_.params.pipelines, rec.seed);
           const ResumeCut cut = cuts[static_cast<size_t>(j)];
           if (!cut.valid() || rec.seed > cut.seed || (rec.seed == cut.seed && rec.block > cut.block)) continue;
-          if (!taken.insert({rec.seed, rec.block, rec.trial}).second) continue;
-          recorded_.insert({static_cast<uint32_t>(rec.seed), static_cast<uint32_t>(rec.block), static_cast<uint32_t>(rec.trial)});
-          auto& seed = seeds_[rec.seed];
-          seed.seed = rec.seed;
-          seed.control_steps += rec.steps;
-          count_trial(rec.seed, rec.block);
-          seed.trials.push_back(std::move(rec));
-          ++received_;
+          take_logged(std::move(rec));
         }
       }
     } else {
@@ -207,6 +236,7 @@ class RecorderNode final : public Component {
     else log_.open(log_path);
   }
 
+  static constexpr const char* kRecordedAlready = "this trial is recorded already";
   PendulumRun run_;
   ComponentCheckpoints ckpt_;
   AppendLog log_;

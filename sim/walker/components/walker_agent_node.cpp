@@ -13,6 +13,7 @@
 // each due trial and, resuming, continues from the cut's.
 #include "walker_agent.hpp"
 #include "framework/checkpoints.hpp"
+#include "framework/journal.hpp"
 #include "framework/component.hpp"
 #include "framework/lockstep.hpp"
 #include "walker_run.hpp"
@@ -32,12 +33,13 @@ class WalkerAgentNode final : public Component {
     reward_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::reward_responsibility, lockstep_qos()));
     forward_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::forward_responsibility, lockstep_qos()));
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
+    state_tag_ = journal_.topic<msg::State>([this](const msg::State& s, const InputJournal::Owner&) { on_state(s); });
     for (auto* p : {&rl_pub_, &reward_pub_, &forward_pub_}) require_readers(p->publisher(), 1);
     require_readers(action_pub_.publisher(), 1);
     require_writers(sub_);
     // Resuming: the cut's learner, built for its seed as a run builds it, then its learned state.
     ckpt_ = ComponentCheckpoints(ctx.name, "walker", run_.params);
-    resume_at_cut(blocks_, ckpt_, [&](const Checkpoint& c, ResumeCut cut) {
+    resume_at_cut(blocks_, ckpt_, journal_, {&action_pub_, &rl_pub_, &reward_pub_, &forward_pub_}, [&](const Checkpoint& c, ResumeCut cut) {
       use_seed(cut.seed);
       agent_->restore_learned(c);
       sequence_.resume(static_cast<uint64_t>(c.integer("next_step")) - 1);
@@ -45,6 +47,7 @@ class WalkerAgentNode final : public Component {
   }
   bool done() const override { return done_; }
   std::string status() const override { return drops_.status(); }
+  bool can_rejoin() const override { return true; }
 
  private:
   void on_state(const msg::State& s) {
@@ -59,13 +62,15 @@ class WalkerAgentNode final : public Component {
       case StateSequence::Arrival::next: break;
     }
     // A trial (the walker's block) has ended: the learner as it is now is the cut's.
-    checkpoint_at_block_end(blocks_, ckpt_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
+    checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       agent_->save_learned(c);
     });
+    journal_.used(state_tag_, s);
     if (!agent_ || static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
     if (s.trial_start) agent_->begin_trial();
     const WalkerObservation obs = observation_of(s);
     const double u = agent_->step(obs);
+    journal_.commit();  // before anything computed from s leaves
     publish(rl_pub_, s, "rl", agent_->rl_responsibility(), &agent_->td_errors());
     publish(reward_pub_, s, "reward", agent_->reward_responsibility(), nullptr);
     publish(forward_pub_, s, "forward", agent_->forward_responsibility(), nullptr);
@@ -95,6 +100,8 @@ class WalkerAgentNode final : public Component {
   WalkerRun run_;
   ComponentCheckpoints ckpt_;
   BlockTracker blocks_;
+  InputJournal journal_;
+  int state_tag_ = 0;
   std::optional<WalkerAgent> agent_;
   int seed_ = -1;
   bool done_ = false;

@@ -183,6 +183,13 @@ void put_log_cut(Checkpoint& c, const std::string& name, const AppendLog& log);
 std::vector<std::vector<double>> logged_rows(const Checkpoint& c, const std::string& name, const std::string& path, size_t width);
 /// Opens `log` at `path` cut to what `c` counts under `name`, to append after it.
 void reopen_log(AppendLog& log, const Checkpoint& c, const std::string& name, const std::string& path);
+/// A rejoin's log (restart: rejoin, framework/journal.hpp): every whole row
+/// at `path` (a last row cut short by a kill is cut off the file), each
+/// `width` values; when `c` is given, the log must begin with the rows it
+/// counts under `name`. `log` is then opened after the rows. No file and no
+/// `c`: no rows. Throws CheckpointError naming the file.
+std::vector<std::vector<double>> rejoin_log(AppendLog& log, const Checkpoint* c, const std::string& name, const std::string& path,
+                                            size_t width);
 
 /// The first `bytes` bytes of the log at `path`, checked against `hash`
 /// (throws CheckpointError naming the file when it is shorter or differs).
