@@ -4,6 +4,7 @@
 # targets link is compiled with the sanitizers and the fuzzer's coverage.
 #   fuzz_<loader>   the YAML loaders: experiment files, launch file, QoS file
 #   fuzz_wire_<vendor>  every message type's decoder, then the input checks
+#   fuzz_journal    a learner's input journal as a rejoin replays it (framework/journal.hpp)
 #   mosaic_fuzz_corpus  --write-corpus DIR: the wire targets' seed samples
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "MOSAIC_FUZZ=ON needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14")
@@ -27,6 +28,7 @@ mosaic_fuzz_target(walker_config mosaic_task_walker)
 mosaic_fuzz_target(point_mass_config mosaic_fuzz_point_mass)
 mosaic_fuzz_target(launch_file mosaic_framework)
 mosaic_fuzz_target(qos_file mosaic_framework)
+mosaic_fuzz_target(journal mosaic_framework)
 mosaic_fuzz_target(wire_fastdds mosaic_bridge_wire mosaic_framework)
 mosaic_fuzz_target(wire_cyclonedds mosaic_bridge_wire mosaic_framework)
 

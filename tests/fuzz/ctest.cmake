@@ -41,7 +41,7 @@ if(MOSAIC_FUZZ_ENABLED)
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON
     EXCLUDE_FROM_ALL ON)
-  set(targets pendulum_config walker_config point_mass_config launch_file qos_file)
+  set(targets pendulum_config walker_config point_mass_config launch_file qos_file journal)
   if(MOSAIC_WITH_FASTDDS)
     list(APPEND targets wire_fastdds)
   endif()

@@ -67,6 +67,18 @@ bool wait_ready(const std::string& log, std::chrono::seconds limit) {
   return false;
 }
 
+/// Waits until `component` has written a checkpoint file in run/checkpoints.
+bool wait_checkpoint(const fs::path& run, const std::string& component, std::chrono::seconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(run / "checkpoints", ec))
+      if (e.path().filename().string().rfind(component + "_seed", 0) == 0 && e.path().extension() == ".ckpt") return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
 /// The pid of the container running `process` on `domain`, or 0.
 int container_pid(const std::string& process, int domain) {
   FILE* f = ::popen(("pgrep -f -- '[m]osaic_container.*--process " + process + " .*--domain " + std::to_string(domain) + " '").c_str(), "r");
@@ -321,14 +333,7 @@ void kill_rl_of_a_restartable_run(const std::string& launch, const std::string& 
             std::to_string(domain) + " --ns " + ns() + " --out " + run.string() + " > " + log + " 2>&1");
   });
   const bool ready = wait_ready(log, std::chrono::seconds(60));
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  bool checkpointed = false;
-  while (ready && !checkpointed && std::chrono::steady_clock::now() < end) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(run / "checkpoints", ec))
-      if (e.path().filename().string().rfind("rl_seed", 0) == 0) checkpointed = true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const bool checkpointed = ready && wait_checkpoint(run, "rl", std::chrono::seconds(60));
   const int rl = container_pid("rl", domain);
   if (rl > 0) ::kill(rl, SIGKILL);
   launcher.join();
@@ -375,14 +380,7 @@ void kill_a_rejoining_process(const std::string& process, const std::string& com
             " --domain " + std::to_string(domain) + " --ns " + ns() + " --out " + run.string() + " > " + log + " 2>&1");
   });
   const bool ready = wait_ready(log, std::chrono::seconds(60));
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  bool checkpointed = false;
-  while (ready && !checkpointed && std::chrono::steady_clock::now() < end) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(run / "checkpoints", ec))
-      if (e.path().filename().string().rfind(component + "_seed", 0) == 0 && e.path().extension() == ".ckpt") checkpointed = true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const bool checkpointed = ready && wait_checkpoint(run, component, std::chrono::seconds(60));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the next block: the journal has steps to replay
   const int pid = container_pid(process, domain);
   if (pid > 0) ::kill(pid, SIGKILL);
