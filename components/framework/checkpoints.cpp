@@ -184,17 +184,7 @@ std::optional<Checkpoint> ComponentCheckpoints::read_latest(const std::string& l
   return latest;
 }
 
-void ComponentCheckpoints::clear() const {
-  if (dir_.empty()) return;
-  for (const auto& cut : component_cuts(dir_, component_)) {
-    std::error_code ec;
-    fs::remove(component_checkpoint_path(dir_, component_, cut), ec);
-  }
-  for (const auto& cut : component_journal_cuts(dir_, component_)) {
-    std::error_code ec;
-    fs::remove(component_journal_path(dir_, component_, cut), ec);
-  }
-}
+void ComponentCheckpoints::clear() const { drop_after({}); }  // every cut comes after the run's start
 
 void ComponentCheckpoints::drop_after(ResumeCut cut) const {
   if (dir_.empty()) return;

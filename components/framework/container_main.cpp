@@ -392,7 +392,7 @@ int main(int argc, char** argv) {
       run.checkpoint_every = checkpoint_every;
       run.resume_cuts = cuts;
       run.observers = observers;
-      run.journal = journal && !checkpoint_dir.empty();
+      run.journal = journal;  // ComponentCheckpoints::journaling: only with a checkpoint folder
       run.rejoin = rejoin;
       YAML::Node params = s.parameters ? YAML::Clone(s.parameters) : YAML::Node(YAML::NodeType::Map);
       for (const auto& kv : run_parameter_overrides(run, !config.empty(), !out.empty()))

@@ -5,33 +5,16 @@
 
 #include <cerrno>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
+
+#include "mosaic/task/durable_file.hpp"
 
 namespace mosaic {
 namespace {
 
-uint64_t fnv1a(std::string_view bytes) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+/// A record's hash: FNV-1a 64, as the append-only logs use.
+uint64_t record_hash(std::string_view body) { return AppendLog::extend(AppendLog::kEmptyHash, body); }
 
 constexpr size_t kRecordHead = sizeof(uint32_t) + sizeof(uint64_t);
-
-/// Writes all of `bytes` to fd (a short write is continued; EINTR retried).
-std::string write_all(int fd, std::string_view bytes) {
-  while (!bytes.empty()) {
-    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return std::strerror(errno);
-    bytes.remove_prefix(static_cast<size_t>(n));
-  }
-  return "";
-}
 
 }  // namespace
 
@@ -57,7 +40,7 @@ void InputJournal::seal(size_t head) {
   if (body > kMaxJournalRecord) throw CheckpointError(path_ + ": a journal record of " + std::to_string(body) + " bytes (at most " +
                                                       std::to_string(kMaxJournalRecord) + ")");
   const uint32_t n = static_cast<uint32_t>(body);
-  const uint64_t h = fnv1a(std::string_view(pending_).substr(head + kRecordHead));
+  const uint64_t h = record_hash(std::string_view(pending_).substr(head + kRecordHead));
   std::memcpy(pending_.data() + head, &n, sizeof n);
   std::memcpy(pending_.data() + head + sizeof n, &h, sizeof h);
 }
@@ -65,7 +48,7 @@ void InputJournal::seal(size_t head) {
 void InputJournal::commit() {
   if (pending_.empty()) return;
   if (fd_ < 0) throw std::logic_error("InputJournal::commit before begin");
-  if (const std::string why = write_all(fd_, pending_); !why.empty()) throw CheckpointError(path_ + ": cannot write the journal: " + why);
+  if (const int err = write_all(fd_, pending_)) throw CheckpointError(path_ + ": cannot write the journal: " + std::strerror(err));
   pending_.clear();
 }
 
@@ -76,7 +59,7 @@ void InputJournal::begin(ResumeCut cut) {
   path_ = component_journal_path(dir_, component_, cut);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw CheckpointError(path_ + ": cannot make the journal: " + std::strerror(errno));
-  if (const std::string why = write_all(fd_, header()); !why.empty()) throw CheckpointError(path_ + ": cannot write the journal: " + why);
+  if (const int err = write_all(fd_, header())) throw CheckpointError(path_ + ": cannot write the journal: " + std::strerror(err));
 }
 
 long long InputJournal::replay(ResumeCut from) {
@@ -91,11 +74,7 @@ long long InputJournal::replay(ResumeCut from) {
   replaying_ = true;
   for (size_t i = 0; i < segments.size(); ++i) {
     const std::string path = component_journal_path(dir_, component_, segments[i]);
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    if (!in) throw CheckpointError(path + ": cannot read the journal");
-    const std::string bytes = ss.str();
+    const std::string bytes = read_whole_file(path, "a journal segment");
     const std::string head = header();
     if (bytes.compare(0, head.size(), head) != 0)
       throw CheckpointError(path + ": not this component's journal of this run (its first line is not '" + head.substr(0, head.size() - 1) + "')");
@@ -111,7 +90,7 @@ long long InputJournal::replay(ResumeCut from) {
       }
       const bool whole = whole_head && n <= kMaxJournalRecord && n >= 1 && bytes.size() - pos - kRecordHead >= n;
       const std::string_view body = whole ? std::string_view(bytes).substr(pos + kRecordHead, n) : std::string_view();
-      if (!whole || fnv1a(body) != h) {
+      if (!whole || record_hash(body) != h) {
         // Cut short (or torn) by the kill: only the last record of the last segment can be.
         if (last && (!whole || pos + kRecordHead + n == bytes.size())) {
           if (::truncate(path.c_str(), static_cast<off_t>(pos)) != 0)

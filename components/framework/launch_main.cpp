@@ -426,12 +426,7 @@ int main(int argc, char** argv) {
     c.rejoin_at = std::chrono::steady_clock::now() + std::chrono::seconds(wait);
     return true;
   };
-  const Respawn respawn = [&](Child& c) {
-    const int rejoins = c.rejoins;
-    if (!spawn(c.start, true, c)) return false;
-    c.rejoins = rejoins;
-    return true;
-  };
+  const Respawn respawn = [&](Child& c) { return spawn(c.start, true, c); };  // c.rejoins stays
   for (;;) {
     std::vector<Child> children;
     for (size_t i = 0; i < starts.size(); ++i) {

@@ -36,7 +36,9 @@ void check_name(const std::string& name) {
     throw CheckpointError("checkpoint record name '" + name + "' must be one word");
 }
 
-std::string slurp(const std::string& path, const char* what) {
+}  // namespace
+
+std::string read_whole_file(const std::string& path, const char* what) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw CheckpointError(path + ": is a folder, not " + what);
   const std::uintmax_t size = fs::file_size(path, ec);
@@ -48,6 +50,8 @@ std::string slurp(const std::string& path, const char* what) {
   all << f.rdbuf();
   return all.str();
 }
+
+namespace {
 
 struct Reader {
   std::string path;
@@ -184,7 +188,7 @@ std::string checkpoint_key(const std::vector<std::string>& fields) {
 
 std::string file_bytes(const std::string& path) {
   if (path.empty()) return "";
-  return slurp(path, "the experiment file (for the checkpoints' content key)");
+  return read_whole_file(path, "the experiment file (for the checkpoints' content key)");
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {
@@ -229,7 +233,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c) {
 }
 
 Checkpoint read_checkpoint(const std::string& path, const CheckpointHeader& expected) {
-  const std::string text = slurp(path, "a checkpoint");
+  const std::string text = read_whole_file(path, "a checkpoint");
   Reader r;
   r.path = path;
   r.text = &text;
@@ -311,7 +315,7 @@ Checkpoint read_checkpoint(const std::string& path, const CheckpointHeader& expe
 
 // ---- the append-only log ----
 
-std::uint64_t AppendLog::extend(std::uint64_t h, const std::string& text) {
+std::uint64_t AppendLog::extend(std::uint64_t h, std::string_view text) {
   for (unsigned char ch : text) {
     h ^= ch;
     h *= 1099511628211ull;
@@ -342,13 +346,7 @@ void AppendLog::open(const std::string& path, std::uint64_t keep_bytes, std::uin
 
 void AppendLog::append(const std::string& text) {
   if (fd_ < 0) throw CheckpointError("a log that is not open");
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw CheckpointError(path_ + ": write failed: " + std::strerror(errno));
-    done += static_cast<size_t>(n);
-  }
+  if (const int err = write_all(fd_, text)) throw CheckpointError(path_ + ": write failed: " + std::strerror(err));
   bytes_ += text.size();
   hash_ = extend(hash_, text);
 }
@@ -434,7 +432,7 @@ CheckpointWriter::~CheckpointWriter() {
 }
 
 std::string read_log_prefix(const std::string& path, std::uint64_t bytes, std::uint64_t hash) {
-  std::string text = slurp(path, "a checkpoint's log");
+  std::string text = read_whole_file(path, "a checkpoint's log");
   if (text.size() < bytes)
     throw CheckpointError(path + ": " + std::to_string(text.size()) + " bytes, its checkpoint needs the first " + std::to_string(bytes));
   text.resize(bytes);
@@ -469,7 +467,7 @@ void reopen_log(AppendLog& log, const Checkpoint& c, const std::string& name, co
 std::vector<std::vector<double>> rejoin_log(AppendLog& log, const Checkpoint* c, const std::string& name, const std::string& path,
                                             size_t width) {
   std::error_code ec;
-  std::string text = c || std::filesystem::exists(path, ec) ? slurp(path, "a rejoin's log") : std::string();
+  std::string text = c || std::filesystem::exists(path, ec) ? read_whole_file(path, "a rejoin's log") : std::string();
   text.resize(text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);  // whole rows only
   if (c) {
     const auto [bytes, hash] = log_cut(*c, name);

@@ -17,6 +17,16 @@ std::string hex_float(double v) {
   return buf;
 }
 
+int write_all(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return n < 0 ? errno : ENOSPC;
+    bytes.remove_prefix(static_cast<size_t>(n));
+  }
+  return 0;
+}
+
 std::string write_file_atomically_or_why(const std::string& path, const std::string& text) {
   const fs::path final_path(path);
   const fs::path dir = final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
@@ -29,13 +39,7 @@ std::string write_file_atomically_or_why(const std::string& path, const std::str
     ::unlink(tmp.c_str());
     return what + ": " + std::strerror(err);
   };
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return give_up(tmp.string() + ": write failed", n < 0 ? errno : ENOSPC, true);
-    done += static_cast<size_t>(n);
-  }
+  if (const int err = write_all(fd, text)) return give_up(tmp.string() + ": write failed", err, true);
   if (::fsync(fd) != 0) return give_up(tmp.string() + ": fsync failed", errno, true);
   if (::close(fd) != 0) return give_up(tmp.string() + ": close failed", errno, false);
   if (::rename(tmp.c_str(), final_path.c_str()) != 0) return give_up(path + ": rename failed", errno, false);

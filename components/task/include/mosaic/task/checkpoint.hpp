@@ -40,6 +40,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -168,7 +169,8 @@ class AppendLog {
   const std::string& path() const { return path_; }
 
   static constexpr std::uint64_t kEmptyHash = 1469598103934665603ull;
-  static std::uint64_t extend(std::uint64_t h, const std::string& text);
+  /// h extended by `text` (FNV-1a 64; the input journal's record hash too).
+  static std::uint64_t extend(std::uint64_t h, std::string_view text);
 
  private:
   int fd_ = -1;
@@ -190,6 +192,11 @@ void reopen_log(AppendLog& log, const Checkpoint& c, const std::string& name, co
 /// `c`: no rows. Throws CheckpointError naming the file.
 std::vector<std::vector<double>> rejoin_log(AppendLog& log, const Checkpoint* c, const std::string& name, const std::string& path,
                                             size_t width);
+
+/// The whole file at `path`, `what` it is for messages ("a checkpoint"): a
+/// folder, a file that cannot be read or one over 1 GiB is a CheckpointError
+/// naming it, checked before anything is read.
+std::string read_whole_file(const std::string& path, const char* what);
 
 /// The first `bytes` bytes of the log at `path`, checked against `hash`
 /// (throws CheckpointError naming the file when it is shorter or differs).

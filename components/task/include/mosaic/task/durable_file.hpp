@@ -4,12 +4,18 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 namespace mosaic {
 
 /// `v` in hexadecimal floating point (printf %a): strtod reads it back to the
 /// same bits, infinities and NaNs included.
 std::string hex_float(double v);
+
+/// Writes all of `bytes` to descriptor `fd`, continuing short writes and
+/// retrying EINTR. Returns 0 or the errno of the failure (ENOSPC when the
+/// kernel took nothing without saying why).
+int write_all(int fd, std::string_view bytes);
 
 /// Writes `text` to `path` atomically and durably: a temporary file in the
 /// same folder, fsync, rename over `path`, fsync of the folder. Returns "" or
