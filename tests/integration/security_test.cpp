@@ -236,23 +236,26 @@ size_t count(const std::string& haystack, const std::string& needle) {
 // (<topic>rt/NS/...</topic>): the authentication handshake sends each
 // participant's signed permissions in the clear, by design of DDS Security
 // (they are signed, not secret); discovery itself is encrypted.
-TEST(Security, NoPlaintextSampleOrTopicNameOnTheWire) {
+// One case per vendor: the four captured runs (plain and secure on each)
+// took 85 s in one case, and beside a CPU-heavy test on the 2 cores it
+// passed ctest's 120 s timeout once.
+void expect_no_plaintext_on_the_wire(const std::string& vendor) {
   if (geteuid() != 0) GTEST_SKIP() << "capturing on lo needs root";
   if (!fs::exists("/usr/bin/tshark")) GTEST_SKIP() << "tshark is not installed (apt-get install tshark)";
   const std::string run_id("\x1a\x00\x00\x00pendulum-", 13);
-  for (const std::string vendor : {"cyclonedds", "fastdds"}) {
-    const std::string plain = capture_run("plain-" + vendor, "--dds " + vendor, 96);
-    ASSERT_EQ(packets(plain), 20000u) << vendor;  // all of them: the run was under way, not only starting
-    EXPECT_NE(plain.find(run_id), std::string::npos) << vendor << ": the plain run's State samples were not found";
-    EXPECT_GT(count(plain, ns()), count(plain, "<topic>rt/" + ns())) << vendor << ": the plain run's topic names were not found";
-    const std::string secure = capture_run("secure-" + vendor, "--dds " + vendor + " --security " + credentials("ec").string(), 97);
-    ASSERT_EQ(packets(secure), 20000u) << vendor;
-    EXPECT_EQ(secure.find(run_id), std::string::npos) << vendor << ": a State sample in plaintext";
-    EXPECT_EQ(count(secure, ns()), count(secure, "<topic>rt/" + ns())) << vendor << ": the namespace in plaintext outside the permissions";
-    EXPECT_GT(count(secure, "<topic>rt/" + ns()), 0u) << vendor << ": no handshake captured";
-  }
+  const std::string plain = capture_run("plain-" + vendor, "--dds " + vendor, 96);
+  ASSERT_EQ(packets(plain), 20000u) << vendor;  // all of them: the run was under way, not only starting
+  EXPECT_NE(plain.find(run_id), std::string::npos) << vendor << ": the plain run's State samples were not found";
+  EXPECT_GT(count(plain, ns()), count(plain, "<topic>rt/" + ns())) << vendor << ": the plain run's topic names were not found";
+  const std::string secure = capture_run("secure-" + vendor, "--dds " + vendor + " --security " + credentials("ec").string(), 97);
+  ASSERT_EQ(packets(secure), 20000u) << vendor;
+  EXPECT_EQ(secure.find(run_id), std::string::npos) << vendor << ": a State sample in plaintext";
+  EXPECT_EQ(count(secure, ns()), count(secure, "<topic>rt/" + ns())) << vendor << ": the namespace in plaintext outside the permissions";
+  EXPECT_GT(count(secure, "<topic>rt/" + ns()), 0u) << vendor << ": no handshake captured";
   EXPECT_EQ(count_processes("[t]shark -i lo"), 0);
 }
+TEST(Security, NoPlaintextSampleOrTopicNameOnTheWireOnCycloneDds) { expect_no_plaintext_on_the_wire("cyclonedds"); }
+TEST(Security, NoPlaintextSampleOrTopicNameOnTheWireOnFastDds) { expect_no_plaintext_on_the_wire("fastdds"); }
 
 // Cyclone DDS 0.10 fails to answer Fast DDS 2.9's handshake for some pairs
 // of participants (launch_main.cpp): a secure mixed-vendor launch is refused
