@@ -11,7 +11,14 @@
 # Tasks (sim/<task>/) sit above core and task support and provide their own
 # plug-ins (plant, agent, recorder) and their LearnerTask.
 
-add_library(mosaic_core STATIC
+# Core and task support are compiled once (OBJECT libraries) and used two ways:
+# as static archives by the library runners and tests, and folded whole into
+# libmosaic_framework.so for the component system, so that every plug-in of a
+# process runs the one copy of the code there. (Linked statically into each
+# plug-in, the reward and forward plug-ins each carried a copy of
+# LocalModelBank and the responsibility code: twice the instructions a
+# container step runs through, and twice the instruction-cache misses.)
+add_library(mosaic_core_objects OBJECT
   core/src/responsibility.cpp
   core/src/spatial_prior.cpp
   core/src/local_model_bank.cpp
@@ -25,18 +32,22 @@ add_library(mosaic_core STATIC
   core/src/arbiter.cpp
   core/src/value_modules.cpp
   core/src/control_step.cpp)
-target_include_directories(mosaic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
-target_link_libraries(mosaic_core PUBLIC Eigen3::Eigen)
+target_include_directories(mosaic_core_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
+target_link_libraries(mosaic_core_objects PUBLIC Eigen3::Eigen)
+add_library(mosaic_core STATIC)  # the objects come with the link below
+target_link_libraries(mosaic_core PUBLIC mosaic_core_objects)
 
-add_library(mosaic_task_support STATIC
+add_library(mosaic_task_support_objects OBJECT
   task/src/yaml_reader.cpp
   task/src/experiment_io.cpp
   task/src/pretraining_data.cpp
   task/src/modules_file.cpp
   task/src/checkpoint.cpp
   task/src/durable_file.cpp)
-target_include_directories(mosaic_task_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/task/include)
-target_link_libraries(mosaic_task_support PUBLIC mosaic_core yaml-cpp)
+target_include_directories(mosaic_task_support_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/task/include)
+target_link_libraries(mosaic_task_support_objects PUBLIC mosaic_core_objects yaml-cpp)
+add_library(mosaic_task_support STATIC)
+target_link_libraries(mosaic_task_support PUBLIC mosaic_task_support_objects mosaic_core)
 
 # The component system: a shared framework library (the component and task
 # registries must be one instance per process), one plug-in library per
@@ -53,7 +64,9 @@ add_library(mosaic_framework SHARED
   framework/qos_config.cpp
   framework/start_barrier.cpp
   framework/checkpoints.cpp
-  framework/journal.cpp)
+  framework/journal.cpp
+  $<TARGET_OBJECTS:mosaic_core_objects>
+  $<TARGET_OBJECTS:mosaic_task_support_objects>)
 target_include_directories(mosaic_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mosaic_framework PUBLIC mosaic_bridge mosaic_task_support PRIVATE ${CMAKE_DL_LIBS})
 
