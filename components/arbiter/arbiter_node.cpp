@@ -50,13 +50,7 @@ class ArbiterNode final : public Component {
       pump();
     };
     const auto on_candidates = [this](const msg::RlCandidates& m, const Owner& owner) {
-      const size_t K = ids_.size();
-      std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.td_error, K, "td_error", true);
-      if (why.empty()) why = size_or_why(m.actions, K * static_cast<size_t>(m_), "actions", true);
-      if (why.empty() && m.action_dim != static_cast<uint32_t>(m_)) why = "action_dim " + std::to_string(m.action_dim);
-      if (why.empty()) why = finite_or_why(m.td_error, "td_error");
-      if (why.empty()) why = finite_or_why(m.actions, "actions");
-      if (accept("rl/candidates", m.step, why)) cands_.put(m.step, m, owner);
+      if (accept("rl/candidates", m.step, candidates_misfit(m))) cands_.put(m.step, m, owner);
       pump();
     };
     const auto on_reward = [this](const msg::Responsibility& m, const Owner& owner) {
@@ -95,6 +89,19 @@ class ArbiterNode final : public Component {
  private:
   /// Held when it fits and its step is the next one or within the window after it.
   bool accept(const char* topic, uint64_t step, const std::string& why) { return drops_.admit(topic, step, next_step_, why); }
+  /// "" when RlCandidates fit the run (the reason is built only when they do not).
+  std::string candidates_misfit(const msg::RlCandidates& m) const {
+    const size_t K = ids_.size(), Km = K * static_cast<size_t>(m_);
+    if (m.run_id == run_id_ && has_size(m.td_error, K, true) && has_size(m.actions, Km, true) &&
+        m.action_dim == static_cast<uint32_t>(m_) && all_finite(m.td_error) && all_finite(m.actions))
+      return {};
+    std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.td_error, K, "td_error", true);
+    if (why.empty()) why = size_or_why(m.actions, Km, "actions", true);
+    if (why.empty() && m.action_dim != static_cast<uint32_t>(m_)) why = "action_dim " + std::to_string(m.action_dim);
+    if (why.empty()) why = finite_or_why(m.td_error, "td_error");
+    if (why.empty()) why = finite_or_why(m.actions, "actions");
+    return why;
+  }
   void pump() {
     while (!states_.empty()) {
       const uint64_t k = states_.first_step();

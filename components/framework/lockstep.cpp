@@ -17,6 +17,12 @@ std::pair<int, int> pipeline_seeds(int first_seed, int seeds, int j, int pipelin
 }
 
 std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m) {
+  const size_t nn = static_cast<size_t>(n), mm = static_cast<size_t>(m);
+  if (s.run_id == run_id && has_size(s.x, nn) && all_finite(s.x) &&
+      (s.trial_start || (has_size(s.x_prev, nn) && has_size(s.u_prev, mm) && all_finite(s.x_prev) && all_finite(s.u_prev) &&
+                         std::isfinite(s.r_prev))))
+    return {};
+  // It does not fit: say why (the first misfit, in this order).
   if (s.run_id != run_id) return "run_id '" + s.run_id + "' is not this run's ('" + run_id + "')";
   std::string why = size_or_why(s.x, static_cast<size_t>(n), "x");
   if (why.empty()) why = finite_or_why(s.x, "x");
@@ -31,6 +37,7 @@ std::string state_misfit(const msg::State& s, const std::string& run_id, int n, 
 }
 
 std::string responsibility_misfit(const msg::Responsibility& r, const std::string& run_id, size_t modules) {
+  if (r.run_id == run_id && has_size(r.responsibility, modules) && all_finite(r.responsibility)) return {};
   if (r.run_id != run_id) return "another run's";
   const std::string why = size_or_why(r.responsibility, modules, "responsibility");
   return why.empty() ? finite_or_why(r.responsibility, "responsibility") : why;
@@ -42,12 +49,9 @@ void DropCounter::drop(const char* topic, uint64_t step, const std::string& why)
                  why.c_str(), count_ == 10 ? " (further drops counted, not logged)" : "");
 }
 
-bool DropCounter::admit(const char* topic, uint64_t step, uint64_t first, const std::string& why) {
+void DropCounter::refuse(const char* topic, uint64_t step, uint64_t first, const std::string& why) {
   if (!why.empty()) drop(topic, step, why);
-  else if (step < first || step >= first + kLockstepWindow)
-    drop(topic, step, "outside the steps being worked on (" + std::to_string(first) + " onwards)");
-  else return true;
-  return false;
+  else drop(topic, step, "outside the steps being worked on (" + std::to_string(first) + " onwards)");
 }
 
 std::string StepDeadline::describe(uint64_t step, const std::string& missing) const {
@@ -81,6 +85,7 @@ std::string StepDeadline::on_tick(std::chrono::steady_clock::time_point now, uin
 }
 
 std::string action_misfit(const msg::Action& a, const std::string& run_id, size_t action_dim) {
+  if (a.run_id == run_id && has_size(a.u, action_dim) && all_finite(a.u)) return {};
   if (a.run_id != run_id) return "another run's";
   const std::string why = size_or_why(a.u, action_dim, "u");
   return why.empty() ? finite_or_why(a.u, "u") : why;

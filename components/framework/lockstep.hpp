@@ -72,15 +72,29 @@ void clear_keeping_capacity(M& m) {
 /// lock-step peer is never more than one step ahead, so anything beyond this
 /// is not this run's, and holding it would let input grow memory without bound.
 inline constexpr uint64_t kLockstepWindow = 64;
+///
+/// Each check first asks the cheap question (sizes, finite values, the run
+/// id) and builds the reason only for a message that does not fit: a control
+/// step checks about a dozen messages, and the strings of the reasons, built
+/// and dropped for every message, cost more than the rest of the checks.
+/// True when every value is finite.
+inline bool all_finite(const std::vector<double>& v) {
+  for (double x : v)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+/// True when v has `size` entries (or may be empty and is).
+inline bool has_size(const std::vector<double>& v, size_t size, bool may_be_empty = false) {
+  return v.size() == size || (may_be_empty && v.empty());
+}
 /// "" when every value is finite.
 inline std::string finite_or_why(const std::vector<double>& v, const char* field) {
-  for (double x : v)
-    if (!std::isfinite(x)) return std::string(field) + " is not finite";
-  return "";
+  if (all_finite(v)) return {};
+  return std::string(field) + " is not finite";
 }
 /// "" when v has `size` entries (or may be empty and is).
 inline std::string size_or_why(const std::vector<double>& v, size_t size, const char* field, bool may_be_empty = false) {
-  if (v.size() == size || (may_be_empty && v.empty())) return "";
+  if (has_size(v, size, may_be_empty)) return {};
   return std::string(field) + " has " + std::to_string(v.size()) + " entries, expected " + std::to_string(size);
 }
 /// A State of this run for a learner of an n-state, m-action task.
@@ -96,11 +110,16 @@ class DropCounter {
   void drop(const char* topic, uint64_t step, const std::string& why);
   /// True when the message fits (`why` empty) and its step lies in
   /// [first, first + kLockstepWindow): the steps being worked on; else drops it.
-  bool admit(const char* topic, uint64_t step, uint64_t first, const std::string& why);
+  bool admit(const char* topic, uint64_t step, uint64_t first, const std::string& why) {
+    if (why.empty() && step >= first && step - first < kLockstepWindow) return true;
+    refuse(topic, step, first, why);
+    return false;
+  }
   uint64_t count() const { return count_; }
   std::string status() const { return count_ ? "dropped " + std::to_string(count_) + " messages that did not fit the run" : ""; }
 
  private:
+  void refuse(const char* topic, uint64_t step, uint64_t first, const std::string& why);
   std::string component_;
   uint64_t count_ = 0;
 };

@@ -40,6 +40,7 @@ class ModuleBankNode : public Component {
   void configure(bridge::Node& node, const ComponentContext& ctx) final {
     task_ = make_learner_task(ctx);
     task_->pretrain_all();  // before the run starts: no deadline covers it
+    run_id_ = task_->run_id();
     n_ = task_->state_space().dim();
     m_ = task_->action_dim();
     configure_stage(*task_);
@@ -81,7 +82,7 @@ class ModuleBankNode : public Component {
  private:
   void on_state(const msg::State& s) {
     // Input from another process: this run's, the next step, the right sizes.
-    if (std::string why = state_misfit(s, task_->run_id(), n_, m_); !why.empty()) return drops_.drop("state", s.step, why);
+    if (std::string why = state_misfit(s, run_id_, n_, m_); !why.empty()) return drops_.drop("state", s.step, why);
     switch (sequence_.arrive(s.step)) {
       case StateSequence::Arrival::again:  // the plant lost an answer of this step
         out_pub_.replay();
@@ -122,6 +123,7 @@ class ModuleBankNode : public Component {
   BlockTracker blocks_;
   InputJournal journal_;
   std::unique_ptr<LearnerTask> task_;
+  std::string run_id_;
   std::unique_ptr<Bank> bank_;
   int seed_ = -1, n_ = 0, m_ = 0, state_tag_ = 0;
   bool done_ = false;

@@ -48,20 +48,12 @@ class RlNode final : public Component {
       pump();
     };
     const auto on_reward = [this](const msg::RewardEstimate& m, const Owner& owner) {
-      std::string why = m.run_id != run_id_ ? "another run's" : std::isfinite(m.r_hat) ? "" : "r_hat is not finite";
+      const char* why = m.run_id != run_id_ ? "another run's" : std::isfinite(m.r_hat) ? "" : "r_hat is not finite";
       if (accept("reward/estimate", m.step, why)) rewards_.put(m.step, m, owner);
       pump();
     };
     const auto on_prediction = [this](const msg::ForwardPrediction& m, const Owner& owner) {
-      std::string why = m.run_id != run_id_ ? "another run's" : "";
-      if (why.empty()) why = size_or_why(m.xdot_hat, static_cast<size_t>(n_), "xdot_hat", true);
-      if (why.empty()) why = size_or_why(m.input_jacobian, static_cast<size_t>(n_ * m_), "input_jacobian", true);
-      if (why.empty() && (m.state_dim != static_cast<uint32_t>(n_) || m.action_dim != static_cast<uint32_t>(m_)))
-        why = "state_dim x action_dim " + std::to_string(m.state_dim) + " x " + std::to_string(m.action_dim) + ", expected " +
-              std::to_string(n_) + " x " + std::to_string(m_);
-      if (why.empty()) why = finite_or_why(m.xdot_hat, "xdot_hat");
-      if (why.empty()) why = finite_or_why(m.input_jacobian, "input_jacobian");
-      if (accept("forward/prediction", m.step, why)) preds_.put(m.step, m, owner);
+      if (accept("forward/prediction", m.step, prediction_misfit(m))) preds_.put(m.step, m, owner);
       pump();
     };
     const auto on_responsibility = [this](const msg::Responsibility& m, const Owner& owner) {
@@ -97,6 +89,23 @@ class RlNode final : public Component {
   /// Held when it fits and its step is the one being taken or within the window after it.
   bool accept(const char* topic, uint64_t step, const std::string& why) {
     return drops_.admit(topic, step, learning_pending_ ? pending_.step : next_step_, why);
+  }
+  /// "" when a ForwardPrediction fits the run (the reason is built only when it does not).
+  std::string prediction_misfit(const msg::ForwardPrediction& m) const {
+    const size_t n = static_cast<size_t>(n_), nm = static_cast<size_t>(n_ * m_);
+    const bool dims = m.state_dim == static_cast<uint32_t>(n_) && m.action_dim == static_cast<uint32_t>(m_);
+    if (m.run_id == run_id_ && has_size(m.xdot_hat, n, true) && has_size(m.input_jacobian, nm, true) && dims &&
+        all_finite(m.xdot_hat) && all_finite(m.input_jacobian))
+      return {};
+    if (m.run_id != run_id_) return "another run's";
+    std::string why = size_or_why(m.xdot_hat, n, "xdot_hat", true);
+    if (why.empty()) why = size_or_why(m.input_jacobian, nm, "input_jacobian", true);
+    if (why.empty() && !dims)
+      why = "state_dim x action_dim " + std::to_string(m.state_dim) + " x " + std::to_string(m.action_dim) + ", expected " +
+            std::to_string(n_) + " x " + std::to_string(m_);
+    if (why.empty()) why = finite_or_why(m.xdot_hat, "xdot_hat");
+    if (why.empty()) why = finite_or_why(m.input_jacobian, "input_jacobian");
+    return why;
   }
   void pump() {
     for (;;) {

@@ -64,8 +64,10 @@ class PendulumPlant final : public Component {
     resp_sub_ = node.create_shared_subscription<msg::Responsibility>(
         topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r, const Owner& owner) {
           std::string why = responsibility_misfit(r, run_.run_id, rl_modules_);
-          if (why.empty()) why = size_or_why(r.error, rl_modules_, "error", true);
-          if (why.empty()) why = finite_or_why(r.error, "error");
+          if (why.empty() && !(has_size(r.error, rl_modules_, true) && all_finite(r.error))) {
+            why = size_or_why(r.error, rl_modules_, "error", true);
+            if (why.empty()) why = finite_or_why(r.error, "error");
+          }
           if (accept("rl/responsibility", r.step, why)) rl_.put(r.step, r, owner);
           advance();
         });
