@@ -14,7 +14,7 @@
 # turns (library, container, library, ...), so a drift of the shared machine
 # hits both; it prints every repetition and the medians, and the ratio of the
 # medians. The container loads the pretrained modules from a cache folder of
-# its own (made by a first run that is not counted). Needs a build
+# its own (made by a first run of each schedule that is not counted). Needs a build
 # (launch_scripts/mosaic build) and GNU time (/usr/bin/time, Debian package time).
 set -euo pipefail
 
@@ -69,7 +69,12 @@ container() {  # container T OUT
     --ns "cvl_$$" --domain "$DOMAIN" --config "$WORK/pendulum_$1.yaml" --quick --seeds 1 --out "$2"
 }
 
-container "$SHORT" "$WORK/warm" >/dev/null  # pretrains into the cache; not counted
+# Pretrains into the cache, not counted: once per schedule, since the cache key
+# covers the experiment file's text (modules_key). (Until 2026-12-22 only the
+# short schedule was warmed, so the first repetition's long container run
+# also pretrained and counted that against the container.)
+container "$SHORT" "$WORK/warm-s" >/dev/null
+container "$LONG" "$WORK/warm-l" >/dev/null
 median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 : >"$WORK/lib" && : >"$WORK/con"
 printf "%-4s %-28s %-28s %s\n" rep "library us/step (steps)" "container us/step (steps)" ratio
