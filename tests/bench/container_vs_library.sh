@@ -17,6 +17,7 @@
 # its own (made by a first run of each schedule that is not counted). Needs a build
 # (launch_scripts/mosaic build) and GNU time (/usr/bin/time, Debian package time).
 set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/quick_runs.sh"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD="$ROOT/build" REPS=5 SHORT=2 LONG=60 DOMAIN=97
@@ -44,11 +45,7 @@ WORK="$(mktemp -d /tmp/mosaic-cvl.XXXXXX)"
 trap 'rm -rf "$WORK"' EXIT
 export MOSAIC_MODULES_DIR="$WORK/modules"
 # Two experiment files: the shipped one with the quick schedule's trials per block replaced.
-for t in "$SHORT" "$LONG"; do
-  awk -v t="$t" '/^quick_schedule:/ {q = 1} q && /^  trials_per_block:/ {sub(/[0-9]+/, t); q = 0} {print}' \
-    "$ROOT/launch_scripts/pendulum.yaml" >"$WORK/pendulum_$t.yaml"
-  grep -q "^  trials_per_block: $t\b" "$WORK/pendulum_$t.yaml" || { echo "container_vs_library.sh: could not set trials_per_block" >&2; exit 1; }
-done
+quick_schedules "$ROOT" "$WORK" "$SHORT" "$LONG" || { echo "container_vs_library.sh: could not write the experiment files" >&2; exit 1; }
 
 # cpu_seconds OUT CMD...: runs CMD, prints its user + system seconds; OUT/trials.csv must appear.
 cpu_seconds() {
@@ -56,10 +53,6 @@ cpu_seconds() {
   /usr/bin/time -f "%U %S" -o "$WORK/time" "$@" >"$WORK/log" 2>&1 || { cat "$WORK/log" >&2; echo "container_vs_library.sh: $1 failed" >&2; exit 1; }
   [ -f "$out/trials.csv" ] || { echo "container_vs_library.sh: $1 wrote no trials.csv" >&2; exit 1; }
   awk '{printf "%.3f", $1 + $2}' "$WORK/time"
-}
-# steps OUT: the control steps of the run (trials.csv column "steps").
-steps() {
-  awk -F, 'NR == 1 {for (i = 1; i <= NF; i++) if ($i == "steps") c = i; next} {s += $c} END {print s}' "$1/trials.csv"
 }
 library() {  # library T OUT
   cpu_seconds "$2" "$BUILD/bin/mosaic_pendulum" --config "$WORK/pendulum_$1.yaml" --quick --seeds 1 --jobs 1 --out "$2"

@@ -16,6 +16,7 @@
 # callgrind_annotate). About a minute per run under valgrind. Needs a build
 # (launch_scripts/mosaic build) and valgrind (Debian package valgrind).
 set -euo pipefail
+. "$(dirname "${BASH_SOURCE[0]}")/quick_runs.sh"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD="$ROOT/build" SHORT=20 LONG=40 CACHE=no KEEP="" DOMAIN=96
@@ -44,11 +45,7 @@ WORK="$(mktemp -d /tmp/mosaic-ips.XXXXXX)"
 trap 'rm -rf "$WORK"' EXIT
 [ -z "$KEEP" ] || mkdir -p "$KEEP"
 export MOSAIC_MODULES_DIR="$WORK/modules"
-for t in "$SHORT" "$LONG"; do
-  awk -v t="$t" '/^quick_schedule:/ {q = 1} q && /^  trials_per_block:/ {sub(/[0-9]+/, t); q = 0} {print}' \
-    "$ROOT/launch_scripts/pendulum.yaml" >"$WORK/pendulum_$t.yaml"
-  grep -q "^  trials_per_block: $t\b" "$WORK/pendulum_$t.yaml" || { echo "instructions_per_step.sh: could not set trials_per_block" >&2; exit 1; }
-done
+quick_schedules "$ROOT" "$WORK" "$SHORT" "$LONG" || { echo "instructions_per_step.sh: could not write the experiment files" >&2; exit 1; }
 # The container's module cache, made outside the count (one entry per schedule: the key covers the experiment file's text).
 for t in "$SHORT" "$LONG"; do
   "$BUILD/bin/mosaic_container" --launch "$ROOT/launch_scripts/pendulum_single_process.yaml" --process all \
@@ -67,7 +64,6 @@ counts() {
        /^(summary|totals):/ {ir = $(col["Ir"] + 1); i1 = col["I1mr"] ? $(col["I1mr"] + 1) : 0; d1 = col["D1mr"] ? $(col["D1mr"] + 1) : 0}
        END {print ir, i1, d1}' "$out"
 }
-steps() { awk -F, 'NR == 1 {for (i = 1; i <= NF; i++) if ($i == "steps") c = i; next} {s += $c} END {print s}' "$1/trials.csv"; }
 
 declare -A R
 for t in "$SHORT" "$LONG"; do
