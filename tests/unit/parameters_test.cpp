@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -120,6 +121,63 @@ TEST(LockstepInput, AStateThatDoesNotFitTheRunIsNamed) {
   for (int i = 0; i < 12; ++i) drops.drop("state", static_cast<uint64_t>(i), "test");
   EXPECT_EQ(drops.count(), 12u);
   EXPECT_EQ(drops.status(), "dropped 12 messages that did not fit the run");
+}
+
+TEST(LockstepInput, EachCheckRefusesEveryKindOfMisfitItsFastPathLooksAt) {
+  // The checks answer a fitting message without building a reason (a fast
+  // path of booleans); each field the fast path reads must still refuse.
+  msg::State s;
+  s.run_id = "run";
+  s.x = {0.1, 0.2};
+  s.x_prev = {0.0, 0.0};
+  s.u_prev = {1.0};
+  s.r_prev = 0.5;
+  EXPECT_EQ(state_misfit(s, "run", 2, 1), "");
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  auto with = [&](auto change) {
+    msg::State t = s;
+    change(t);
+    return state_misfit(t, "run", 2, 1);
+  };
+  EXPECT_EQ(with([&](msg::State& t) { t.x = {0.1}; }), "x has 1 entries, expected 2");
+  EXPECT_EQ(with([&](msg::State& t) { t.x[1] = nan; }), "x is not finite");
+  EXPECT_EQ(with([&](msg::State& t) { t.x_prev = {0.0, 0.0, 0.0}; }), "x_prev has 3 entries, expected 2");
+  EXPECT_EQ(with([&](msg::State& t) { t.x_prev[0] = -inf; }), "x_prev is not finite");
+  EXPECT_EQ(with([&](msg::State& t) { t.u_prev[0] = inf; }), "u_prev is not finite");
+  EXPECT_EQ(with([&](msg::State& t) { t.r_prev = nan; }), "r_prev is not finite");
+  // A trial's first state has no transition: its x_prev, u_prev and r_prev are not read.
+  EXPECT_EQ(with([&](msg::State& t) { t.trial_start = true; t.x_prev.clear(); t.u_prev.clear(); t.r_prev = nan; }), "");
+  EXPECT_EQ(with([&](msg::State& t) { t.trial_start = true; t.x[0] = nan; }), "x is not finite");
+
+  msg::Responsibility r;
+  r.run_id = "run";
+  r.responsibility = {0.25, 0.75};
+  EXPECT_EQ(responsibility_misfit(r, "run", 2), "");
+  EXPECT_EQ(responsibility_misfit(r, "other", 2), "another run's");
+  EXPECT_EQ(responsibility_misfit(r, "run", 3), "responsibility has 2 entries, expected 3");
+  r.responsibility[1] = nan;
+  EXPECT_EQ(responsibility_misfit(r, "run", 2), "responsibility is not finite");
+
+  msg::Action a;
+  a.run_id = "run";
+  a.u = {0.3};
+  EXPECT_EQ(action_misfit(a, "run", 1), "");
+  EXPECT_EQ(action_misfit(a, "other", 1), "another run's");
+  EXPECT_EQ(action_misfit(a, "run", 2), "u has 1 entries, expected 2");
+  a.u[0] = inf;
+  EXPECT_EQ(action_misfit(a, "run", 1), "u is not finite");
+
+  // The window [first, first + kLockstepWindow), without overflow at the top of the range.
+  DropCounter drops("test");
+  EXPECT_FALSE(drops.admit("t", 9, 10, ""));
+  EXPECT_TRUE(drops.admit("t", 10, 10, ""));
+  EXPECT_TRUE(drops.admit("t", 10 + kLockstepWindow - 1, 10, ""));
+  EXPECT_FALSE(drops.admit("t", 10 + kLockstepWindow, 10, ""));
+  EXPECT_FALSE(drops.admit("t", 10, 10, "a reason"));
+  const uint64_t top = std::numeric_limits<uint64_t>::max();
+  EXPECT_TRUE(drops.admit("t", top, top - 1, ""));
+  EXPECT_FALSE(drops.admit("t", 3, top - 1, ""));
+  EXPECT_EQ(drops.count(), 4u);
 }
 
 TEST(LockstepRecovery, AStepDeadlineResendsAfterEachMissAndFailsAfterKInARow) {
