@@ -30,6 +30,12 @@ find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Everything is position-independent (the plug-ins and the framework are shared
+# libraries), but nothing relies on replacing one of our functions from another
+# library: let the compiler call and inline our own functions directly (the
+# same outputs; 0.9% fewer instructions a control step in the library runner,
+# 1.2% in the container, tests/bench/instructions_per_step.sh).
+add_compile_options(-fno-semantic-interposition)
 if(MOSAIC_NATIVE)
   add_compile_options(-march=native)
 endif()
