@@ -36,6 +36,15 @@ std::string state_misfit(const msg::State& s, const std::string& run_id, int n, 
   return why;
 }
 
+void empty_for_next(msg::Responsibility& r) {
+  for_each_field(r, [&r](const char*, auto& v) {
+    using V = std::decay_t<decltype(v)>;
+    if (static_cast<const void*>(&v) == &r.layer || static_cast<const void*>(&v) == &r.module_ids) return;
+    if constexpr (std::is_arithmetic_v<V>) v = V{};
+    else v.clear();
+  });
+}
+
 std::string responsibility_misfit(const msg::Responsibility& r, const std::string& run_id, size_t modules) {
   if (r.run_id == run_id && has_size(r.responsibility, modules) && all_finite(r.responsibility)) return {};
   if (r.run_id != run_id) return "another run's";

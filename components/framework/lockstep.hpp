@@ -66,6 +66,25 @@ void clear_keeping_capacity(M& m) {
   });
 }
 
+/// What Replayable::next() does to a pooled sample before it is filled
+/// again: clear_keeping_capacity, except that a Responsibility keeps its
+/// layer and module_ids. Their publishers send the same ones every step
+/// and set them with assign_if_changed, so a step neither rebuilds the
+/// strings nor frees them (the three Responsibility messages of a step:
+/// 336 of the container's 40 447 instructions a step, callgrind). A fresh
+/// sample has them empty, so a publisher must always set them.
+template <class M>
+void empty_for_next(M& m) {
+  clear_keeping_capacity(m);
+}
+void empty_for_next(msg::Responsibility& r);
+
+/// field = value, unless it holds that already (see empty_for_next).
+template <class T>
+void assign_if_changed(T& field, const T& value) {
+  if (field != value) field = value;
+}
+
 /// Input checks for messages from other processes: each returns "" when the
 /// message fits the run, else why not (a component drops it and counts it).
 /// How far ahead of the step a component is working on a message may be; a
@@ -161,7 +180,7 @@ class Replayable : public Mutable {
   }
   /// The message to fill for publish_next(), from a small pool of samples:
   /// one that no subscriber holds any more (the last message's own storage
-  /// first), emptied by clear_keeping_capacity, else a new one. In one process
+  /// first), emptied by empty_for_next, else a new one. In one process
   /// a subscriber lets go of step k's sample by step k + 1 or k + 2 (the
   /// step it takes, or the queue hop that delivered it), so two samples take
   /// turns and a lock-step step allocates nothing for its messages. The last
@@ -175,7 +194,7 @@ class Replayable : public Mutable {
     if (pick >= 0) {
       // The other holders have let go (their releases are ordered before this fence).
       std::atomic_thread_fence(std::memory_order_acquire);
-      clear_keeping_capacity(*msgs_[pick]);
+      empty_for_next(*msgs_[pick]);
     } else {
       // All held: a new sample in the slot after the last (its old sample stays with its holders).
       pick = last_ < 0 ? 0 : (last_ + 1) % kPool;

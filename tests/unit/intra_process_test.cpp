@@ -240,10 +240,17 @@ TEST(PooledSamples, ASampleIsReusedOnceNobodyHoldsItAndClearedFirst) {
     r.module_ids = {"A", "B"};
     r.responsibility = {0.25, 0.75};
     out.publish_next();
-    // Nobody kept step 1: step 2 is filled in the same storage, emptied first.
+    // Nobody kept step 1: step 2 is filled in the same storage, emptied first
+    // but for the layer and module ids, which a publisher sends every step
+    // (empty_for_next; it sets them with assign_if_changed).
     msg::Responsibility& r2 = out.next();
     EXPECT_EQ(&r2, first);
-    EXPECT_EQ(r2, msg::Responsibility{});
+    EXPECT_EQ(r2.layer, "rl");
+    EXPECT_EQ(r2.module_ids, (std::vector<std::string>{"A", "B"}));
+    msg::Responsibility rest = r2;
+    rest.layer.clear();
+    rest.module_ids.clear();
+    EXPECT_EQ(rest, msg::Responsibility{});
     EXPECT_GE(r2.responsibility.capacity(), 2u);
     r2.step = 2;
     hold = true;
