@@ -4,7 +4,7 @@
 # counted by valgrind's callgrind: a figure a busy or noisy machine does not
 # move, beside the CPU times of container_vs_library.sh.
 #
-#   tests/bench/instructions_per_step.sh [--build DIR] [--short T] [--long T] [--cache] [--keep DIR] [--domain D]
+#   tests/bench/instructions_per_step.sh [--build DIR] [--short T] [--long T] [--cache] [--lines] [--keep DIR] [--domain D]
 #
 # As in container_vs_library.sh, each runner does two --quick --seeds 1 runs
 # whose schedules differ only in trials per block (--short, default 20;
@@ -12,23 +12,26 @@
 # control steps is a step's cost, with start-up, pretraining and module
 # loading taken out. --cache adds callgrind's cache simulation (first-level
 # instruction and data misses per step; valgrind models the caches of the
-# machine it runs on). --keep DIR keeps the callgrind files there (for
-# callgrind_annotate). About a minute per run under valgrind. Needs a build
-# (launch_scripts/mosaic build) and valgrind (Debian package valgrind).
+# machine it runs on). --lines also counts the code every step runs through,
+# in 64-byte cache lines per object (tests/bench/code_lines.py; needs python3).
+# --keep DIR keeps the callgrind files there (for callgrind_annotate).
+# About a minute per run under valgrind. Needs a build (launch_scripts/mosaic
+# build) and valgrind (Debian package valgrind).
 set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/quick_runs.sh"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-BUILD="$ROOT/build" SHORT=20 LONG=40 CACHE=no KEEP="" DOMAIN=96
+BUILD="$ROOT/build" SHORT=20 LONG=40 CACHE=no LINES=no KEEP="" DOMAIN=96
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="$2"; shift 2 ;;
     --short) SHORT="$2"; shift 2 ;;
     --long) LONG="$2"; shift 2 ;;
     --cache) CACHE=yes; shift ;;
+    --lines) LINES=yes; shift ;;
     --keep) KEEP="$2"; shift 2 ;;
     --domain) DOMAIN="$2"; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "instructions_per_step.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -57,7 +60,9 @@ done
 counts() {
   local name="$1" t="$2"; shift 2
   local out="$WORK/$name$t.cg"
-  valgrind --tool=callgrind --cache-sim="$CACHE" --callgrind-out-file="$out" "$@" >"$WORK/log" 2>&1 ||
+  local per_instruction=()
+  [ "$LINES" = no ] || per_instruction=(--dump-instr=yes --compress-pos=no --compress-strings=no)
+  valgrind --tool=callgrind --cache-sim="$CACHE" "${per_instruction[@]}" --callgrind-out-file="$out" "$@" >"$WORK/log" 2>&1 ||
     { cat "$WORK/log" >&2; echo "instructions_per_step.sh: $name ($t trials per block) failed under valgrind" >&2; exit 1; }
   [ -z "$KEEP" ] || cp "$out" "$KEEP/"
   awk '/^events:/ {for (i = 2; i <= NF; i++) col[$i] = i - 1}
@@ -86,3 +91,9 @@ for who in lib con; do
     awk -v n="$name" -v s="$dsteps" -v a=$((a2 - a1)) 'BEGIN {printf "%s: %.0f instructions per control step\n", n, a / s}'
   fi
 done
+if [ "$LINES" = yes ]; then
+  for who in lib con; do
+    echo "$([ "$who" = lib ] && echo "library runner" || echo "single-process container"):"
+    python3 "$ROOT/tests/bench/code_lines.py" "$WORK/$who$SHORT.cg" "$WORK/$who$LONG.cg" "$dsteps" | sed 's/^/  /'
+  done
+fi
