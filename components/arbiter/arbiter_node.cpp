@@ -142,7 +142,7 @@ class ArbiterNode final : public Component {
     // The messages are filled in pooled samples (Replayable::next): no allocation per step.
     msg::Responsibility& out = resp_pub_.next();
     stamp(out, s);
-    assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
+    assign_if_changed(out.layer, "rl");  // kept by the pooled sample (empty_for_next)
     assign_if_changed(out.module_ids, ids_);
     assign(out.responsibility, lambda_c);
     assign(out.prior, arbiter_->signal().last_prior());
@@ -175,7 +175,6 @@ class ArbiterNode final : public Component {
   Eigen::VectorXd lambda_r_, lambda_f_, td_, u_;
   Eigen::MatrixXd actions_;
   std::vector<std::string> ids_;
-  const std::string layer_ = "rl";
   Observation obs_;
   StepInbox<msg::State> states_;
   StepInbox<msg::RlCandidates> cands_;

@@ -38,10 +38,7 @@ std::string state_misfit(const msg::State& s, const std::string& run_id, int n, 
 
 void empty_for_next(msg::Responsibility& r) {
   for_each_field(r, [&r](const char*, auto& v) {
-    using V = std::decay_t<decltype(v)>;
-    if (static_cast<const void*>(&v) == &r.layer || static_cast<const void*>(&v) == &r.module_ids) return;
-    if constexpr (std::is_arithmetic_v<V>) v = V{};
-    else v.clear();
+    if (static_cast<const void*>(&v) != &r.layer && static_cast<const void*>(&v) != &r.module_ids) clear_field(v);
   });
 }
 

@@ -57,13 +57,14 @@ inline void assign(std::vector<double>& out, const Eigen::Ref<const Eigen::Vecto
 /// Empties every field of m: numbers 0, strings and sequences empty but
 /// keeping their capacity, so the message can be filled again without
 /// allocating (Replayable::next).
+template <class V>
+void clear_field(V& v) {
+  if constexpr (std::is_arithmetic_v<V>) v = V{};
+  else v.clear();
+}
 template <class M>
 void clear_keeping_capacity(M& m) {
-  for_each_field(m, [](const char*, auto& v) {
-    using V = std::decay_t<decltype(v)>;
-    if constexpr (std::is_arithmetic_v<V>) v = V{};
-    else v.clear();
-  });
+  for_each_field(m, [](const char*, auto& v) { clear_field(v); });
 }
 
 /// What Replayable::next() does to a pooled sample before it is filled
@@ -80,8 +81,8 @@ void empty_for_next(M& m) {
 void empty_for_next(msg::Responsibility& r);
 
 /// field = value, unless it holds that already (see empty_for_next).
-template <class T>
-void assign_if_changed(T& field, const T& value) {
+template <class T, class V>
+void assign_if_changed(T& field, const V& value) {
   if (field != value) field = value;
 }
 

@@ -103,7 +103,7 @@ class ModuleBankNode : public Component {
     msg::Responsibility& r = resp_pub_.next();
     stamp(out, s);
     stamp(r, s);
-    assign_if_changed(r.layer, layer_);  // kept by the pooled sample (empty_for_next)
+    assign_if_changed(r.layer, part_.name);  // kept by the pooled sample (empty_for_next)
     assign_if_changed(r.module_ids, ids_);
     step(s, obs_, out, r);
     journal_.commit();  // before anything computed from s leaves
@@ -119,7 +119,6 @@ class ModuleBankNode : public Component {
   }
 
   Part part_;
-  std::string layer_ = part_.name;  // Responsibility.layer
   ComponentCheckpoints ckpt_;
   BlockTracker blocks_;
   InputJournal journal_;
