@@ -9,7 +9,8 @@ their number of control steps (STEPS apart), written with --dump-instr=yes
 An instruction whose count grows by at least STEPS between the two runs
 runs (on average) at least once a step; the distinct 64-byte lines that
 hold such instructions are the code every step runs through, which the
-first-level instruction cache would have to hold from one step to the next. Prints their number and size in total and per object (executable or
+first-level instruction cache would have to hold from one step to the
+next. Prints their number and size in total and per object (executable or
 shared library). Addresses are the objects' own (valgrind's), which keeps
 each line's place within its object: the count is the same whatever address
 the loader picked.

@@ -70,6 +70,7 @@ counts() {
        END {print ir, i1, d1}' "$out"
 }
 
+runner_name() { [ "$1" = lib ] && echo "library runner" || echo "single-process container"; }
 declare -A R
 for t in "$SHORT" "$LONG"; do
   R[lib$t]="$(counts lib "$t" "$BUILD/bin/mosaic_pendulum" --config "$WORK/pendulum_$t.yaml" --quick --seeds 1 --jobs 1 --out "$WORK/lib$t")"
@@ -83,7 +84,7 @@ echo "control steps apart: $dsteps (trials.csv equal for both runners)"
 for who in lib con; do
   read -r a1 b1 c1 <<<"${R[$who$SHORT]}"
   read -r a2 b2 c2 <<<"${R[$who$LONG]}"
-  name=$([ "$who" = lib ] && echo "library runner" || echo "single-process container")
+  name=$(runner_name "$who")
   if [ "$CACHE" = yes ]; then
     awk -v n="$name" -v s="$dsteps" -v a=$((a2 - a1)) -v b=$((b2 - b1)) -v c=$((c2 - c1)) \
       'BEGIN {printf "%s: %.0f instructions, %.0f I1 misses, %.0f D1 read misses per control step\n", n, a / s, b / s, c / s}'
@@ -93,7 +94,7 @@ for who in lib con; do
 done
 if [ "$LINES" = yes ]; then
   for who in lib con; do
-    echo "$([ "$who" = lib ] && echo "library runner" || echo "single-process container"):"
+    echo "$(runner_name "$who"):"
     python3 "$ROOT/tests/bench/code_lines.py" "$WORK/$who$SHORT.cg" "$WORK/$who$LONG.cg" "$dsteps" | sed 's/^/  /'
   done
 fi
