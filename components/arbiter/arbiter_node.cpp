@@ -93,8 +93,13 @@ class ArbiterNode final : public Component {
   std::string candidates_misfit(const msg::RlCandidates& m) const {
     const size_t K = ids_.size(), Km = K * static_cast<size_t>(m_);
     if (m.run_id == run_id_ && has_size(m.td_error, K, true) && has_size(m.actions, Km, true) &&
-        m.action_dim == static_cast<uint32_t>(m_) && all_finite(m.td_error) && all_finite(m.actions))
+        m.action_dim == static_cast<uint32_t>(m_) && all_finite(m.td_error) && all_finite(m.actions)) [[likely]]
       return {};
+    return why_candidates_misfit(m);
+  }
+  /// Why RlCandidates do not fit (out of the control step's code: cold).
+  [[gnu::noinline, gnu::cold]] std::string why_candidates_misfit(const msg::RlCandidates& m) const {
+    const size_t K = ids_.size(), Km = K * static_cast<size_t>(m_);
     std::string why = m.run_id != run_id_ ? "another run's" : size_or_why(m.td_error, K, "td_error", true);
     if (why.empty()) why = size_or_why(m.actions, Km, "actions", true);
     if (why.empty() && m.action_dim != static_cast<uint32_t>(m_)) why = "action_dim " + std::to_string(m.action_dim);
@@ -142,7 +147,7 @@ class ArbiterNode final : public Component {
     // The messages are filled in pooled samples (Replayable::next): no allocation per step.
     msg::Responsibility& out = resp_pub_.next();
     stamp(out, s);
-    assign_if_changed(out.layer, "rl");  // kept by the pooled sample (empty_for_next)
+    assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
     assign_if_changed(out.module_ids, ids_);
     assign(out.responsibility, lambda_c);
     assign(out.prior, arbiter_->signal().last_prior());
@@ -175,6 +180,7 @@ class ArbiterNode final : public Component {
   Eigen::VectorXd lambda_r_, lambda_f_, td_, u_;
   Eigen::MatrixXd actions_;
   std::vector<std::string> ids_;
+  const std::string layer_ = "rl";  // Responsibility.layer
   Observation obs_;
   StepInbox<msg::State> states_;
   StepInbox<msg::RlCandidates> cands_;

@@ -161,14 +161,12 @@ class InputJournal {
     return static_cast<int>(takers_.size()) - 1;
   }
   /// Message m of topic `tag` has been used (call in the order of use).
+  /// Inline, the test only: most runs journal nothing, and the encoding
+  /// (record) stays out of the control step's code (README "Speed and memory").
   template <class M>
   void used(int tag, const M& m) {
-    if (!on_ || replaying_) return;
-    const size_t head = pending_.size();
-    pending_.append(sizeof(uint32_t) + sizeof(uint64_t), '\0');
-    pending_.push_back(static_cast<char>(tag));
-    encode_message(m, pending_);
-    seal(head);
+    if (on_ && !replaying_) [[unlikely]]
+      record(tag, m);
   }
   /// Writes what used() gathered since the last commit (one write()); call
   /// before publishing anything computed from it. Throws naming the file.
@@ -184,6 +182,15 @@ class InputJournal {
   long long replay(ResumeCut from);
 
  private:
+  /// used()'s record: the tag and m's encoding, sealed into pending_.
+  template <class M>
+  [[gnu::noinline, gnu::cold]] void record(int tag, const M& m) {
+    const size_t head = pending_.size();
+    pending_.append(sizeof(uint32_t) + sizeof(uint64_t), '\0');
+    pending_.push_back(static_cast<char>(tag));
+    encode_message(m, pending_);
+    seal(head);
+  }
   void seal(size_t head);
   void close();
   std::string header() const;

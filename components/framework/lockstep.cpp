@@ -16,13 +16,12 @@ std::pair<int, int> pipeline_seeds(int first_seed, int seeds, int j, int pipelin
   return {first, count};
 }
 
-std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m) {
-  const size_t nn = static_cast<size_t>(n), mm = static_cast<size_t>(m);
-  if (s.run_id == run_id && has_size(s.x, nn) && all_finite(s.x) &&
-      (s.trial_start || (has_size(s.x_prev, nn) && has_size(s.u_prev, mm) && all_finite(s.x_prev) && all_finite(s.u_prev) &&
-                         std::isfinite(s.r_prev))))
-    return {};
-  // It does not fit: say why (the first misfit, in this order).
+namespace {
+
+// The reasons of the input checks below, built only for a message that does
+// not fit: cold, so that they lie outside the control step's code.
+[[gnu::cold]] std::string why_state_misfits(const msg::State& s, const std::string& run_id, int n, int m) {
+  // The first misfit, in this order.
   if (s.run_id != run_id) return "run_id '" + s.run_id + "' is not this run's ('" + run_id + "')";
   std::string why = size_or_why(s.x, static_cast<size_t>(n), "x");
   if (why.empty()) why = finite_or_why(s.x, "x");
@@ -36,17 +35,90 @@ std::string state_misfit(const msg::State& s, const std::string& run_id, int n, 
   return why;
 }
 
+[[gnu::cold]] std::string why_responsibility_misfits(const msg::Responsibility& r, const std::string& run_id, size_t modules) {
+  if (r.run_id != run_id) return "another run's";
+  const std::string why = size_or_why(r.responsibility, modules, "responsibility");
+  return why.empty() ? finite_or_why(r.responsibility, "responsibility") : why;
+}
+
+[[gnu::cold]] std::string why_action_misfits(const msg::Action& a, const std::string& run_id, size_t action_dim) {
+  if (a.run_id != run_id) return "another run's";
+  const std::string why = size_or_why(a.u, action_dim, "u");
+  return why.empty() ? finite_or_why(a.u, "u") : why;
+}
+
+}  // namespace
+
+std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m) {
+  const size_t nn = static_cast<size_t>(n), mm = static_cast<size_t>(m);
+  if (s.run_id == run_id && has_size(s.x, nn) && all_finite(s.x) &&
+      (s.trial_start || (has_size(s.x_prev, nn) && has_size(s.u_prev, mm) && all_finite(s.x_prev) && all_finite(s.u_prev) &&
+                         std::isfinite(s.r_prev))))
+    return {};
+  return why_state_misfits(s, run_id, n, m);
+}
+
+void observe(const msg::State& s, Observation& o) {
+  o.x = as_vector(s.x);
+  o.has_transition = !s.trial_start;
+  o.wants_action = !s.trial_end;
+  if (o.has_transition) {
+    o.x_prev = as_vector(s.x_prev);
+    o.u_prev = as_vector(s.u_prev);
+    o.r_prev = s.r_prev;
+  } else {
+    o.x_prev.resize(0);
+    o.u_prev.resize(0);
+    o.r_prev = 0.0;
+  }
+}
+
 void empty_for_next(msg::Responsibility& r) {
   for_each_field(r, [&r](const char*, auto& v) {
     if (static_cast<const void*>(&v) != &r.layer && static_cast<const void*>(&v) != &r.module_ids) clear_field(v);
   });
 }
 
+int SamplePool::reusable() const {
+  for (int i = 0; i < kPool; ++i) {
+    const int j = (last_ + i + kPool) % kPool;  // the last one first (last_ is -1 before the first)
+    if (pool_[j] && pool_[j].use_count() == 1) {
+      // The other holders have let go (their releases are ordered before this fence).
+      std::atomic_thread_fence(std::memory_order_acquire);
+      return j;
+    }
+  }
+  return -1;
+}
+
+HeldSteps::HeldSteps() { held_.reserve(kLockstepWindow + 1); }
+
+void HeldSteps::put(uint64_t step, const void* m, const std::shared_ptr<const void>& owner) {
+  auto it = held_.end();
+  while (it != held_.begin() && std::prev(it)->step >= step) --it;  // in step order: usually the end
+  if (it != held_.end() && it->step == step) {
+    it->msg = m;
+    it->owner = owner;
+  } else {
+    held_.insert(it, Held{step, m, owner});
+  }
+}
+
+const void* HeldSteps::find(uint64_t step) const {
+  for (const Held& h : held_)
+    if (h.step == step) return h.msg;
+  return nullptr;
+}
+
+void HeldSteps::drop_through(uint64_t step) {
+  auto it = held_.begin();
+  while (it != held_.end() && it->step <= step) ++it;
+  held_.erase(held_.begin(), it);
+}
+
 std::string responsibility_misfit(const msg::Responsibility& r, const std::string& run_id, size_t modules) {
   if (r.run_id == run_id && has_size(r.responsibility, modules) && all_finite(r.responsibility)) return {};
-  if (r.run_id != run_id) return "another run's";
-  const std::string why = size_or_why(r.responsibility, modules, "responsibility");
-  return why.empty() ? finite_or_why(r.responsibility, "responsibility") : why;
+  return why_responsibility_misfits(r, run_id, modules);
 }
 
 void DropCounter::drop(const char* topic, uint64_t step, const std::string& why) {
@@ -92,9 +164,7 @@ std::string StepDeadline::on_tick(std::chrono::steady_clock::time_point now, uin
 
 std::string action_misfit(const msg::Action& a, const std::string& run_id, size_t action_dim) {
   if (a.run_id == run_id && has_size(a.u, action_dim) && all_finite(a.u)) return {};
-  if (a.run_id != run_id) return "another run's";
-  const std::string why = size_or_why(a.u, action_dim, "u");
-  return why.empty() ? finite_or_why(a.u, "u") : why;
+  return why_action_misfits(a, run_id, action_dim);
 }
 
 std::string pipeline_topic(const std::string& name, int j, int pipelines) {

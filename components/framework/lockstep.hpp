@@ -167,8 +167,27 @@ class Mutable {
   bool muted_ = false;
 };
 
+/// Replayable's pool of samples, whatever their type: which one a step may
+/// fill again. Out of line (lockstep.cpp), so the plug-ins share one copy of
+/// the code: a control step runs through every component's plumbing, and
+/// the step's code is what the first-level instruction cache has to hold
+/// (README "Speed and memory").
+class SamplePool : public Mutable {
+ protected:
+  static constexpr int kPool = 4;
+  /// The slot of a sample no subscriber holds any more, the last message's
+  /// first, or -1 when all are held. Its holders' releases are ordered
+  /// before the caller's next access (an acquire fence).
+  int reusable() const;
+  /// The slot a new sample goes in: the one after the last (its old sample stays with its holders).
+  int fresh_slot() const { return last_ < 0 ? 0 : (last_ + 1) % kPool; }
+
+  std::shared_ptr<const void> pool_[kPool];  // owns the samples (type-erased: what the in-process subscribers share)
+  int last_ = -1;
+};
+
 template <class M>
-class Replayable : public Mutable {
+class Replayable : public SamplePool {
  public:
   Replayable() = default;
   explicit Replayable(std::shared_ptr<bridge::Publisher<M>> publisher) : pub_(std::move(publisher)) {}
@@ -187,18 +206,11 @@ class Replayable : public Mutable {
   /// turns and a lock-step step allocates nothing for its messages. The last
   /// message is gone once this is called: fill and publish it in the same callback.
   M& next() {
-    int pick = -1;
-    for (int i = 0; i < kPool && pick < 0; ++i) {
-      const int j = (last_ + i) % kPool;  // the last one first
-      if (pool_[j] && pool_[j].use_count() == 1) pick = j;
-    }
-    if (pick >= 0) {
-      // The other holders have let go (their releases are ordered before this fence).
-      std::atomic_thread_fence(std::memory_order_acquire);
+    int pick = reusable();
+    if (pick >= 0) [[likely]] {
       empty_for_next(*msgs_[pick]);
     } else {
-      // All held: a new sample in the slot after the last (its old sample stays with its holders).
-      pick = last_ < 0 ? 0 : (last_ + 1) % kPool;
+      pick = fresh_slot();
       auto fresh = std::make_shared<M>();
       msgs_[pick] = fresh.get();
       pool_[pick] = std::move(fresh);
@@ -219,11 +231,34 @@ class Replayable : public Mutable {
   const std::shared_ptr<bridge::Publisher<M>>& publisher() const { return pub_; }
 
  private:
-  static constexpr int kPool = 4;
   std::shared_ptr<bridge::Publisher<M>> pub_;
-  std::shared_ptr<const void> pool_[kPool];  // owns *msgs_[i] (type-erased: what the in-process subscribers share)
-  M* msgs_[kPool] = {};
-  int last_ = -1;
+  M* msgs_[kPool] = {};  // *msgs_[i] is owned by pool_[i]
+};
+
+/// StepInbox's storage, whatever the message type: out of line
+/// (lockstep.cpp), one copy of the code for every inbox of every plug-in
+/// (see SamplePool).
+class HeldSteps {
+ public:
+  HeldSteps();
+  bool empty() const { return held_.empty(); }
+  /// The earliest step held (not empty()).
+  uint64_t first_step() const { return held_.front().step; }
+  /// Lets go of every message of a step up to and including `step`.
+  void drop_through(uint64_t step);
+
+ protected:
+  void put(uint64_t step, const void* m, const std::shared_ptr<const void>& owner);
+  const void* find(uint64_t step) const;
+  const void* first() const { return held_.front().msg; }
+
+ private:
+  struct Held {
+    uint64_t step;
+    const void* msg;
+    std::shared_ptr<const void> owner;
+  };
+  std::vector<Held> held_;
 };
 
 /// The messages of one topic that a component holds until it takes their
@@ -231,45 +266,15 @@ class Replayable : public Mutable {
 /// storage is allocated once: the admission window (kLockstepWindow steps,
 /// DropCounter::admit) bounds how many steps are ever held.
 template <class M>
-class StepInbox {
+class StepInbox : public HeldSteps {
  public:
-  StepInbox() { held_.reserve(kLockstepWindow + 1); }
   /// Holds m, of step `step` (one of the same step replaces it); `owner`
   /// keeps m alive (bridge::KeepingCallback).
-  void put(uint64_t step, const M& m, const std::shared_ptr<const void>& owner) {
-    auto it = held_.end();
-    while (it != held_.begin() && std::prev(it)->step >= step) --it;  // in step order: usually the end
-    if (it != held_.end() && it->step == step) {
-      it->msg = &m;
-      it->owner = owner;
-    } else {
-      held_.insert(it, Held{step, &m, owner});
-    }
-  }
+  void put(uint64_t step, const M& m, const std::shared_ptr<const void>& owner) { HeldSteps::put(step, &m, owner); }
   /// The message of `step`, or null.
-  const M* find(uint64_t step) const {
-    for (const Held& h : held_)
-      if (h.step == step) return h.msg;
-    return nullptr;
-  }
-  bool empty() const { return held_.empty(); }
-  /// The earliest step held and its message (not empty()).
-  uint64_t first_step() const { return held_.front().step; }
-  const M& first() const { return *held_.front().msg; }
-  /// Lets go of every message of a step up to and including `step`.
-  void drop_through(uint64_t step) {
-    auto it = held_.begin();
-    while (it != held_.end() && it->step <= step) ++it;
-    held_.erase(held_.begin(), it);
-  }
-
- private:
-  struct Held {
-    uint64_t step;
-    const M* msg;
-    std::shared_ptr<const void> owner;
-  };
-  std::vector<Held> held_;
+  const M* find(uint64_t step) const { return static_cast<const M*>(HeldSteps::find(step)); }
+  /// The earliest step's message (not empty()).
+  const M& first() const { return *static_cast<const M*>(HeldSteps::first()); }
 };
 
 /// The order of States a learner that takes each one as it comes accepts:
@@ -395,21 +400,8 @@ class AnswerCheck {
 /// (no allocation once it has the sizes): x(k) and, after a trial's first
 /// state, the transition k-1 -> k: x(k-1), u(k-1) as applied, r(k-1); without
 /// a transition x_prev and u_prev are empty and r_prev 0. An action is wanted
-/// except at a trial's last state.
-inline void observe(const msg::State& s, Observation& o) {
-  o.x = as_vector(s.x);
-  o.has_transition = !s.trial_start;
-  o.wants_action = !s.trial_end;
-  if (o.has_transition) {
-    o.x_prev = as_vector(s.x_prev);
-    o.u_prev = as_vector(s.u_prev);
-    o.r_prev = s.r_prev;
-  } else {
-    o.x_prev.resize(0);
-    o.u_prev.resize(0);
-    o.r_prev = 0.0;
-  }
-}
+/// except at a trial's last state. Out of line (lockstep.cpp; see SamplePool).
+void observe(const msg::State& s, Observation& o);
 /// The same in a new Observation.
 inline Observation observation_of(const msg::State& s) {
   Observation o;

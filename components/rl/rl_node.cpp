@@ -95,8 +95,14 @@ class RlNode final : public Component {
     const size_t n = static_cast<size_t>(n_), nm = static_cast<size_t>(n_ * m_);
     const bool dims = m.state_dim == static_cast<uint32_t>(n_) && m.action_dim == static_cast<uint32_t>(m_);
     if (m.run_id == run_id_ && has_size(m.xdot_hat, n, true) && has_size(m.input_jacobian, nm, true) && dims &&
-        all_finite(m.xdot_hat) && all_finite(m.input_jacobian))
+        all_finite(m.xdot_hat) && all_finite(m.input_jacobian)) [[likely]]
       return {};
+    return why_prediction_misfits(m);
+  }
+  /// Why a ForwardPrediction does not fit (out of the control step's code: cold).
+  [[gnu::noinline, gnu::cold]] std::string why_prediction_misfits(const msg::ForwardPrediction& m) const {
+    const size_t n = static_cast<size_t>(n_), nm = static_cast<size_t>(n_ * m_);
+    const bool dims = m.state_dim == static_cast<uint32_t>(n_) && m.action_dim == static_cast<uint32_t>(m_);
     if (m.run_id != run_id_) return "another run's";
     std::string why = size_or_why(m.xdot_hat, n, "xdot_hat", true);
     if (why.empty()) why = size_or_why(m.input_jacobian, nm, "input_jacobian", true);
