@@ -56,6 +56,7 @@ target_link_libraries(mosaic_task_support PUBLIC mosaic_task_support_objects mos
 add_library(mosaic_framework SHARED
   framework/component_registry.cpp
   framework/lockstep.cpp
+  framework/module_bank_node.cpp
   framework/learner_task.cpp
   framework/plugin_manifest.cpp
   framework/parameters.cpp
