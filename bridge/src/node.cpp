@@ -151,8 +151,7 @@ bool Executor::Strand::run(int max, int& ran) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!queue_.empty()) {
-        w = std::move(queue_.front());
-        queue_.pop_front();
+        w = queue_.pop_front();
         queued_.fetch_sub(1, std::memory_order_seq_cst);
       }
     }

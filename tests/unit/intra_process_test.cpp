@@ -280,3 +280,23 @@ TEST(PooledSamples, AStepInboxKeepsStepOrderAndReplacesARepeat) {
   EXPECT_EQ(in.first_step(), 5u);
   EXPECT_EQ(in.find(3), nullptr);
 }
+
+TEST(StrandQueue, KeepsArrivalOrderAcrossGrowthAndWrapAndLetsGoOfWhatItPopped) {
+  detail::FifoRing<std::shared_ptr<int>> q;
+  std::vector<std::shared_ptr<int>> items;
+  for (int i = 0; i < 40; ++i) items.push_back(std::make_shared<int>(i));
+  // Push and pop out of step, so the ring wraps and grows with items queued.
+  int pushed = 0, popped = 0;
+  for (int round = 0; round < 10; ++round) {
+    for (int j = 0; j < 3 + round % 4 && pushed < 40; ++j) q.push_back(std::shared_ptr<int>(items[pushed++]));
+    for (int j = 0; j < 2 && !q.empty(); ++j) {
+      const std::shared_ptr<int> v = q.pop_front();
+      EXPECT_EQ(*v, popped);
+      EXPECT_EQ(items[popped].use_count(), 2) << "the ring still holds item " << popped;  // items and v
+      ++popped;
+    }
+  }
+  while (!q.empty()) EXPECT_EQ(*q.pop_front(), popped++);
+  EXPECT_EQ(popped, pushed);
+  for (const auto& p : items) EXPECT_EQ(p.use_count(), 1);
+}

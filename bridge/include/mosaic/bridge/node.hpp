@@ -46,6 +46,42 @@ class Delivery {
   virtual void deliver(const std::shared_ptr<const void>& msg) const = 0;
 };
 
+namespace detail {
+/// A first-in first-out queue in one ring of slots (a power of two of them)
+/// that grows, doubling, when full and never shrinks: once it has held the
+/// deepest queue of a run, pushing and popping allocate nothing (a
+/// std::deque allocates and frees a block every few items: about once every
+/// two lock-step control steps for a strand's queue).
+template <class T>
+class FifoRing {
+ public:
+  bool empty() const { return size_ == 0; }
+  void push_back(T&& v) {
+    if (size_ == slots_.size()) grow();
+    slots_[(head_ + size_) & (slots_.size() - 1)] = std::move(v);
+    ++size_;
+  }
+  /// Moves the oldest item out (not empty()).
+  T pop_front() {
+    T v = std::move(slots_[head_]);
+    slots_[head_] = T{};  // lets go of what the item held
+    head_ = (head_ + 1) & (slots_.size() - 1);
+    --size_;
+    return v;
+  }
+
+ private:
+  [[gnu::noinline]] void grow() {
+    std::vector<T> bigger(slots_.empty() ? 8 : 2 * slots_.size());
+    for (size_t i = 0; i < size_; ++i) bigger[i] = std::move(slots_[(head_ + i) & (slots_.size() - 1)]);
+    slots_.swap(bigger);
+    head_ = 0;
+  }
+  std::vector<T> slots_;
+  size_t head_ = 0, size_ = 0;
+};
+}  // namespace detail
+
 /// Runs subscription callbacks (posted from vendor threads) on executor
 /// threads. Every node has its own strand: its callbacks run one at a time,
 /// in arrival order (rclcpp's one mutually exclusive callback group per node).
@@ -117,7 +153,7 @@ class Executor {
     Executor* ex_;
     int lane_;
     mutable std::mutex mutex_;  // queue_ and failure_
-    std::deque<Work> queue_;
+    detail::FifoRing<Work> queue_;
     // Ownership: true while the strand is on its lane's ready list, running,
     // or delivering in place; whoever sets it runs the strand. queued_ counts
     // queue_ (pushers add before they try to own, owners check it after they
