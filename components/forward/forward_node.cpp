@@ -37,14 +37,17 @@ class ForwardNode final : public ModuleBankNode<ForwardModuleBank, msg::ForwardP
       assign(r.responsibility, *stage_.lambda);
       assign(r.prior, bank().signal().last_prior());
       assign(r.log_likelihood, bank().signal().log_likelihood());
-      for (int i = 0; i < P.cols(); ++i) r.error.push_back((P.col(i) - stage_.xdot).norm());
+      r.error.resize(static_cast<size_t>(P.cols()));
+      for (int i = 0; i < P.cols(); ++i) r.error[static_cast<size_t>(i)] = (P.col(i) - stage_.xdot).norm();
     }
     assign(r.next_prior, *stage_.next_prior);
     if (!o.has_transition) r.responsibility = r.prior = r.next_prior;
     if (o.wants_action && stage_.input_jacobian) {
       // row-major n x m; for m = 1 column-major is the same order
-      for (Eigen::Index i = 0; i < stage_.J.rows(); ++i)
-        for (Eigen::Index j = 0; j < stage_.J.cols(); ++j) p.input_jacobian.push_back(stage_.J(i, j));
+      const Eigen::Index n = stage_.J.rows(), m = stage_.J.cols();
+      p.input_jacobian.resize(static_cast<size_t>(n * m));
+      for (Eigen::Index i = 0; i < n; ++i)
+        for (Eigen::Index j = 0; j < m; ++j) p.input_jacobian[static_cast<size_t>(i * m + j)] = stage_.J(i, j);
     }
   }
 

@@ -23,7 +23,7 @@ class RewardNode final : public ModuleBankNode<RewardModuleBank, msg::RewardEsti
     assign(r.responsibility, *out.lambda);
     if (o.has_transition) {
       e.r_hat = out.r_hat;
-      rj_ = bank().module_rewards();
+      bank().module_rewards(rj_);
       assign(e.module_rewards, rj_);
       assign(r.prior, bank().signal().last_prior());
       assign(r.log_likelihood, bank().signal().log_likelihood());

@@ -13,8 +13,8 @@ const Eigen::VectorXd& RewardModuleBank::observe(const Eigen::Ref<const Eigen::V
   return bank_.observe(x, u, y_);
 }
 
-Eigen::VectorXd RewardModuleBank::module_rewards() const {
-  return bank_.predictions().row(0).transpose().array() - last_cost_;
+void RewardModuleBank::module_rewards(Eigen::VectorXd& rj) const {
+  rj = bank_.predictions().row(0).transpose().array() - last_cost_;
 }
 
 double RewardModuleBank::reward_estimate() const {

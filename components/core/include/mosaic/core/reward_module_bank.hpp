@@ -44,8 +44,8 @@ class RewardModuleBank {
   /// Posterior lambda^r for the observed reward r of (x, u) (Eqs 1-5).
   const Eigen::VectorXd& observe(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                                  double r);
-  /// r_hat_j of the last observation (Eq 3).
-  Eigen::VectorXd module_rewards() const;
+  /// r_hat_j of the last observation (Eq 3), into rj (in its storage once it has the size).
+  void module_rewards(Eigen::VectorXd& rj) const;
   /// r_hat = sum_j lambda_j^r r_hat_j (Eq 21) of the last observation.
   double reward_estimate() const;
   /// Prior P(j) for the next observation at x (Eqs 4, 6).
