@@ -38,7 +38,7 @@ class ArbiterNode final : public Component {
     // (The callbacks are also the journal's: a rejoin replays the inputs through them.)
     const auto on_state = [this](const msg::State& m, const Owner& owner) {
       // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
-      if (m.step < next_state_ && m.run_id == run_id_) {
+      if (m.step < next_state_ && same_text(m.run_id, run_id_)) {
         action_pub_.replay();
         resp_pub_.replay();
         return;
@@ -92,7 +92,7 @@ class ArbiterNode final : public Component {
   /// "" when RlCandidates fit the run (the reason is built only when they do not).
   std::string candidates_misfit(const msg::RlCandidates& m) const {
     const size_t K = ids_.size(), Km = K * static_cast<size_t>(m_);
-    if (m.run_id == run_id_ && has_size(m.td_error, K, true) && has_size(m.actions, Km, true) &&
+    if (same_text(m.run_id, run_id_) && has_size(m.td_error, K, true) && has_size(m.actions, Km, true) &&
         m.action_dim == static_cast<uint32_t>(m_) && all_finite(m.td_error) && all_finite(m.actions)) [[likely]]
       return {};
     return why_candidates_misfit(m);

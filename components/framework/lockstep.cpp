@@ -51,7 +51,7 @@ namespace {
 
 std::string state_misfit(const msg::State& s, const std::string& run_id, int n, int m) {
   const size_t nn = static_cast<size_t>(n), mm = static_cast<size_t>(m);
-  if (s.run_id == run_id && has_size(s.x, nn) && all_finite(s.x) &&
+  if (same_text(s.run_id, run_id) && has_size(s.x, nn) && all_finite(s.x) &&
       (s.trial_start || (has_size(s.x_prev, nn) && has_size(s.u_prev, mm) && all_finite(s.x_prev) && all_finite(s.u_prev) &&
                          std::isfinite(s.r_prev))))
     return {};
@@ -75,7 +75,8 @@ void observe(const msg::State& s, Observation& o) {
 
 void empty_for_next(msg::Responsibility& r) {
   for_each_field(r, [&r](const char*, auto& v) {
-    if (static_cast<const void*>(&v) != &r.layer && static_cast<const void*>(&v) != &r.module_ids) clear_field(v);
+    const void* f = &v;
+    if (f != &r.run_id && f != &r.layer && f != &r.module_ids) clear_field(v);
   });
 }
 
@@ -117,7 +118,7 @@ void HeldSteps::drop_through(uint64_t step) {
 }
 
 std::string responsibility_misfit(const msg::Responsibility& r, const std::string& run_id, size_t modules) {
-  if (r.run_id == run_id && has_size(r.responsibility, modules) && all_finite(r.responsibility)) return {};
+  if (same_text(r.run_id, run_id) && has_size(r.responsibility, modules) && all_finite(r.responsibility)) return {};
   return why_responsibility_misfits(r, run_id, modules);
 }
 
@@ -163,7 +164,7 @@ std::string StepDeadline::on_tick(std::chrono::steady_clock::time_point now, uin
 }
 
 std::string action_misfit(const msg::Action& a, const std::string& run_id, size_t action_dim) {
-  if (a.run_id == run_id && has_size(a.u, action_dim) && all_finite(a.u)) return {};
+  if (same_text(a.run_id, run_id) && has_size(a.u, action_dim) && all_finite(a.u)) return {};
   return why_action_misfits(a, run_id, action_dim);
 }
 

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <iterator>
 #include <map>
@@ -28,10 +29,50 @@
 
 namespace mosaic {
 
-/// The fields every message of step k carries, copied from State(k).
+/// a == b, compared in place, eight bytes at a time. Every message of a
+/// step is checked against the run id, and its publisher's layer name and
+/// module ids are compared before they are set (assign_if_changed): short
+/// texts, for which std::string's == is a call of the C library's memcmp
+/// (1.9% of the single-process container's step, README "Speed and memory").
+inline bool same_text(const std::string& a, const std::string& b) {
+  const size_t n = a.size();
+  if (n != b.size()) return false;
+  const char *p = a.data(), *q = b.data();
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    uint64_t x, y;
+    std::memcpy(&x, p + i, 8);  // one unaligned load each
+    std::memcpy(&y, q + i, 8);
+    if (x != y) return false;
+  }
+  for (; i < n; ++i)
+    if (p[i] != q[i]) return false;
+  return true;
+}
+inline bool same_texts(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (!same_text(a[i], b[i])) return false;
+  return true;
+}
+
+/// field = value, unless it holds that already (see empty_for_next).
+template <class T, class V>
+void assign_if_changed(T& field, const V& value) {
+  if (field != value) field = value;
+}
+inline void assign_if_changed(std::string& field, const std::string& value) {
+  if (!same_text(field, value)) field = value;
+}
+inline void assign_if_changed(std::vector<std::string>& field, const std::vector<std::string>& value) {
+  if (!same_texts(field, value)) field = value;
+}
+
+/// The fields every message of step k carries, copied from State(k) (the
+/// run id only when it differs: a pooled sample keeps it, see empty_for_next).
 template <class M>
 void stamp(M& m, const msg::State& s) {
-  m.run_id = s.run_id;
+  assign_if_changed(m.run_id, s.run_id);
   m.step = s.step;
   m.sim_time = s.sim_time;
 }
@@ -68,23 +109,20 @@ void clear_keeping_capacity(M& m) {
 }
 
 /// What Replayable::next() does to a pooled sample before it is filled
-/// again: clear_keeping_capacity, except that a Responsibility keeps its
-/// layer and module_ids. Their publishers send the same ones every step
-/// and set them with assign_if_changed, so a step neither rebuilds the
-/// strings nor frees them (the three Responsibility messages of a step:
-/// 336 of the container's 40 447 instructions a step, callgrind). A fresh
-/// sample has them empty, so a publisher must always set them.
+/// again: clear_keeping_capacity, except that every message keeps its
+/// run_id and a Responsibility its layer and module_ids. Their publishers
+/// send the same ones every step and set them with assign_if_changed
+/// (stamp for the run id), so a step neither copies nor rebuilds the
+/// strings (the three Responsibility messages of a step: 336 of the
+/// container's 40 447 instructions a step, callgrind). A fresh sample has
+/// them empty, so a publisher must always set them.
 template <class M>
 void empty_for_next(M& m) {
-  clear_keeping_capacity(m);
+  for_each_field(m, [&m](const char*, auto& v) {
+    if (static_cast<const void*>(&v) != &m.run_id) clear_field(v);
+  });
 }
 void empty_for_next(msg::Responsibility& r);
-
-/// field = value, unless it holds that already (see empty_for_next).
-template <class T, class V>
-void assign_if_changed(T& field, const V& value) {
-  if (field != value) field = value;
-}
 
 /// Input checks for messages from other processes: each returns "" when the
 /// message fits the run, else why not (a component drops it and counts it).

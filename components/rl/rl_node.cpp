@@ -40,7 +40,7 @@ class RlNode final : public Component {
     // (The callbacks are also the journal's: a rejoin replays the inputs through them.)
     const auto on_state = [this](const msg::State& m, const Owner& owner) {
       // State(k) seen before: the plant lost an answer of step k or k-1 (lockstep.hpp Replayable).
-      if (m.step < next_state_ && m.run_id == run_id_) return pub_.replay();
+      if (m.step < next_state_ && same_text(m.run_id, run_id_)) return pub_.replay();
       if (accept("state", m.step, state_misfit(m, run_id_, n_, m_))) {
         states_.put(m.step, m, owner);
         next_state_ = std::max(next_state_, m.step + 1);
@@ -94,7 +94,7 @@ class RlNode final : public Component {
   std::string prediction_misfit(const msg::ForwardPrediction& m) const {
     const size_t n = static_cast<size_t>(n_), nm = static_cast<size_t>(n_ * m_);
     const bool dims = m.state_dim == static_cast<uint32_t>(n_) && m.action_dim == static_cast<uint32_t>(m_);
-    if (m.run_id == run_id_ && has_size(m.xdot_hat, n, true) && has_size(m.input_jacobian, nm, true) && dims &&
+    if (same_text(m.run_id, run_id_) && has_size(m.xdot_hat, n, true) && has_size(m.input_jacobian, nm, true) && dims &&
         all_finite(m.xdot_hat) && all_finite(m.input_jacobian)) [[likely]]
       return {};
     return why_prediction_misfits(m);

@@ -235,19 +235,22 @@ TEST(PooledSamples, ASampleIsReusedOnceNobodyHoldsItAndClearedFirst) {
   a.post([&] {
     msg::Responsibility& r = out.next();
     first = &r;
+    r.run_id = "run 1";
     r.step = 1;
     r.layer = "rl";
     r.module_ids = {"A", "B"};
     r.responsibility = {0.25, 0.75};
     out.publish_next();
     // Nobody kept step 1: step 2 is filled in the same storage, emptied first
-    // but for the layer and module ids, which a publisher sends every step
-    // (empty_for_next; it sets them with assign_if_changed).
+    // but for the run id, layer and module ids, which a publisher sends every
+    // step (empty_for_next; it sets them with stamp and assign_if_changed).
     msg::Responsibility& r2 = out.next();
     EXPECT_EQ(&r2, first);
+    EXPECT_EQ(r2.run_id, "run 1");
     EXPECT_EQ(r2.layer, "rl");
     EXPECT_EQ(r2.module_ids, (std::vector<std::string>{"A", "B"}));
     msg::Responsibility rest = r2;
+    rest.run_id.clear();
     rest.layer.clear();
     rest.module_ids.clear();
     EXPECT_EQ(rest, msg::Responsibility{});
@@ -299,4 +302,45 @@ TEST(StrandQueue, KeepsArrivalOrderAcrossGrowthAndWrapAndLetsGoOfWhatItPopped) {
   while (!q.empty()) EXPECT_EQ(*q.pop_front(), popped++);
   EXPECT_EQ(popped, pushed);
   for (const auto& p : items) EXPECT_EQ(p.use_count(), 1);
+}
+
+TEST(PooledSamples, EveryMessageKeepsItsRunIdAndStampSetsAnother) {
+  msg::Action a = action(7);
+  a.run_id = "a run id longer than sixteen characters";
+  const char* storage = a.run_id.data();
+  empty_for_next(a);
+  EXPECT_EQ(a.run_id, "a run id longer than sixteen characters");
+  EXPECT_EQ(a.run_id.data(), storage);  // kept, not rebuilt
+  EXPECT_EQ(a.step, 0u);
+  EXPECT_TRUE(a.u.empty());
+  msg::State s;
+  s.run_id = "another run";
+  s.step = 9;
+  stamp(a, s);
+  EXPECT_EQ(a.run_id, "another run");
+  EXPECT_EQ(a.step, 9u);
+}
+
+TEST(SameText, AgreesWithStringEqualityAtEveryLengthAndPlaceOfADifference) {
+  // Lengths around the 8-byte chunks, a difference at every position (in a
+  // chunk and in the tail), and equal lengths against unequal ones.
+  for (size_t n = 0; n <= 26; ++n) {
+    std::string a(n, 'x');
+    for (size_t i = 0; i < n; ++i) a[i] = static_cast<char>('a' + (i * 7) % 26);
+    EXPECT_TRUE(same_text(a, std::string(a))) << n;
+    EXPECT_FALSE(same_text(a, a + "y")) << n;
+    EXPECT_FALSE(same_text(a + "y", a)) << n;
+    for (size_t i = 0; i < n; ++i) {
+      std::string b = a;
+      b[i] = static_cast<char>(b[i] ^ 0x20);
+      EXPECT_FALSE(same_text(a, b)) << n << " " << i;
+      EXPECT_EQ(same_text(a, b), a == b);
+    }
+  }
+  EXPECT_TRUE(same_texts({"r1", "r2"}, {"r1", "r2"}));
+  EXPECT_FALSE(same_texts({"r1", "r2"}, {"r1", "r3"}));
+  EXPECT_FALSE(same_texts({"r1", "r2"}, {"r1"}));
+  std::vector<std::string> ids{"f1"};
+  assign_if_changed(ids, std::vector<std::string>{"f1", "f2"});
+  EXPECT_EQ(ids, (std::vector<std::string>{"f1", "f2"}));
 }

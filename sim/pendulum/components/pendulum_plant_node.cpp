@@ -158,7 +158,7 @@ class PendulumPlant final : public Component {
   /// The next State, in a pooled sample (Replayable::next: no allocation per step).
   msg::State& base_state() {
     msg::State& s = state_out_.next();
-    s.run_id = run_.run_id;
+    assign_if_changed(s.run_id, run_.run_id);  // kept by the pooled sample (empty_for_next)
     s.step = next_step_;
     s.sim_time = static_cast<double>(next_step_) * run_.config.plant.dt;
     s.seed = static_cast<uint32_t>(seed_);
