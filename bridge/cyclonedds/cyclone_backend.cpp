@@ -190,6 +190,8 @@ class CycloneWriter final : public WriterHandle {
   /// From the listener: publish() asks on every sample, and a status call
   /// takes the entity's lock each time.
   int matched_readers() const override { return cb_->matched.load(std::memory_order_acquire); }
+  /// With ignore_local (DDS_IGNORELOCAL_PARTICIPANT) the listener's count is of other participants' readers.
+  const std::atomic<int>& remote_readers() const override { return cb_->matched; }
 
  private:
   dds_entity_t writer_;

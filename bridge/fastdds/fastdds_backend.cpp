@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <atomic>
 #include <mutex>
 
 #include "fastdds_types.hpp"
@@ -106,20 +107,16 @@ class WriterListener final : public dds::DataWriterListener {
   /// unsupported), so remote ones are counted from the match events.
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& st) override {
     if (same_participant(st.last_subscription_handle, own_)) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    remote_ += st.current_count_change;
+    remote_.fetch_add(st.current_count_change, std::memory_order_acq_rel);
   }
-  int remote() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return remote_;
-  }
+  /// Read on every in-process publish (Publisher::write_to_dds): an atomic, not a lock.
+  const std::atomic<int>& remote() const { return remote_; }
 
  private:
   std::string topic_;
   QosIncompatibleHandler h_;
   eprosima::fastrtps::rtps::GuidPrefix_t own_;
-  mutable std::mutex mutex_;
-  int remote_ = 0;
+  std::atomic<int> remote_{0};
 };
 
 class ReaderListener final : public dds::DataReaderListener {
@@ -209,11 +206,12 @@ class FastWriter final : public WriterHandle {
     return writer_->write(data_);
   }
   int matched_readers() const override {
-    if (ignore_local_) return listener_->remote();
+    if (ignore_local_) return listener_->remote().load(std::memory_order_acquire);
     dds::PublicationMatchedStatus st;
     writer_->get_publication_matched_status(st);
     return st.current_count;
   }
+  const std::atomic<int>& remote_readers() const override { return listener_->remote(); }
 
  private:
   dds::Publisher* pub_;

@@ -22,13 +22,20 @@ using namespace mosaic::bridge;
 
 namespace {
 
-/// A backend without a wire: no remote reader or writer is ever matched; a
-/// test can hand a reader a sample as a vendor thread would (arrive()).
+/// A backend without a wire: no remote reader or writer is matched unless a
+/// test says so (remote, of the writers made so far); a test can hand a
+/// reader a sample as a vendor thread would (arrive()).
 class NoWireBackend final : public Backend {
  public:
   struct Writer final : WriterHandle {
-    bool write(const void*) override { return true; }
-    int matched_readers() const override { return 0; }
+    bool write(const void*) override {
+      ++writes;
+      return true;
+    }
+    int matched_readers() const override { return remote.load(); }
+    const std::atomic<int>& remote_readers() const override { return remote; }
+    std::atomic<int> remote{0};
+    int writes = 0;
   };
   struct Reader final : ReaderHandle {
     int matched_writers() const override { return 0; }
@@ -36,8 +43,11 @@ class NoWireBackend final : public Backend {
   std::string vendor() const override { return "none"; }
   std::vector<std::string> types() const override { return {}; }
   std::unique_ptr<WriterHandle> create_writer(const std::string&, const std::string&, const Qos&, QosIncompatibleHandler, bool) override {
-    return std::make_unique<Writer>();
+    auto w = std::make_unique<Writer>();
+    writers.push_back(w.get());
+    return w;
   }
+  std::vector<Writer*> writers;  // owned by their Publishers
   std::unique_ptr<ReaderHandle> create_reader(const std::string& topic, const std::string&, const Qos&, SampleHandler on_sample,
                                               QosIncompatibleHandler, bool) override {
     handlers_.emplace_back(topic, std::move(on_sample));
@@ -302,6 +312,27 @@ TEST(StrandQueue, KeepsArrivalOrderAcrossGrowthAndWrapAndLetsGoOfWhatItPopped) {
   while (!q.empty()) EXPECT_EQ(*q.pop_front(), popped++);
   EXPECT_EQ(popped, pushed);
   for (const auto& p : items) EXPECT_EQ(p.use_count(), 1);
+}
+
+TEST(IntraProcess, ASampleGoesThroughDdsOnlyWhileAReaderInAnotherParticipantIsMatched) {
+  auto backend = std::make_shared<NoWireBackend>();
+  auto ex = std::make_shared<Executor>(1);
+  Node a(backend, "ip7", "a", ex), b(backend, "ip7", "b", ex);
+  int got = 0;
+  auto pub = a.create_publisher<msg::Action>("to_b", qos());
+  auto sub = b.create_subscription<msg::Action>("to_b", qos(), [&](const msg::Action&) { ++got; });
+  ASSERT_EQ(backend->writers.size(), 1u);
+  NoWireBackend::Writer& w = *backend->writers[0];
+  pub->publish(action(1));  // the in-process reader only
+  w.remote = 1;             // the vendor's listener: a reader in another participant matched
+  pub->publish(action(2));
+  pub->publish(action(3));
+  w.remote = 0;  // and gone again
+  pub->publish(action(4));
+  ex->spin_some(std::chrono::milliseconds(100));
+  EXPECT_EQ(w.writes, 2) << "DDS carries a sample only while a remote reader is matched";
+  EXPECT_EQ(got, 4) << "the in-process reader gets every sample either way";
+  EXPECT_EQ(pub->matched_readers(), 1);
 }
 
 TEST(PooledSamples, EveryMessageKeepsItsRunIdAndStampSetsAnother) {

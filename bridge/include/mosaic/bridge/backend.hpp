@@ -5,6 +5,7 @@
 // bridge/ sees a DDS type.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -62,6 +63,12 @@ class WriterHandle {
   virtual bool write(const void* neutral) = 0;
   /// Matched readers; with ignore_local, only those of other participants.
   virtual int matched_readers() const = 0;
+  /// The same for an ignore_local writer, as the count the vendor's match
+  /// listener keeps, for the life of the handle: a Publisher that delivers
+  /// in-process reads it on every publish to choose between in-process
+  /// delivery alone and DDS too, so it is a plain atomic load rather than a
+  /// call (README "Speed and memory").
+  virtual const std::atomic<int>& remote_readers() const = 0;
 };
 
 class ReaderHandle {

@@ -292,6 +292,7 @@ class Publisher {
     if (intra_process) {
       slot_ = IntraProcess::instance().slot(topic_, typeid(T));
       slot_->add_publisher(1);
+      remote_readers_ = &writer_->remote_readers();
     }
   }
   ~Publisher() {
@@ -342,13 +343,14 @@ class Publisher {
   /// Through DDS unless every reader is in this process (in-process delivery
   /// on, no remote reader, and no history to keep for late joiners).
   void write_to_dds(const T& msg) {
-    if (slot_ && !durable_ && writer_->matched_readers() == 0) return;
+    if (slot_ && !durable_ && remote_readers_->load(std::memory_order_acquire) == 0) return;
     if (!writer_->write(&msg)) throw BridgeError("publishing on " + topic_ + " failed");
   }
   std::unique_ptr<WriterHandle> writer_;
   std::string topic_;
   bool durable_;
   std::shared_ptr<IntraProcess::Slot> slot_;  // null: every sample through DDS
+  const std::atomic<int>* remote_readers_ = nullptr;  // with slot_: writer_'s remote_readers()
 };
 
 template <class T>
