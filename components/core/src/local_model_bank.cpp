@@ -393,6 +393,21 @@ void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& l
   fit_data_size_ = data.size();
 }
 
+void LocalModelBank::keep_fitted(FittedModules& into) const {
+  into.spatial = spatial_;
+  into.W = W_;
+  into.Szz = Szz_;
+  into.Syz = Syz_;
+}
+
+void LocalModelBank::restore_fitted(const FittedModules& from) {
+  spatial_ = from.spatial;
+  fit_data_ = nullptr;
+  W_ = from.W;
+  Szz_ = from.Szz;
+  Syz_ = from.Syz;
+}
+
 double LocalModelBank::fit_em(const TransitionData& data, int iterations, int restarts, std::mt19937_64& rng,
                               Eigen::MatrixXd* lambda_out, double tolerance) {
   if (data.size() == 0) throw std::invalid_argument("EM needs data");
@@ -400,8 +415,8 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
   const int M = modules();
   Eigen::MatrixXd lambda(M, data.size());
   double best = -std::numeric_limits<double>::infinity();
-  std::vector<SpatialPrior> best_spatial = spatial_;
-  std::vector<Eigen::MatrixXd> best_W = W_, best_Szz = Szz_, best_Syz = Syz_;
+  FittedModules best_fit;
+  keep_fitted(best_fit);
   std::gamma_distribution<double> gamma(1.0, 1.0);
   std::uniform_int_distribution<int> pick(0, data.size() - 1);
   const int n_spatial = static_cast<int>(params_.spatial_dims.size());
@@ -450,21 +465,14 @@ double LocalModelBank::fit_em(const TransitionData& data, int iterations, int re
       evidence = e_step(data, lambda);
       if (evidence > best) {
         best = evidence;
-        best_spatial = spatial_;
-        best_W = W_;
-        best_Szz = Szz_;
-        best_Syz = Syz_;
+        keep_fitted(best_fit);
         if (keep_lambda) best_lambda = lambda;
       }
       if (it == iterations || std::abs(evidence - previous) < tolerance * std::abs(evidence)) break;
       m_step(data, lambda, sin_x, cos_x);
     }
   }
-  spatial_ = best_spatial;
-  fit_data_ = nullptr;
-  W_ = best_W;
-  Szz_ = best_Szz;
-  Syz_ = best_Syz;
+  restore_fitted(best_fit);
   if (episodic) {
     if (best_lambda.cols() != data.size()) {
       best_lambda.resize(M, data.size());
@@ -633,11 +641,10 @@ double LocalModelBank::fit_episodes(const TransitionData& data, int iterations, 
   // Two starts from the same gains, k-means and the quantile split: the one
   // with the higher evidence is kept (EM from a start with many episodes in
   // the wrong group can end with two modules that split one region by angle).
-  const std::vector<SpatialPrior> first_spatial = spatial_;
-  const std::vector<Eigen::MatrixXd> first_W = W_, first_Szz = Szz_, first_Syz = Syz_;
+  FittedModules first_fit, best_fit;
+  keep_fitted(first_fit);
+  keep_fitted(best_fit);
   double best = -std::numeric_limits<double>::infinity();
-  std::vector<SpatialPrior> best_spatial = spatial_;
-  std::vector<Eigen::MatrixXd> best_W = W_, best_Szz = Szz_, best_Syz = Syz_;
   Eigen::VectorXd best_variance;
   Eigen::MatrixXd best_lambda = lambda;
   std::vector<int> best_group;
@@ -646,11 +653,7 @@ double LocalModelBank::fit_episodes(const TransitionData& data, int iterations, 
     const std::vector<int> split = split_by_value(episode_gain_, G, lloyd);
     if (split == previous_split) continue;
     previous_split = split;
-    spatial_ = first_spatial;
-    fit_data_ = nullptr;
-    W_ = first_W;
-    Szz_ = first_Szz;
-    Syz_ = first_Syz;
+    restore_fitted(first_fit);
     // Group g starts modules g P + k, k the arc (or bin) of the first spatial coordinate.
     const int dim = params_.spatial_dims.empty() ? -1 : params_.spatial_dims.front();
     const bool periodic = dim >= 0 && space_.periodic[dim];
@@ -697,10 +700,7 @@ double LocalModelBank::fit_episodes(const TransitionData& data, int iterations, 
       evidence = episode_e_step(data, variance, lambda);
       if (evidence > best) {
         best = evidence;
-        best_spatial = spatial_;
-        best_W = W_;
-        best_Szz = Szz_;
-        best_Syz = Syz_;
+        keep_fitted(best_fit);
         best_variance = variance;
         best_lambda = lambda;
         best_group = split;
@@ -711,11 +711,7 @@ double LocalModelBank::fit_episodes(const TransitionData& data, int iterations, 
     }
   }
   episode_group_ = best_group;
-  spatial_ = best_spatial;
-  fit_data_ = nullptr;
-  W_ = best_W;
-  Szz_ = best_Szz;
-  Syz_ = best_Syz;
+  restore_fitted(best_fit);
   fitted_variance_ = best_variance;
   drop_stored();
   lambda = std::move(best_lambda);

@@ -193,6 +193,18 @@ class LocalModelBank {
   void online_update(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                      const Eigen::Ref<const Eigen::VectorXd>& y);
   void solve_normal_equations(int m);
+  /// The parameters a batch EM start ends with, for every module: spatial
+  /// priors, W and the Eq 10 statistics. The EM keeps those of its best
+  /// start (and the episode fit those of its first) and restores them.
+  struct FittedModules {
+    std::vector<SpatialPrior> spatial;
+    std::vector<Eigen::MatrixXd> W, Szz, Syz;
+  };
+  /// into = the bank's parameters (in into's storage once it has the sizes).
+  void keep_fitted(FittedModules& into) const;
+  /// The bank's parameters = from; the stored features and spatial log
+  /// priors (fit_Z_, fit_log_spatial_) belong to other priors from then on.
+  void restore_fitted(const FittedModules& from);
   double episode_e_step(const TransitionData& data, const Eigen::VectorXd& variance, Eigen::MatrixXd& lambda);
   void fitted_variances(const TransitionData& data, const Eigen::MatrixXd& lambda, Eigen::VectorXd& variance);
   /// predict() at sample t of the data the last m_step fitted, from its stored features.
