@@ -17,10 +17,10 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <map>
 #include <memory>
-#include <atomic>
 #include <mutex>
 
 #include "fastdds_types.hpp"
