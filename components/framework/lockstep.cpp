@@ -73,12 +73,7 @@ void observe(const msg::State& s, Observation& o) {
   }
 }
 
-void empty_for_next(msg::Responsibility& r) {
-  for_each_field(r, [&r](const char*, auto& v) {
-    const void* f = &v;
-    if (f != &r.run_id && f != &r.layer && f != &r.module_ids) clear_field(v);
-  });
-}
+void empty_for_next(msg::Responsibility& r) { clear_fields_except(r, r.run_id, r.layer, r.module_ids); }
 
 int SamplePool::reusable() const {
   for (int i = 0; i < kPool; ++i) {

@@ -57,10 +57,6 @@ inline bool same_texts(const std::vector<std::string>& a, const std::vector<std:
 }
 
 /// field = value, unless it holds that already (see empty_for_next).
-template <class T, class V>
-void assign_if_changed(T& field, const V& value) {
-  if (field != value) field = value;
-}
 inline void assign_if_changed(std::string& field, const std::string& value) {
   if (!same_text(field, value)) field = value;
 }
@@ -95,22 +91,25 @@ inline std::vector<double> to_std(const Eigen::Ref<const Eigen::VectorXd>& v) { 
 /// out = v, in out's storage (no allocation once it has the capacity).
 inline void assign(std::vector<double>& out, const Eigen::Ref<const Eigen::VectorXd>& v) { out.assign(v.data(), v.data() + v.size()); }
 
-/// Empties every field of m: numbers 0, strings and sequences empty but
-/// keeping their capacity, so the message can be filled again without
-/// allocating (Replayable::next).
+/// Empties every field of m but the `kept` ones (fields of m): numbers 0,
+/// strings and sequences empty but keeping their capacity, so the message
+/// can be filled again without allocating (Replayable::next).
 template <class V>
 void clear_field(V& v) {
   if constexpr (std::is_arithmetic_v<V>) v = V{};
   else v.clear();
 }
-template <class M>
-void clear_keeping_capacity(M& m) {
-  for_each_field(m, [](const char*, auto& v) { clear_field(v); });
+template <class M, class... Kept>
+void clear_fields_except(M& m, const Kept&... kept) {
+  for_each_field(m, [&](const char*, auto& v) {
+    const void* f = &v;
+    if (((f != static_cast<const void*>(&kept)) && ...)) clear_field(v);
+  });
 }
 
 /// What Replayable::next() does to a pooled sample before it is filled
-/// again: clear_keeping_capacity, except that every message keeps its
-/// run_id and a Responsibility its layer and module_ids. Their publishers
+/// again: every field emptied (clear_fields_except), except that every
+/// message keeps its run_id and a Responsibility its layer and module_ids. Their publishers
 /// send the same ones every step and set them with assign_if_changed
 /// (stamp for the run id), so a step neither copies nor rebuilds the
 /// strings (the three Responsibility messages of a step: 336 of the
@@ -118,9 +117,7 @@ void clear_keeping_capacity(M& m) {
 /// them empty, so a publisher must always set them.
 template <class M>
 void empty_for_next(M& m) {
-  for_each_field(m, [&m](const char*, auto& v) {
-    if (static_cast<const void*>(&v) != &m.run_id) clear_field(v);
-  });
+  clear_fields_except(m, m.run_id);
 }
 void empty_for_next(msg::Responsibility& r);
 
