@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -77,14 +78,24 @@ void kill_and_resume_library_runner(const std::string& bin, const std::vector<st
   const fs::path plain = temp(name + "-plain"), killed = temp(name + "-killed"), logs = temp(name + "-logs");
   std::string common;
   for (const auto& a : args) common += " " + a;
+  const auto plain_start = std::chrono::steady_clock::now();
   ASSERT_EQ(sh(bin + common + " --checkpoint-every 0 --out " + plain.string() + " > /dev/null 2>&1"), 0);
+  const auto plain_took = std::chrono::steady_clock::now() - plain_start;
   std::vector<std::string> argv{bin};
   argv.insert(argv.end(), args.begin(), args.end());
   argv.insert(argv.end(), {"--out", killed.string()});
+  const auto killed_start = std::chrono::steady_clock::now();
   mosaic::testing::ChildProcess run = mosaic::testing::spawn(argv, (logs / "killed.log").string());
   ASSERT_GT(run.pid, 0);
   const bool started = wait_for_file(killed / "checkpoints" / first, 120);
-  if (started) std::this_thread::sleep_for(random_delay(max_delay_ms));
+  // In the first max_delay_ms, or in the first half of what the run has left
+  // by the uninterrupted run's length, whichever is shorter, so that a fast
+  // machine does not see the run end before the kill.
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(plain_took - (std::chrono::steady_clock::now() - killed_start));
+  const int window_ms = std::max(0, std::min<int>(max_delay_ms, static_cast<int>(left.count() / 2)));
+  std::printf("the uninterrupted run had %lld ms left at the first checkpoint; the kill comes in the next %d ms\n",
+              static_cast<long long>(left.count()), window_ms);
+  if (started) std::this_thread::sleep_for(random_delay(window_ms));
   ::kill(run.pid, SIGKILL);
   mosaic::testing::wait_for(run, 10);
   ASSERT_TRUE(started) << slurp(run.out_file);
@@ -114,7 +125,7 @@ TEST(CheckpointResume, LibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
 
 // The walker's library runner: each trial is a block; 3 seeds one after
 // another (about 1 s of CPU in all), killed in the 300 ms after the first
-// checkpoint, so a kill finds a seed part way and later ones not begun (and
+// checkpoint (or sooner on a machine where less of the run is left by then), so a kill finds a seed part way and later ones not begun (and
 // the refused resume with another tau must not start them under its options).
 TEST(CheckpointResume, WalkerLibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
   kill_and_resume_library_runner(MOSAIC_WALKER_BIN,
@@ -143,11 +154,39 @@ TEST(CheckpointResume, LibraryRunnerRefusesACorruptCheckpoint) {
 
 namespace {
 
+/// True once every one of `components` has a block's checkpoint in `out` (so
+/// a cut to resume from exists), false after `seconds`. Any block will do: a
+/// component keeps only its last few (ComponentCheckpoints::kKeep), so on a
+/// fast machine the first block's file can be gone before it is looked for.
+bool every_first_block(const fs::path& out, const std::vector<std::string>& components, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const fs::path dir = out / "checkpoints";
+  for (;;) {
+    size_t found = 0;
+    for (const auto& c : components) {
+      std::error_code ec;
+      bool has = false;
+      for (fs::directory_iterator it(dir, ec), last; !ec && it != last; it.increment(ec)) {
+        const std::string f = it->path().filename().string();
+        if (f.rfind(c + "_seed", 0) == 0 && f.size() > 5 && f.compare(f.size() - 5, 5, ".ckpt") == 0) has = true;
+      }
+      found += has ? 1 : 0;
+    }
+    if (found == components.size()) return true;
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 /// A distributed launch `file` (four processes), run once uninterrupted and
 /// once with the launcher and every container killed with SIGKILL at a
-/// random step (a random moment of the `max_delay_ms` after every one of
-/// `components` has its first file), then `--resume`: `files` are the
-/// uninterrupted run's, byte for byte.
+/// random step, then `--resume`: `files` are the uninterrupted run's, byte
+/// for byte. The kill comes at a random moment after every one of
+/// `components` has its first file, in the first `max_delay_ms` or the first
+/// half of what the uninterrupted run took from that point to its end,
+/// whichever is shorter: on a fast machine the walker's whole run after its
+/// first block is shorter than `max_delay_ms`, and a kill after some
+/// containers had ended found fewer than four (the CI run of ece5d9f).
 void kill_and_resume_launch(const std::string& file, const std::string& config, const std::string& name, int domain,
                             const std::vector<std::string>& components, int max_delay_ms, const std::vector<std::string>& files) {
   const fs::path plain = temp(name + "-plain"), killed = temp(name + "-killed"), logs = temp(name + "-logs");
@@ -157,16 +196,22 @@ void kill_and_resume_launch(const std::string& file, const std::string& config, 
     return std::vector<std::string>{launch, file, "--quick", "--seeds", "2", "--domain", std::to_string(domain), "--ns", ns,
                                     "--config", config, "--checkpoint-every", "1", "--out", out.string()};
   };
+  int window_ms = max_delay_ms;
   {
     mosaic::testing::ChildProcess p = mosaic::testing::spawn(args(plain), (logs / "plain.log").string());
+    const bool first = every_first_block(plain, components, 120);
+    const auto from = std::chrono::steady_clock::now();
     ASSERT_EQ(mosaic::testing::wait_for(p, 150), 0) << slurp(p.out_file);
+    ASSERT_TRUE(first) << "the uninterrupted run wrote no first block for every component: " << slurp(p.out_file);
+    const auto rest = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - from);
+    window_ms = std::min<int>(max_delay_ms, static_cast<int>(rest.count() / 2));
+    std::printf("after its first blocks the uninterrupted run took %lld ms more; the kill comes in the next %d ms\n",
+                static_cast<long long>(rest.count()), window_ms);
   }
   mosaic::testing::ChildProcess run = mosaic::testing::spawn(args(killed), (logs / "killed.log").string());
   ASSERT_GT(run.pid, 0);
-  // After every component's first block (so a cut exists), at a random moment of the next max_delay_ms.
-  bool started = true;
-  for (const auto& c : components) started = started && wait_for_file(killed / "checkpoints" / (c + "_seed0_block1.ckpt"), 120);
-  if (started) std::this_thread::sleep_for(random_delay(max_delay_ms));
+  const bool started = every_first_block(killed, components, 120);
+  if (started) std::this_thread::sleep_for(random_delay(window_ms));
   std::vector<pid_t> containers = children_of(run.pid);
   ::kill(run.pid, SIGKILL);
   for (pid_t c : containers) ::kill(c, SIGKILL);
