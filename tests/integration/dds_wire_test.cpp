@@ -10,6 +10,7 @@
 #include <string>
 
 #include "../support/child_process.hpp"
+#include "../support/scratch.hpp"
 
 namespace {
 
@@ -27,7 +28,7 @@ struct Pair {
 class DdsPair : public ::testing::TestWithParam<Pair> {};
 
 std::string tmp(const std::string& name) {
-  return (std::string(::testing::TempDir()) + "/mosaic-dds-" + std::to_string(getpid()) + "-" + name);
+  return mosaic::test::scratch(std::string(::testing::TempDir()) + "/mosaic-dds-" + std::to_string(getpid()) + "-" + name).string();
 }
 
 }  // namespace

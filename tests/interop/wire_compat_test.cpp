@@ -41,6 +41,7 @@
 #include <rosidl_typesupport_introspection_cpp/field_types.hpp>
 
 #include "../support/child_process.hpp"
+#include "../support/scratch.hpp"
 #include "introspection_cdr.hpp"
 #include "mosaic/bridge/node.hpp"
 #include "mosaic/msg/all.hpp"
@@ -192,7 +193,8 @@ class WireCompat : public ::testing::TestWithParam<Pairing> {};
 TEST_P(WireCompat, EveryTypeDecodesWithRosidlIntrospection) {
   const Pairing p = GetParam();
   const std::string ns = "wire" + std::to_string(getpid());
-  const std::string log = std::string(::testing::TempDir()) + "/mosaic-wire-" + std::to_string(getpid()) + "-" + p.writer + ".log";
+  const std::string log =
+      mosaic::test::scratch(std::string(::testing::TempDir()) + "/mosaic-wire-" + std::to_string(getpid()) + "-" + p.writer + ".log").string();
 
   // Readers first: transient-local delivers the samples whenever they match.
   auto backend = mosaic::bridge::load_backend(p.reader, loopback(p.domain));

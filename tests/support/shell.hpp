@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 
+#include "scratch.hpp"
+
 namespace mosaic::test {
 
 inline std::string slurp(const std::filesystem::path& p) {
@@ -23,10 +25,10 @@ inline std::string slurp(const std::filesystem::path& p) {
   return s.str();
 }
 
-/// An empty folder <gtest temp>/<prefix>-<pid>-<name>, made anew.
+/// An empty folder <gtest temp>/<prefix>-<pid>-<name>, made anew (and removed if the test passes).
 inline std::filesystem::path temp(const std::string& prefix, const std::string& name) {
   const std::filesystem::path p =
-      std::filesystem::path(::testing::TempDir()) / (prefix + "-" + std::to_string(::getpid()) + "-" + name);
+      scratch(std::filesystem::path(::testing::TempDir()) / (prefix + "-" + std::to_string(::getpid()) + "-" + name));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

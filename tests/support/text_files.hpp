@@ -11,12 +11,14 @@
 #include <functional>
 #include <string>
 
+#include "scratch.hpp"
+
 namespace mosaic::test {
 
-/// <gtest temp>/<prefix>-<pid>-<name> holding `text` (the pid keeps parallel runs apart).
+/// <gtest temp>/<prefix>-<pid>-<name> holding `text` (the pid keeps parallel runs apart), removed if the test passes.
 inline std::filesystem::path write_text(const std::string& prefix, const std::string& name, const std::string& text) {
   const std::filesystem::path p =
-      std::filesystem::path(::testing::TempDir()) / (prefix + "-" + std::to_string(::getpid()) + "-" + name);
+      scratch(std::filesystem::path(::testing::TempDir()) / (prefix + "-" + std::to_string(::getpid()) + "-" + name));
   std::ofstream(p) << text;
   return p;
 }

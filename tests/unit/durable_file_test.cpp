@@ -48,7 +48,7 @@ TEST(DurableFile, AWriteReplacesTheWholeFileAndLeavesNoTemporary) {
 TEST(DurableFile, AFailedWriteNamesTheFileAndLeavesTheOldOne) {
   // A folder where the file should be: the rename fails after the temporary
   // file was written, so the temporary must go and the folder stay.
-  const fs::path dir = fs::path(::testing::TempDir()) / ("durable-" + std::to_string(::getpid()) + "-dir");
+  const fs::path dir = mosaic::test::scratch(fs::path(::testing::TempDir()) / ("durable-" + std::to_string(::getpid()) + "-dir"));
   fs::create_directories(dir / "taken" / "inside");
   const std::string why = mosaic::write_file_atomically_or_why((dir / "taken").string(), "text\n");
   EXPECT_NE(why.find((dir / "taken").string() + ": rename failed: "), std::string::npos) << why;
