@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include "../support/scratch.hpp"
 #include "mosaic/task/checkpoint.hpp"
 #include "pendulum.hpp"
 #include "pendulum_agents.hpp"
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("mosaic-checkpoint-test-" + std::to_string(::getpid()));
+  const fs::path dir = mosaic::test::scratch(fs::temp_directory_path() / ("mosaic-checkpoint-test-" + std::to_string(::getpid())));
   fs::create_directories(dir);
   return dir;
 }

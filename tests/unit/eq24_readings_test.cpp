@@ -10,6 +10,7 @@
 #include <numbers>
 #include <string>
 
+#include "../support/scratch.hpp"
 #include "mosaic/core/arbiter.hpp"
 #include "mosaic/core/responsibility.hpp"
 #include "pendulum_config.hpp"
@@ -75,7 +76,7 @@ TEST(Eq24Readings, PriorPowerRaisesTheSelectionFrequency) {
 }
 
 TEST(Eq24Readings, YamlKeysDefaultToTheEquationAndABadValueIsNamed) {
-  const auto dir = std::filesystem::temp_directory_path() / ("eq24_" + std::to_string(::getpid()));
+  const auto dir = mosaic::test::scratch(std::filesystem::temp_directory_path() / ("eq24_" + std::to_string(::getpid())));
   std::filesystem::create_directories(dir);
   const auto write = [&](const std::string& name, const std::string& arbiter) {
     const auto path = dir / name;

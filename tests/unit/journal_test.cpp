@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/scratch.hpp"
 #include "framework/checkpoints.hpp"
 #include "framework/journal.hpp"
 #include "mosaic/msg/all.hpp"
@@ -23,7 +24,7 @@ using namespace mosaic;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mosaic-journal-test-" + std::to_string(::getpid())) / name;
+  const fs::path d = mosaic::test::scratch(fs::temp_directory_path() / ("mosaic-journal-test-" + std::to_string(::getpid()))) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "../support/scratch.hpp"
 #include "mosaic/task/modules_file.hpp"
 #include "pendulum_experiment.hpp"
 
@@ -25,7 +26,7 @@ const PretrainedModules& modules() {
 }
 
 fs::path temp_file(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mosaic-modules-test-" + std::to_string(::getpid()));
+  const fs::path dir = mosaic::test::scratch(fs::temp_directory_path() / ("mosaic-modules-test-" + std::to_string(::getpid())));
   fs::create_directories(dir);
   return dir / name;
 }

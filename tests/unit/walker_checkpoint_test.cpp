@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../support/scratch.hpp"
 #include "mosaic/task/checkpoint.hpp"
 #include "walker_agent.hpp"
 #include "walker_checkpoint.hpp"
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mosaic-walker-checkpoint-" + std::to_string(::getpid())) / name;
+  const fs::path dir = mosaic::test::scratch(fs::temp_directory_path() / ("mosaic-walker-checkpoint-" + std::to_string(::getpid()))) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
