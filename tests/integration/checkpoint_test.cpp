@@ -125,8 +125,9 @@ TEST(CheckpointResume, LibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
 
 // The walker's library runner: each trial is a block; 3 seeds one after
 // another (about 1 s of CPU in all), killed in the 300 ms after the first
-// checkpoint (or sooner on a machine where less of the run is left by then), so a kill finds a seed part way and later ones not begun (and
-// the refused resume with another tau must not start them under its options).
+// checkpoint (or sooner where less of the run is left by then), so a kill
+// finds a seed part way and later ones not begun (and the refused resume
+// with another tau must not start them under its options).
 TEST(CheckpointResume, WalkerLibraryRunnerKilledAtARandomPointResumesToTheSameBytes) {
   kill_and_resume_library_runner(MOSAIC_WALKER_BIN,
                                  {"--config", kWalkerConfig, "--quick", "--seeds", "3", "--trials", "100", "--jobs", "1",
