@@ -48,7 +48,7 @@ class RlNode final : public Component {
       pump();
     };
     const auto on_reward = [this](const msg::RewardEstimate& m, const Owner& owner) {
-      const char* why = m.run_id != run_id_ ? "another run's" : std::isfinite(m.r_hat) ? "" : "r_hat is not finite";
+      const char* why = !same_text(m.run_id, run_id_) ? "another run's" : std::isfinite(m.r_hat) ? "" : "r_hat is not finite";
       if (accept("reward/estimate", m.step, why)) rewards_.put(m.step, m, owner);
       pump();
     };

@@ -159,21 +159,19 @@ namespace {
 /// a cut to resume from exists), false after `seconds`. Any block will do: a
 /// component keeps only its last few (ComponentCheckpoints::kKeep), so on a
 /// fast machine the first block's file can be gone before it is looked for.
-bool every_first_block(const fs::path& out, const std::vector<std::string>& components, double seconds) {
+bool every_component_checkpointed(const fs::path& out, const std::vector<std::string>& components, double seconds) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   const fs::path dir = out / "checkpoints";
   for (;;) {
-    size_t found = 0;
-    for (const auto& c : components) {
-      std::error_code ec;
-      bool has = false;
-      for (fs::directory_iterator it(dir, ec), last; !ec && it != last; it.increment(ec)) {
-        const std::string f = it->path().filename().string();
-        if (f.rfind(c + "_seed", 0) == 0 && f.size() > 5 && f.compare(f.size() - 5, 5, ".ckpt") == 0) has = true;
-      }
-      found += has ? 1 : 0;
-    }
-    if (found == components.size()) return true;
+    std::vector<std::string> files;  // <component>_seed<S>_block<B>.ckpt (temporaries start with '.')
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), last; !ec && it != last; it.increment(ec)) files.push_back(it->path().filename().string());
+    const auto has = [&](const std::string& c) {
+      return std::any_of(files.begin(), files.end(), [&](const std::string& f) {
+        return f.rfind(c + "_seed", 0) == 0 && f.size() > 5 && f.compare(f.size() - 5, 5, ".ckpt") == 0;
+      });
+    };
+    if (std::all_of(components.begin(), components.end(), has)) return true;
     if (std::chrono::steady_clock::now() > end) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -183,7 +181,7 @@ bool every_first_block(const fs::path& out, const std::vector<std::string>& comp
 /// once with the launcher and every container killed with SIGKILL at a
 /// random step, then `--resume`: `files` are the uninterrupted run's, byte
 /// for byte. The kill comes at a random moment after every one of
-/// `components` has its first file, in the first `max_delay_ms` or the first
+/// `components` has a checkpoint, in the first `max_delay_ms` or the first
 /// half of what the uninterrupted run took from that point to its end,
 /// whichever is shorter: on a fast machine the walker's whole run after its
 /// first block is shorter than `max_delay_ms`, and a kill after some
@@ -200,10 +198,10 @@ void kill_and_resume_launch(const std::string& file, const std::string& config, 
   int window_ms = max_delay_ms;
   {
     mosaic::testing::ChildProcess p = mosaic::testing::spawn(args(plain), (logs / "plain.log").string());
-    const bool first = every_first_block(plain, components, 120);
+    const bool checkpointed = every_component_checkpointed(plain, components, 120);
     const auto from = std::chrono::steady_clock::now();
     ASSERT_EQ(mosaic::testing::wait_for(p, 150), 0) << slurp(p.out_file);
-    ASSERT_TRUE(first) << "the uninterrupted run wrote no first block for every component: " << slurp(p.out_file);
+    ASSERT_TRUE(checkpointed) << "the uninterrupted run wrote no checkpoint for every component: " << slurp(p.out_file);
     const auto rest = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - from);
     window_ms = std::min<int>(max_delay_ms, static_cast<int>(rest.count() / 2));
     std::printf("after its first blocks the uninterrupted run took %lld ms more; the kill comes in the next %d ms\n",
@@ -211,7 +209,7 @@ void kill_and_resume_launch(const std::string& file, const std::string& config, 
   }
   mosaic::testing::ChildProcess run = mosaic::testing::spawn(args(killed), (logs / "killed.log").string());
   ASSERT_GT(run.pid, 0);
-  const bool started = every_first_block(killed, components, 120);
+  const bool started = every_component_checkpointed(killed, components, 120);
   if (started) std::this_thread::sleep_for(random_delay(window_ms));
   std::vector<pid_t> containers = children_of(run.pid);
   ::kill(run.pid, SIGKILL);

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
-#include <utility>
 #include <vector>
 
 namespace mosaic::test {
