@@ -57,6 +57,7 @@ add_library(mosaic_framework SHARED
   framework/component_registry.cpp
   framework/lockstep.cpp
   framework/module_bank_node.cpp
+  framework/fused_step.cpp
   framework/learner_task.cpp
   framework/plugin_manifest.cpp
   framework/parameters.cpp

@@ -283,6 +283,9 @@ void IntraProcess::Slot::remove(int id) {
 void IntraProcess::Slot::install(std::unique_ptr<const std::vector<Entry>> next) {
   entries_.store(next.get(), std::memory_order_release);
   subscriptions_.store(static_cast<int>(next->size()), std::memory_order_release);
+  int delivering = 0;
+  for (const Entry& e : *next) delivering += e.to != nullptr;
+  delivering_.store(delivering, std::memory_order_release);
   lists_.push_back(std::move(next));
 }
 
@@ -290,7 +293,7 @@ void IntraProcess::Slot::publish(const std::shared_ptr<const void>& msg) const {
   const std::vector<Entry>* entries = entries_.load(std::memory_order_acquire);
   if (!entries) return;
   for (const Entry& e : *entries)
-    if (!e.alive.expired()) e.strand->deliver(e.to, msg);
+    if (e.to && !e.alive.expired()) e.strand->deliver(e.to, msg);
 }
 
 QosIncompatibleHandler Node::qos_handler() {

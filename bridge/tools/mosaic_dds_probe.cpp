@@ -1,8 +1,8 @@
 // mosaic_dds_probe: publishes or receives known State and Responsibility
 // samples through the bridge, to test a vendor pair end to end.
-//   mosaic_dds_probe pub|sub|ping|pong|intrude --dds VENDOR [--domain D] [--ns NS]
+//   mosaic_dds_probe pub|sub|ping|pong|intrude|watch --dds VENDOR [--domain D] [--ns NS]
 //                    [--count N] [--qos PROFILE] [--timeout S] [--security DIR --identity NAME]
-//                    [--shared-memory] [--block]
+//                    [--shared-memory] [--block] [--topic T]
 // pub waits for a reader, sends N samples of each type and waits until the
 // reader has acknowledged them (so reliable samples are not cut off); sub checks every
 // field of every sample and exits 0 once it has all of them. Incompatible QoS
@@ -16,6 +16,11 @@
 // --security DIR --identity NAME it joins with those credentials (e.g. the
 // outsider identity: authenticated, no permission to publish); a refused
 // Action writer is printed and it goes on reading. Exit 0 either way.
+// watch: a reader outside a run of the Responsibility topic --topic T (e.g.
+// reward/responsibility) with the lock-step QoS, until the run's writer has
+// come and gone (or --timeout); prints how many samples it got, the first and
+// last step and the breaks in the steps' sequence, as
+// "watch: samples N steps A..B gaps G layer L modules M".
 // --security DIR --identity NAME: DDS Security for any mode (security.hpp).
 // --shared-memory: the loopback profile with Fast DDS's shared-memory
 // transport (launch files' transport.shared_memory), so ping/pong measure the
@@ -89,7 +94,7 @@ msg::Responsibility make_resp(int i) {
 int main(int argc, char** argv) {
   if (argc < 2) usage("say pub or sub");
   const std::string mode = argv[1];
-  std::string vendor, ns = "probe", qos_name = "control", security, identity;
+  std::string vendor, ns = "probe", qos_name = "control", security, identity, topic;
   int domain = 0, count = 20;
   bool shared_memory = false, block = false;
   double timeout = 20.0;
@@ -109,9 +114,12 @@ int main(int argc, char** argv) {
     else if (a == "--identity") identity = next();
     else if (a == "--shared-memory") shared_memory = true;
     else if (a == "--block") block = true;
+    else if (a == "--topic") topic = next();
     else usage("unknown option '" + a + "'");
   }
-  if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong" && mode != "intrude") usage("say pub, sub, ping, pong or intrude");
+  if (mode != "pub" && mode != "sub" && mode != "ping" && mode != "pong" && mode != "intrude" && mode != "watch")
+    usage("say pub, sub, ping, pong, intrude or watch");
+  if (mode == "watch" && topic.empty()) usage("watch needs --topic T");
   if (!security.empty() && identity.empty()) usage("--security needs --identity NAME");
   try {
     const auto qos = bridge::qos_profile(qos_name);
@@ -158,6 +166,32 @@ int main(int argc, char** argv) {
       }
       std::printf("intruder: states %ld, state writers matched %d, action readers matched %d, actions written %ld\n",
                   states.load(), most_writers, most_readers, written.load());
+      return 0;
+    }
+    if (mode == "watch") {
+      const auto lockstep = bridge::qos_profile("lockstep");
+      long samples = 0, gaps = 0;
+      uint64_t first = 0, last = 0;
+      std::string layer;
+      size_t modules = 0;
+      auto in = node.create_subscription<msg::Responsibility>(topic, lockstep ? *lockstep : *qos, [&](const msg::Responsibility& r) {
+        if (samples == 0) first = r.step;
+        else if (r.step != last + 1) ++gaps;
+        last = r.step;
+        layer = r.layer;
+        modules = r.responsibility.size();
+        ++samples;
+      });
+      bool seen = false;  // the run's writer: matched once, then gone
+      while (std::chrono::steady_clock::now() < deadline) {
+        node.executor().spin_some(20ms);
+        const int writers = in->matched_writers();
+        if (writers > 0) seen = true;
+        if (seen && writers == 0) break;
+      }
+      node.executor().spin_some(100ms);
+      std::printf("watch: samples %ld steps %llu..%llu gaps %ld layer %s modules %zu\n", samples,
+                  static_cast<unsigned long long>(first), static_cast<unsigned long long>(last), gaps, layer.c_str(), modules);
       return 0;
     }
     if (mode == "ping" || mode == "pong") {

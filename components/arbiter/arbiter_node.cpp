@@ -6,19 +6,22 @@
 //   publishes  action             mosaic_msgs/Action          u(k) (not on a trial's last state)
 //              rl/responsibility  mosaic_msgs/Responsibility  lambda_c, prior, log-likelihood, delta
 // Parameters: config, run_id, task (else the experiment file's). Runs the
-// core's arbiter_stage (control_step.hpp), the one the library learner runs.
+// core's arbiter_stage (control_step.hpp), the one the library learner runs;
+// in a fused step (framework/fused_step.hpp) on the step's frame, after the
+// rl stage, publishing the action and the RL responsibility for their readers.
 #include <algorithm>
 
 #include "framework/checkpoints.hpp"
 #include "framework/journal.hpp"
 #include "framework/component.hpp"
+#include "framework/fused_step.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
 #include "mosaic/msg/all.hpp"
 
 namespace mosaic {
 
-class ArbiterNode final : public Component {
+class ArbiterNode final : public Component, public FusedStage {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     task_ = make_learner_task(ctx);
@@ -31,7 +34,55 @@ class ArbiterNode final : public Component {
     F_ = a.forward_modules;
     action_pub_ = Replayable<msg::Action>(node.create_publisher<msg::Action>(topics::action, lockstep_qos()));
     resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos()));
-    auto q = lockstep_qos();
+    fused_ = ctx.fused;
+    require_readers(action_pub_.publisher(), 1);
+    // The RL responsibility's readers: the plant and, unless fused, the rl component.
+    require_readers(resp_pub_.publisher(), fused_ ? 1 : 2);
+    if (fused_) {
+      // The step's frame brings State(k), lambda^r, lambda^f, the TD errors
+      // and the candidates (framework/fused_step.hpp); the State reader is
+      // there for the plant to see.
+      s1_ = node.create_matching_subscription<msg::State>(topics::state, lockstep_qos());
+      require_writers(s1_);
+      fused_->join(*this);
+    } else {
+      subscribe(node);
+    }
+    // Resuming: the cut's selection counts (and E^c).
+    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
+    resume_at_cut(blocks_, ckpt_, journal_, {&action_pub_, &resp_pub_}, [&](const Checkpoint& c, ResumeCut cut) {
+      seed_ = cut.seed;
+      arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
+      restore_arbiter(c, "arbiter", *arbiter_);
+      next_step_ = static_cast<uint64_t>(c.integer("next_step"));
+    });
+  }
+  bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
+  bool can_rejoin() const override { return true; }
+
+  Role role() const override { return FusedStage::arbiter; }
+  void fused_step(StepFrame& f) override {
+    const msg::State& s = *f.state;
+    begin_step(s);
+    static const Eigen::VectorXd kNone;  // no TD errors at a trial's first state
+    const Eigen::VectorXd& td = f.rl.td_errors ? *f.rl.td_errors : kNone;
+    const Eigen::VectorXd& lambda_c = arbiter_stage(*arbiter_, f.obs, td, *f.reward.lambda, *f.forward->lambda,
+                                                    f.obs.wants_action ? f.rl.actions : nullptr, u_);
+    f.lambda_c = &lambda_c;
+    action_sent_ = f.obs.wants_action && action_pub_.publisher()->has_readers();
+    resp_sent_ = resp_pub_.publisher()->has_readers();
+    publish(s, f.obs, lambda_c, td);
+  }
+  void fused_replay() override {
+    if (action_sent_) action_pub_.replay();
+    if (resp_sent_) resp_pub_.replay();
+  }
+
+ private:
+  /// The message path: the four inputs, each from its topic.
+  void subscribe(bridge::Node& node) {
+    const bridge::Qos q = lockstep_qos();
     // Every message is input from another process: checked, then held until
     // its step is taken, within kLockstepWindow steps of it (shared, not copied).
     using Owner = std::shared_ptr<const void>;
@@ -67,26 +118,11 @@ class ArbiterNode final : public Component {
     s4_ = node.create_shared_subscription<msg::Responsibility>(topics::forward_responsibility, q, on_forward);
     tags_ = {journal_.topic<msg::State>(on_state), journal_.topic<msg::RlCandidates>(on_candidates),
              journal_.topic<msg::Responsibility>(on_reward), journal_.topic<msg::Responsibility>(on_forward)};
-    require_readers(action_pub_.publisher(), 1);
-    require_readers(resp_pub_.publisher(), 2);
     require_writers(s1_);
     require_writers(s2_);
     require_writers(s3_);
     require_writers(s4_);
-    // Resuming: the cut's selection counts (and E^c).
-    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    resume_at_cut(blocks_, ckpt_, journal_, {&action_pub_, &resp_pub_}, [&](const Checkpoint& c, ResumeCut cut) {
-      seed_ = cut.seed;
-      arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
-      restore_arbiter(c, "arbiter", *arbiter_);
-      next_step_ = static_cast<uint64_t>(c.integer("next_step"));
-    });
   }
-  bool done() const override { return done_; }
-  std::string status() const override { return drops_.status(); }
-  bool can_rejoin() const override { return true; }
-
- private:
   /// Held when it fits and its step is the next one or within the window after it.
   bool accept(const char* topic, uint64_t step, const std::string& why) { return drops_.admit(topic, step, next_step_, why); }
   /// "" when RlCandidates fit the run (the reason is built only when they do not).
@@ -123,18 +159,23 @@ class ArbiterNode final : public Component {
     }
   }
 
-  void step(const msg::State& s, const msg::RlCandidates& c, const msg::Responsibility& r, const msg::Responsibility& f) {
+  /// Step k begins: a block that has ended is the cut's; a new seed's arbiter.
+  void begin_step(const msg::State& s) {
     checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& ck) {
       put_arbiter(ck, "arbiter", *arbiter_);
     });
-    journal_.used(tags_.state, s);
-    journal_.used(tags_.candidates, c);
-    journal_.used(tags_.reward, r);
-    journal_.used(tags_.forward, f);
     if (!arbiter_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       arbiter_ = std::make_unique<Arbiter>(task_->arbiter());
     }
+  }
+
+  void step(const msg::State& s, const msg::RlCandidates& c, const msg::Responsibility& r, const msg::Responsibility& f) {
+    begin_step(s);
+    journal_.used(tags_.state, s);
+    journal_.used(tags_.candidates, c);
+    journal_.used(tags_.reward, r);
+    journal_.used(tags_.forward, f);
     Observation& o = obs_;
     observe(s, o);
     lambda_r_ = as_vector(r.responsibility);
@@ -144,23 +185,32 @@ class ArbiterNode final : public Component {
     actions_ = Eigen::Map<const Eigen::MatrixXd>(c.actions.data(), m, K);  // module-major: column k is u_k
     const Eigen::VectorXd& lambda_c =
         arbiter_stage(*arbiter_, o, td_, lambda_r_, lambda_f_, o.wants_action ? &actions_ : nullptr, u_);
-    // The messages are filled in pooled samples (Replayable::next): no allocation per step.
-    msg::Responsibility& out = resp_pub_.next();
-    stamp(out, s);
-    assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
-    assign_if_changed(out.module_ids, ids_);
-    assign(out.responsibility, lambda_c);
-    assign(out.prior, arbiter_->signal().last_prior());
-    if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
-    out.error = c.td_error;
+    action_sent_ = o.wants_action;
+    publish(s, o, lambda_c, td_);
+  }
+
+  /// Action(k) (u of Eq 29; not on a trial's last state) and the RL
+  /// Responsibility(k), each where its flag says (always on the message
+  /// path), filled in pooled samples (Replayable::next): no allocation per step.
+  void publish(const msg::State& s, const Observation& o, const Eigen::VectorXd& lambda_c, const Eigen::VectorXd& td) {
+    if (resp_sent_) {
+      msg::Responsibility& out = resp_pub_.next();
+      stamp(out, s);
+      assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
+      assign_if_changed(out.module_ids, ids_);
+      assign(out.responsibility, lambda_c);
+      assign(out.prior, arbiter_->signal().last_prior());
+      if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
+      assign(out.error, td);
+    }
     journal_.commit();  // before anything computed from this step's inputs leaves
-    if (o.wants_action) {
+    if (action_sent_) {
       msg::Action& a = action_pub_.next();
       stamp(a, s);
       assign(a.u, u_);  // Eq 29
       action_pub_.publish_next();
     }
-    resp_pub_.publish_next();
+    if (resp_sent_) resp_pub_.publish_next();
     done_ = s.run_end;
   }
 
@@ -174,6 +224,11 @@ class ArbiterNode final : public Component {
   std::unique_ptr<Arbiter> arbiter_;
   int seed_ = -1, n_ = 0, m_ = 0, R_ = 0, F_ = 0;
   bool done_ = false;
+  std::shared_ptr<FusedStep> fused_;  // null: the inputs come as messages
+  // What step k publishes: on the message path the RL responsibility
+  // always and the action when one is wanted; in a fused step each only
+  // for a reader (the last step's flags say what a replay sends again).
+  bool action_sent_ = false, resp_sent_ = true;
   uint64_t next_step_ = 0, next_state_ = 0;  // the step to take; one past the newest State held or taken
   std::string run_id_;
   DropCounter drops_{"arbiter"};

@@ -16,32 +16,33 @@ namespace mosaic {
 
 class ForwardNode final : public ModuleBankNode<ForwardModuleBank, msg::ForwardPrediction> {
  public:
-  ForwardNode() : ModuleBankNode({"forward", "f_", topics::forward_prediction, topics::forward_responsibility}) {}
+  ForwardNode()
+      : ModuleBankNode({"forward", "f_", topics::forward_prediction, topics::forward_responsibility, FusedStage::forward}) {}
 
  private:
   void configure_stage(LearnerTask& task) override {
     stage_.space = task.state_space();
     stage_.dt = task.dt();
-    stage_.always_next_prior = true;  // published as next_prior on every step
     stage_.input_jacobian = task.needs_input_jacobian();
   }
   const ForwardModuleBank& pretrained(LearnerTask& task, int seed) override { return task.forward_modules(seed); }
-  void step(const msg::State&, const Observation& o, msg::ForwardPrediction& p, msg::Responsibility& r) override {
+  void compute(const Observation& o, StepFrame& f) override {
+    // The prior at x(k) goes out as next_prior on every step its message is
+    // built (Eqs 14, 16); the stages after this one need it only where
+    // forward_stage computes it anyway. It leaves the bank as it was.
+    stage_.always_next_prior = responsibility_wanted();
     forward_stage(bank(), o, stage_);  // Eqs 11-16, 22 and d xdot_hat / d u at x(k)
+    f.forward = &stage_;
+  }
+  void fill_output(const msg::State&, const StepFrame& f, msg::ForwardPrediction& p) override {
+    const Observation& o = f.obs;
     p.state_dim = static_cast<uint32_t>(stage_.space.dim());
     p.action_dim = static_cast<uint32_t>(action_dim());
     if (o.has_transition) {
       assign(p.xdot_hat, stage_.xdot_hat);
       const Eigen::MatrixXd& P = bank().module_predictions();
       p.module_predictions.assign(P.data(), P.data() + P.size());
-      assign(r.responsibility, *stage_.lambda);
-      assign(r.prior, bank().signal().last_prior());
-      assign(r.log_likelihood, bank().signal().log_likelihood());
-      r.error.resize(static_cast<size_t>(P.cols()));
-      for (int i = 0; i < P.cols(); ++i) r.error[static_cast<size_t>(i)] = (P.col(i) - stage_.xdot).norm();
     }
-    assign(r.next_prior, *stage_.next_prior);
-    if (!o.has_transition) r.responsibility = r.prior = r.next_prior;
     if (o.wants_action && stage_.input_jacobian) {
       // row-major n x m; for m = 1 column-major is the same order
       const Eigen::Index n = stage_.J.rows(), m = stage_.J.cols();
@@ -49,6 +50,18 @@ class ForwardNode final : public ModuleBankNode<ForwardModuleBank, msg::ForwardP
       for (Eigen::Index i = 0; i < n; ++i)
         for (Eigen::Index j = 0; j < m; ++j) p.input_jacobian[static_cast<size_t>(i * m + j)] = stage_.J(i, j);
     }
+  }
+  void fill_responsibility(const msg::State&, const StepFrame& f, msg::Responsibility& r) override {
+    if (f.obs.has_transition) {
+      const Eigen::MatrixXd& P = bank().module_predictions();
+      assign(r.responsibility, *stage_.lambda);
+      assign(r.prior, bank().signal().last_prior());
+      assign(r.log_likelihood, bank().signal().log_likelihood());
+      r.error.resize(static_cast<size_t>(P.cols()));
+      for (int i = 0; i < P.cols(); ++i) r.error[static_cast<size_t>(i)] = (P.col(i) - stage_.xdot).norm();
+    }
+    assign(r.next_prior, *stage_.next_prior);
+    if (!f.obs.has_transition) r.responsibility = r.prior = r.next_prior;
   }
 
   ForwardStage stage_;

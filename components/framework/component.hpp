@@ -22,10 +22,16 @@ namespace mosaic {
 /// name and its parameters (framework/parameters.hpp declares and checks
 /// them). The run's options (--seeds, --tau, --out, --pipelines, ...) arrive
 /// as parameter overrides, never as fields here.
+class FusedStep;
+
 struct ComponentContext {
   std::string name;       // instance name from the launch file
   YAML::Node parameters;  // its ros__parameters with the container's overrides (may be empty)
   std::string source;     // where the parameters came from, for messages
+  // Not an option but the process's wiring: for the reward, forward, rl and
+  // arbiter components of a pipeline that the container fuses, the step they
+  // share (framework/fused_step.hpp); else null.
+  std::shared_ptr<FusedStep> fused = nullptr;
 };
 
 class Component {

@@ -34,6 +34,7 @@
 
 #include "checkpoints.hpp"
 #include "component.hpp"
+#include "fused_step.hpp"
 #include "launch_file.hpp"
 #include "parameters.hpp"
 #include "run_options.hpp"
@@ -122,6 +123,7 @@ int main(int argc, char** argv) {
   int observers = 0;          // readers outside the run the plants wait for (RunParameters::observers)
   bool rejoin = false;        // --rejoin: join the run that is going on (RunParameters::rejoin)
   bool journal = false;       // the process has restart: rejoin: its learners journal their inputs
+  std::string learner_step = "fused";  // --learner-step: fuse a pipeline's learners when they are all here (fused_step.hpp)
   std::vector<std::string> component_args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -147,6 +149,7 @@ int main(int argc, char** argv) {
     else if (a == "--ready-timeout") ready_timeout = double_arg(a, next());
     else if (a == "--peer-timeout") peer_timeout = double_arg(a, next());
     else if (a == "--executor") executor = next();
+    else if (a == "--learner-step") learner_step = next();
     else if (a == "--threads") threads = int_arg(a, next());
     else if (a == "--pipelines") pipelines = int_arg(a, next());
     else if (a == "--pipeline") hosted_arg = next();
@@ -166,7 +169,7 @@ int main(int argc, char** argv) {
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
                    "       [--ready-timeout S] [--peer-timeout S] [--executor single|multi] [--threads N] [--security DIR [--identity NAME]]\n"
-                   "       [--checkpoint-every N] [--resume DIR] [--observers N] [--rejoin]\n"
+                   "       [--checkpoint-every N] [--resume DIR] [--observers N] [--rejoin] [--learner-step fused|messages]\n"
                    "  --peer-timeout S: end (status 1, naming the topics) when a component's peers stay\n"
                    "  unmatched for S seconds during the run (default 60)\n"
                    "  --checkpoint-every N: each component writes its part of the run's state every N\n"
@@ -181,6 +184,9 @@ int main(int argc, char** argv) {
                    "  callbacks, each component's one at a time (single: all on the main thread)\n"
                    "  --pipelines J: J copies of the run (the recorder once), each on its share of\n"
                    "  the seeds, in <ns>/p0 .. <ns>/p<J-1>; with --executor multi they run in parallel\n"
+                   "  --learner-step fused (default): where this process hosts a pipeline's reward, forward,\n"
+                   "  rl and arbiter components, they pass each step's numbers to each other in one call and\n"
+                   "  publish only what a reader wants (the same numbers); messages: every stage on its topics\n"
                    "  --pipeline j (or j-k): of a per_pipeline process (launch file), run only pipeline j\n"
                    "  (j to k) of the J; start one container per share, on one host or several\n"
                    "  --security DIR: authentication, access control and encryption (DDS Security) with the\n"
@@ -356,6 +362,21 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<Component>> components;
   std::vector<std::unique_ptr<bridge::Node>> nodes;
   std::vector<std::string> instance_names;
+  // The fused step (fused_step.hpp): one per pipeline when this process hosts
+  // each of the four learner stages once, delivers in-process, and does not
+  // journal (a rejoin replays one component's inputs as messages).
+  // Indexed by pipeline; the pipelines this process hosts (hosted_first..hosted_last) get one.
+  std::vector<std::shared_ptr<FusedStep>> fused;
+  if (learner_step == "fused" && intra_process && !journal && !rejoin) {
+    int stages[FusedStage::roles] = {};
+    for (const auto& s : specs)
+      if (const auto* st = dynamic_cast<const FusedStage*>(component_registry().at(s.plugin)().get())) ++stages[st->role()];
+    if (std::all_of(std::begin(stages), std::end(stages), [](int n) { return n == 1; })) {
+      fused.resize(static_cast<size_t>(pipelines));
+      for (int j = hosted_first; j <= hosted_last; ++j) fused[static_cast<size_t>(j)] = std::make_shared<FusedStep>();
+    }
+  }
+  const size_t fused_steps = static_cast<size_t>(std::count_if(fused.begin(), fused.end(), [](const auto& f) { return f != nullptr; }));
   for (const auto& s : specs) {
     // One instance, or with --pipelines J one per pipeline (name_p<j> in
     // <ns>/p<j>, on executor lane j) unless the component aggregates the run.
@@ -397,7 +418,8 @@ int main(int argc, char** argv) {
       YAML::Node params = s.parameters ? YAML::Clone(s.parameters) : YAML::Node(YAML::NodeType::Map);
       for (const auto& kv : run_parameter_overrides(run, !config.empty(), !out.empty()))
         params[kv.first.as<std::string>()] = kv.second;
-      const ComponentContext ctx{name, params, source};
+      ComponentContext ctx{name, params, source, nullptr};
+      if (!fused.empty() && dynamic_cast<const FusedStage*>(components.back().get())) ctx.fused = fused[static_cast<size_t>(j)];
       try {
         components.back()->configure(*nodes.back(), ctx);
       } catch (const std::exception& e) {
@@ -405,6 +427,8 @@ int main(int argc, char** argv) {
       }
     }
   }
+  for (const auto& f : fused)
+    if (f && !f->complete()) fail(2, "a pipeline's fused learner step lacks one of its four components (--learner-step messages runs them apart)");
   g_configured = true;
   if (g_signal) return 128 + g_signal;
   // Refusing to start: leave the domain in order (the vendors tell the other
@@ -449,8 +473,9 @@ int main(int argc, char** argv) {
       executor_ptr->spin_some(std::chrono::milliseconds(10));  // delivers the barrier's samples
     }
   }
-  std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d%s\n", components.size(),
-               backend->vendor().c_str(), ns.c_str(), domain, security.empty() ? "" : (", DDS Security as '" + identity + "'").c_str());
+  std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d%s%s\n", components.size(),
+               backend->vendor().c_str(), ns.c_str(), domain, security.empty() ? "" : (", DDS Security as '" + identity + "'").c_str(),
+               fused_steps == 0 ? "" : (", learners fused in " + std::to_string(fused_steps) + " step(s)").c_str());
   // A component is touched only on its node's strand: start, callbacks and
   // ticks never overlap, with one thread or many. Its state reaches this
   // thread through the flags below.

@@ -10,13 +10,21 @@ void ModuleBankNodeBase::configure(bridge::Node& node, const ComponentContext& c
   run_id_ = task_->run_id();
   n_ = task_->state_space().dim();
   m_ = task_->action_dim();
+  fused_ = ctx.fused;
   configure_stage(*task_);
-  Mutable& out = make_output(node);
+  // In a fused step the rl and arbiter stages take this layer's numbers from
+  // the step's frame: the output has no reader to wait for, the
+  // responsibility one fewer (the arbiter's).
+  Mutable& out = make_output(node, fused_ ? 0 : 1);
   resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(part_.responsibility_topic, lockstep_qos()));
-  sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
+  if (!fused_ || part_.role == FusedStage::reward)
+    sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
+  else  // the reward stage hands State(k) on in the same call
+    sub_ = node.create_matching_subscription<msg::State>(topics::state, lockstep_qos());
   state_tag_ = journal_.topic<msg::State>([this](const msg::State& s, const InputJournal::Owner&) { on_state(s); });
-  require_readers(resp_pub_.publisher(), task_->responsibility_readers());
+  require_readers(resp_pub_.publisher(), task_->responsibility_readers() - (fused_ ? 1 : 0));
   require_writers(sub_);
+  if (fused_) fused_->join(*this);
   // Resuming: the bank of the cut's seed as it was at the cut's end.
   ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
   resume_at_cut(blocks_, ckpt_, journal_, {&out, &resp_pub_}, [&](const Checkpoint& c, ResumeCut cut) {
@@ -32,28 +40,46 @@ void ModuleBankNodeBase::on_state(const msg::State& s) {
     return drops_.drop("state", s.step, why);
   switch (sequence_.arrive(s.step)) {
     case StateSequence::Arrival::again:  // the plant lost an answer of this step
-      replay_output();
-      resp_pub_.replay();
-      return;
+      if (fused_) return fused_->replay();
+      return fused_replay();
     case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
     case StateSequence::Arrival::next: break;
   }
+  StepFrame& f = fused_ ? fused_->frame() : frame_;
+  f.state = &s;
+  observe(s, f.obs);
+  take_step(f);
+  if (fused_) fused_->run_after_reward();
+}
+
+void ModuleBankNodeBase::take_step(StepFrame& f) {
+  const msg::State& s = *f.state;
   // A block has ended: the bank as it is now (after the block's last state) is the cut's.
   checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step,
                           [&](Checkpoint& c) { put_bank_into(c); });
   journal_.used(state_tag_, s);
   if (static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
-  observe(s, obs_);
-  // Filled in a pooled sample (Replayable::next): no allocation per step.
-  msg::Responsibility& r = resp_pub_.next();
-  stamp(r, s);
-  assign_if_changed(r.layer, layer_);  // kept by the pooled sample (empty_for_next)
-  assign_if_changed(r.module_ids, ids_);
-  take_step(s, obs_, r);
+  output_sent_ = !fused_ || output_wanted();
+  responsibility_sent_ = !fused_ || resp_pub_.publisher()->has_readers();
+  compute(f.obs, f);
+  // Each message is filled in a pooled sample (Replayable::next): no allocation per step.
+  if (output_sent_) fill_output_sample(s, f);
+  if (responsibility_sent_) {
+    msg::Responsibility& r = resp_pub_.next();
+    stamp(r, s);
+    assign_if_changed(r.layer, layer_);  // kept by the pooled sample (empty_for_next)
+    assign_if_changed(r.module_ids, ids_);
+    fill_responsibility(s, f, r);
+  }
   journal_.commit();  // before anything computed from s leaves
-  publish_output();
-  resp_pub_.publish_next();
+  if (output_sent_) publish_output();
+  if (responsibility_sent_) resp_pub_.publish_next();
   done_ = s.run_end;
+}
+
+void ModuleBankNodeBase::fused_replay() {
+  if (output_sent_) replay_output();
+  if (responsibility_sent_) resp_pub_.replay();
 }
 
 void ModuleBankNodeBase::use_seed(int seed) {

@@ -41,7 +41,7 @@ bool run_option_takes_value(const std::string& a) {
   return a == "--dds" || a == "--seeds" || a == "--out" || a == "--domain" || a == "--ns" || a == "--ready-timeout" || a == "--peer-timeout" ||
          a == "--first-seed" || a == "--algorithm" || a == "--tau" || a == "--config" || a == "--pipelines" ||
          a == "--executor" || a == "--threads" || a == "--security" || a == "--identity" || a == "--resume" ||
-         a == "--checkpoint-every" || a == "--pipeline" || a == "--observers";
+         a == "--checkpoint-every" || a == "--pipeline" || a == "--observers" || a == "--learner-step";
 }
 
 bool parse_pipeline_share(const std::string& text, int& first, int& last) {
@@ -77,6 +77,7 @@ std::string check_run_option(const std::string& a, const std::string& v) {
   if (a == "--ready-timeout" || a == "--peer-timeout") return positive_finite(a, v, 3600, "[s]");
   if (a == "--dds" && v != "fastdds" && v != "cyclonedds") return a + ": expected fastdds or cyclonedds, got '" + v + "'";
   if (a == "--executor" && v != "single" && v != "multi") return a + ": expected single or multi, got '" + v + "'";
+  if (a == "--learner-step" && v != "fused" && v != "messages") return a + ": expected fused or messages, got '" + v + "'";
   if (a == "--algorithm" && v != "mosaic-mr" && v != "flat" && v != "mmrl")
     return a + ": expected mosaic-mr, flat or mmrl, got '" + v + "'";
   if ((a == "--out" || a == "--config" || a == "--ns") && v.empty()) return a + ": must not be empty";

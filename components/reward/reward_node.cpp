@@ -14,27 +14,41 @@ namespace mosaic {
 
 class RewardNode final : public ModuleBankNode<RewardModuleBank, msg::RewardEstimate> {
  public:
-  RewardNode() : ModuleBankNode({"reward", "r_", topics::reward_estimate, topics::reward_responsibility}) {}
+  RewardNode()
+      : ModuleBankNode({"reward", "r_", topics::reward_estimate, topics::reward_responsibility, FusedStage::reward}) {}
 
  private:
   const RewardModuleBank& pretrained(LearnerTask& task, int seed) override { return task.reward_modules(seed); }
-  void step(const msg::State& s, const Observation& o, msg::RewardEstimate& e, msg::Responsibility& r) override {
-    const RewardStageOutput out = reward_stage(bank(), o);  // Eqs 1-5, 21 (or the prior at x(k))
-    assign(r.responsibility, *out.lambda);
-    if (o.has_transition) {
-      e.r_hat = out.r_hat;
-      bank().module_rewards(rj_);
-      assign(e.module_rewards, rj_);
+  void compute(const Observation& o, StepFrame& f) override {
+    f.reward = reward_stage(bank(), o);  // Eqs 1-5, 21 (or the prior at x(k))
+    rj_ready_ = false;
+  }
+  /// r_hat_j of the step's transition (Eq 3), for the messages that carry it.
+  const Eigen::VectorXd& module_rewards() {
+    if (!rj_ready_) bank().module_rewards(rj_);
+    rj_ready_ = true;
+    return rj_;
+  }
+  void fill_output(const msg::State&, const StepFrame& f, msg::RewardEstimate& e) override {
+    if (!f.obs.has_transition) return;
+    e.r_hat = f.reward.r_hat;
+    assign(e.module_rewards, module_rewards());
+  }
+  void fill_responsibility(const msg::State& s, const StepFrame& f, msg::Responsibility& r) override {
+    assign(r.responsibility, *f.reward.lambda);
+    if (f.obs.has_transition) {
       assign(r.prior, bank().signal().last_prior());
       assign(r.log_likelihood, bank().signal().log_likelihood());
-      r.error.resize(static_cast<size_t>(rj_.size()));
-      Eigen::Map<Eigen::VectorXd>(r.error.data(), rj_.size()) = (s.r_prev - rj_.array()).matrix();
+      const Eigen::VectorXd& rj = module_rewards();
+      r.error.resize(static_cast<size_t>(rj.size()));
+      Eigen::Map<Eigen::VectorXd>(r.error.data(), rj.size()) = (s.r_prev - rj.array()).matrix();
     } else {
       r.prior = r.responsibility;
     }
   }
 
   Eigen::VectorXd rj_;  // r_hat_j of the step's transition (Eq 3)
+  bool rj_ready_ = false;
 };
 
 }  // namespace mosaic

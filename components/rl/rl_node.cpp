@@ -10,20 +10,23 @@
 // Step k is taken once State(k), RewardEstimate(k) and ForwardPrediction(k)
 // are here and step k-1's learning (learn_stage with lambda_c(k-1)) is done:
 // the core's rl_stage, then learn_stage, in the order the library learner
-// runs them.
+// runs them. In a fused step (framework/fused_step.hpp) the same stages run
+// on the step's frame: rl_stage after the forward stage, learn_stage after
+// the arbiter's, and rl/candidates goes out only to a reader that wants it.
 #include <algorithm>
 #include <cmath>
 
 #include "framework/checkpoints.hpp"
 #include "framework/journal.hpp"
 #include "framework/component.hpp"
+#include "framework/fused_step.hpp"
 #include "framework/learner_task.hpp"
 #include "framework/lockstep.hpp"
 #include "mosaic/msg/all.hpp"
 
 namespace mosaic {
 
-class RlNode final : public Component {
+class RlNode final : public Component, public FusedStage {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     task_ = make_learner_task(ctx);
@@ -34,6 +37,51 @@ class RlNode final : public Component {
     run_id_ = task_->run_id();
     pub_ = Replayable<msg::RlCandidates>(node.create_publisher<msg::RlCandidates>(topics::rl_candidates, lockstep_qos()));
     auto q = lockstep_qos();
+    fused_ = ctx.fused;
+    if (fused_) {
+      // The step's frame brings State(k), r_hat, xdot_hat, J and lambda_c(k)
+      // (framework/fused_step.hpp); the State reader is there for the plant to see.
+      s1_ = node.create_matching_subscription<msg::State>(topics::state, q);
+      require_writers(s1_);
+      fused_->join(*this);
+    } else {
+      subscribe(node);
+    }
+    // Resuming: the value modules of the cut's seed as they were at the cut's end.
+    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
+    resume_at_cut(blocks_, ckpt_, journal_, {&pub_}, [&](const Checkpoint& c, ResumeCut cut) {
+      seed_ = cut.seed;
+      rl_ = task_->value_modules(seed_);
+      restore_value_modules(c, "rl", *rl_);
+      next_step_ = static_cast<uint64_t>(c.integer("next_step"));
+    });
+  }
+  bool done() const override { return done_; }
+  std::string status() const override { return drops_.status(); }
+  bool can_rejoin() const override { return true; }
+
+  Role role() const override { return FusedStage::rl; }
+  void fused_step(StepFrame& f) override {
+    const msg::State& s = *f.state;
+    begin_step(s);
+    f.rl = rl_stage(*rl_, f.obs, f.reward.r_hat, f.forward->xdot_hat, f.forward->J);  // Eqs 20, 28
+    sent_ = pub_.publisher()->has_readers();
+    if (sent_) publish_candidates(s, f.rl);
+  }
+  void fused_after(StepFrame& f) override {
+    const msg::State& s = *f.state;
+    learn_stage(*rl_, f.obs, *f.lambda_c);  // Eqs 25-27
+    if (s.trial_end && s.terminal) rl_->terminal(as_vector(s.x), terminal_, *f.lambda_c);
+    if (s.run_end) done_ = true;
+  }
+  void fused_replay() override {
+    if (sent_) pub_.replay();
+  }
+
+ private:
+  /// The message path: the four inputs, each from its topic.
+  void subscribe(bridge::Node& node) {
+    const bridge::Qos q = lockstep_qos();
     // Every message is input from another process: checked (misfit), then held
     // until its step is taken, within kLockstepWindow steps of it (shared, not copied).
     using Owner = std::shared_ptr<const void>;
@@ -72,20 +120,7 @@ class RlNode final : public Component {
     require_writers(s2_);
     require_writers(s3_);
     require_writers(s4_);
-    // Resuming: the value modules of the cut's seed as they were at the cut's end.
-    ckpt_ = ComponentCheckpoints(ctx.name, task_->name(), task_->run_parameters());
-    resume_at_cut(blocks_, ckpt_, journal_, {&pub_}, [&](const Checkpoint& c, ResumeCut cut) {
-      seed_ = cut.seed;
-      rl_ = task_->value_modules(seed_);
-      restore_value_modules(c, "rl", *rl_);
-      next_step_ = static_cast<uint64_t>(c.integer("next_step"));
-    });
   }
-  bool done() const override { return done_; }
-  std::string status() const override { return drops_.status(); }
-  bool can_rejoin() const override { return true; }
-
- private:
   /// Held when it fits and its step is the one being taken or within the window after it.
   bool accept(const char* topic, uint64_t step, const std::string& why) {
     return drops_.admit(topic, step, learning_pending_ ? pending_.step : next_step_, why);
@@ -139,18 +174,33 @@ class RlNode final : public Component {
     }
   }
 
-  void step(const msg::State& s, const msg::RewardEstimate& r, const msg::ForwardPrediction& p) {
-    // A block has ended (its last learning, and any terminal update, is done): the cut's model.
+  /// Step k begins: a block that has ended (its last learning, and any
+  /// terminal update, done) is the cut's model; a new seed's modules.
+  void begin_step(const msg::State& s) {
     checkpoint_at_block_end(blocks_, ckpt_, journal_, static_cast<int>(s.seed), static_cast<int>(s.block), s.step, [&](Checkpoint& c) {
       put_value_modules(c, "rl", *rl_);
     });
-    journal_.used(tags_.state, s);
-    journal_.used(tags_.reward, r);
-    journal_.used(tags_.prediction, p);
     if (!rl_ || static_cast<int>(s.seed) != seed_) {
       seed_ = static_cast<int>(s.seed);
       rl_ = task_->value_modules(seed_);
     }
+  }
+  /// RlCandidates(k) from the stage's outputs, in a pooled sample (no allocation per step).
+  void publish_candidates(const msg::State& s, const RlStageOutput& out) {
+    msg::RlCandidates& c = pub_.next();
+    stamp(c, s);
+    c.action_dim = static_cast<uint32_t>(task_->action_dim());
+    if (out.td_errors) assign(c.td_error, *out.td_errors);
+    if (out.actions) c.actions.assign(out.actions->data(), out.actions->data() + out.actions->size());  // module-major
+    journal_.commit();  // before anything computed from this step's inputs leaves
+    pub_.publish_next();
+  }
+
+  void step(const msg::State& s, const msg::RewardEstimate& r, const msg::ForwardPrediction& p) {
+    begin_step(s);
+    journal_.used(tags_.state, s);
+    journal_.used(tags_.reward, r);
+    journal_.used(tags_.prediction, p);
     Observation& o = pending_obs_;  // learnt from once lambda_c(k) is here
     observe(s, o);
     xdot_hat_ = as_vector(p.xdot_hat);
@@ -159,14 +209,7 @@ class RlNode final : public Component {
     J_.resize(p.input_jacobian.empty() ? 0 : n, p.input_jacobian.empty() ? 0 : m);
     for (Eigen::Index i = 0; i < J_.rows(); ++i)
       for (Eigen::Index j = 0; j < J_.cols(); ++j) J_(i, j) = p.input_jacobian.at(static_cast<size_t>(i * m + j));
-    const RlStageOutput out = rl_stage(*rl_, o, r.r_hat, xdot_hat_, J_);  // Eqs 20, 28
-    msg::RlCandidates& c = pub_.next();  // a pooled sample: no allocation per step
-    stamp(c, s);
-    c.action_dim = static_cast<uint32_t>(task_->action_dim());
-    if (out.td_errors) assign(c.td_error, *out.td_errors);
-    if (out.actions) c.actions.assign(out.actions->data(), out.actions->data() + out.actions->size());  // module-major
-    journal_.commit();  // before anything computed from this step's inputs leaves
-    pub_.publish_next();
+    publish_candidates(s, rl_stage(*rl_, o, r.r_hat, xdot_hat_, J_));  // Eqs 20, 28
     pending_.step = s.step;
     pending_.trial_end = s.trial_end;
     pending_.terminal = s.terminal;
@@ -186,6 +229,8 @@ class RlNode final : public Component {
   TerminalReward terminal_;
   int seed_ = -1, n_ = 0, m_ = 0, K_ = 0;
   bool done_ = false, learning_pending_ = false;
+  std::shared_ptr<FusedStep> fused_;  // null: the inputs come as messages
+  bool sent_ = false;                 // a fused step published RlCandidates for its last step
   uint64_t next_step_ = 0, next_state_ = 0;  // the step to take; one past the newest State held or taken
   std::string run_id_;
   DropCounter drops_{"rl"};

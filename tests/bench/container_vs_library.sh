@@ -5,6 +5,7 @@
 # in the same run.
 #
 #   tests/bench/container_vs_library.sh [--build DIR] [--reps N] [--short T] [--long T] [--domain D]
+#                                       [--learner-step fused|messages]
 #
 # Each runner does two --quick --seeds 1 runs whose schedules differ only in
 # trials per block (--short, default 2; --long, default 60): the difference in
@@ -16,11 +17,13 @@
 # medians. The container loads the pretrained modules from a cache folder of
 # its own (made by a first run of each schedule that is not counted). Needs a build
 # (launch_scripts/mosaic build) and GNU time (/usr/bin/time, Debian package time).
+# --learner-step goes to the container (default fused: the four learner
+# components pass each step's numbers in one call, framework/fused_step.hpp).
 set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/quick_runs.sh"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-BUILD="$ROOT/build" REPS=5 SHORT=2 LONG=60 DOMAIN=97
+BUILD="$ROOT/build" REPS=5 SHORT=2 LONG=60 DOMAIN=97 STEP=fused
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="$2"; shift 2 ;;
@@ -28,7 +31,8 @@ while [ $# -gt 0 ]; do
     --short) SHORT="$2"; shift 2 ;;
     --long) LONG="$2"; shift 2 ;;
     --domain) DOMAIN="$2"; shift 2 ;;
-    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --learner-step) STEP="$2"; shift 2 ;;
+    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "container_vs_library.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -59,7 +63,7 @@ library() {  # library T OUT
 }
 container() {  # container T OUT
   cpu_seconds "$2" "$BUILD/bin/mosaic_container" --launch "$ROOT/launch_scripts/pendulum_single_process.yaml" --process all \
-    --ns "cvl_$$" --domain "$DOMAIN" --config "$WORK/pendulum_$1.yaml" --quick --seeds 1 --out "$2"
+    --ns "cvl_$$" --domain "$DOMAIN" --config "$WORK/pendulum_$1.yaml" --quick --seeds 1 --learner-step "$STEP" --out "$2"
 }
 
 # Pretrains into the cache, not counted: once per schedule, since the cache key

@@ -5,6 +5,7 @@
 # move, beside the CPU times of container_vs_library.sh.
 #
 #   tests/bench/instructions_per_step.sh [--build DIR] [--short T] [--long T] [--cache] [--lines] [--keep DIR] [--domain D]
+#                                        [--learner-step fused|messages]
 #
 # As in container_vs_library.sh, each runner does two --quick --seeds 1 runs
 # whose schedules differ only in trials per block (--short, default 20;
@@ -16,12 +17,13 @@
 # in 64-byte cache lines per object (tests/bench/code_lines.py; needs python3).
 # --keep DIR keeps the callgrind files there (for callgrind_annotate).
 # About a minute per run under valgrind. Needs a build (launch_scripts/mosaic
-# build) and valgrind (Debian package valgrind).
+# build) and valgrind (Debian package valgrind). --learner-step goes to the
+# container (default fused, framework/fused_step.hpp).
 set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/quick_runs.sh"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-BUILD="$ROOT/build" SHORT=20 LONG=40 CACHE=no LINES=no KEEP="" DOMAIN=96
+BUILD="$ROOT/build" SHORT=20 LONG=40 CACHE=no LINES=no KEEP="" DOMAIN=96 STEP=fused
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="$2"; shift 2 ;;
@@ -31,7 +33,8 @@ while [ $# -gt 0 ]; do
     --lines) LINES=yes; shift ;;
     --keep) KEEP="$2"; shift 2 ;;
     --domain) DOMAIN="$2"; shift 2 ;;
-    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --learner-step) STEP="$2"; shift 2 ;;
+    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "instructions_per_step.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -52,7 +55,7 @@ quick_schedules "$ROOT" "$WORK" "$SHORT" "$LONG" || { echo "instructions_per_ste
 # The container's module cache, made outside the count (one entry per schedule: the key covers the experiment file's text).
 for t in "$SHORT" "$LONG"; do
   "$BUILD/bin/mosaic_container" --launch "$ROOT/launch_scripts/pendulum_single_process.yaml" --process all \
-    --ns "ips_$$" --domain "$DOMAIN" --config "$WORK/pendulum_$t.yaml" --quick --seeds 1 --out "$WORK/warm$t" >"$WORK/log" 2>&1 ||
+    --ns "ips_$$" --domain "$DOMAIN" --config "$WORK/pendulum_$t.yaml" --quick --seeds 1 --learner-step "$STEP" --out "$WORK/warm$t" >"$WORK/log" 2>&1 ||
     { cat "$WORK/log" >&2; echo "instructions_per_step.sh: the container's first run failed" >&2; exit 1; }
 done
 
@@ -75,7 +78,7 @@ declare -A R
 for t in "$SHORT" "$LONG"; do
   R[lib$t]="$(counts lib "$t" "$BUILD/bin/mosaic_pendulum" --config "$WORK/pendulum_$t.yaml" --quick --seeds 1 --jobs 1 --out "$WORK/lib$t")"
   R[con$t]="$(counts con "$t" "$BUILD/bin/mosaic_container" --launch "$ROOT/launch_scripts/pendulum_single_process.yaml" --process all \
-    --ns "ips_$$" --domain "$DOMAIN" --config "$WORK/pendulum_$t.yaml" --quick --seeds 1 --out "$WORK/con$t")"
+    --ns "ips_$$" --domain "$DOMAIN" --config "$WORK/pendulum_$t.yaml" --quick --seeds 1 --learner-step "$STEP" --out "$WORK/con$t")"
   cmp -s "$WORK/lib$t/trials.csv" "$WORK/con$t/trials.csv" ||
     { echo "instructions_per_step.sh: the two runners' trials.csv differ ($t trials per block)" >&2; exit 1; }
 done

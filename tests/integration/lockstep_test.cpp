@@ -64,7 +64,10 @@ fs::path launch_variant(const fs::path& dir, const std::string& file, const std:
   return p;
 }
 
-void expect_identical_launch(const std::string& file, const std::string& extra, int domain) {
+/// `mosaic launch FILE --quick --seeds 2 EXTRA` writes the library runner's
+/// trials.csv; its log has `log_has` in it (when given) and not `log_lacks`.
+void expect_identical_launch(const std::string& file, const std::string& extra, int domain, const std::string& log_has = "",
+                             const std::string& log_lacks = "") {
   const fs::path out = temp("launch-" + std::to_string(domain));
   const std::string log = (out / "launch.log").string();
   const std::string path = fs::path(file).is_absolute() ? file : kSource + "/launch_scripts/" + file;
@@ -79,13 +82,86 @@ void expect_identical_launch(const std::string& file, const std::string& extra, 
   ASSERT_FALSE(reference().empty());
   EXPECT_EQ(trials, reference()) << file << " " << extra << " differs from the library runner";
   EXPECT_NE(slurp(out / "summary.json").find("\"deadline_misses\": 0"), std::string::npos);
+  if (!log_has.empty()) EXPECT_NE(slurp(log).find(log_has), std::string::npos) << slurp(log);
+  if (!log_lacks.empty()) EXPECT_EQ(slurp(log).find(log_lacks), std::string::npos) << slurp(log);
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain)), 0);
 }
+
+// The container's ready line when it fuses a pipeline's four learners (framework/fused_step.hpp).
+const std::string kFused = "learners fused in 1 step(s)";
 
 }  // namespace
 
 TEST(LockStep, SingleProcessContainerMatchesTheLibraryRunner) {
-  expect_identical_launch("pendulum_single_process.yaml", "", 41);
+  // By default the four learners of the one process run as a fused step.
+  expect_identical_launch("pendulum_single_process.yaml", "", 41, kFused);
+}
+
+TEST(LockStep, SingleProcessContainerOnMessagesMatchesTheLibraryRunner) {
+  // The same components with every stage on its own topics, in one process.
+  expect_identical_launch("pendulum_single_process.yaml", "--learner-step messages", 75, "", kFused);
+}
+
+TEST(LockStep, FusedLearnersWithTheirPlantInAnotherProcessMatchTheLibraryRunner) {
+  // The learners' process fuses its four; the Action and the RL
+  // responsibility go to the plant's process over DDS (Publisher::has_readers
+  // sees a remote reader), the other topics stay in the step.
+  const fs::path dir = temp("fused-remote-plant");
+  const fs::path file = dir / "two_processes.yaml";
+  std::ofstream(file) << "run:\n  namespace: pendulum\n  dds: cyclonedds\n  transport: loopback\n  parameters: " << kSource
+                      << "/launch_scripts/pendulum.yaml\n  qos: " << kSource << "/launch_scripts/qos.yaml\n"
+                      << "processes:\n"
+                         "  - name: plant\n    components:\n"
+                         "      - {plugin: mosaic::PendulumPlant, name: plant}\n"
+                         "      - {plugin: mosaic::Recorder, name: recorder}\n"
+                         "  - name: learners\n    components:\n"
+                         "      - {plugin: mosaic::RewardModules, name: reward}\n"
+                         "      - {plugin: mosaic::ForwardModules, name: forward}\n"
+                         "      - {plugin: mosaic::RlModules, name: rl}\n"
+                         "      - {plugin: mosaic::Arbiter, name: arbiter}\n";
+  expect_identical_launch(file.string(), "", 76, kFused);
+  expect_identical_launch(file.string(), "--dds fastdds", 86, kFused);
+}
+
+TEST(LockStep, AReaderOutsideAFusedRunGetsEveryStepOfALearnersTopic) {
+  // In a fused step the reward component builds its Responsibility message
+  // only for a reader (Publisher::has_readers): one in another process, here
+  // a probe started before the run, gets one for every step, as it gets the
+  // RL responsibility that the plant reads anyway.
+  const std::string ns = "fusedwatch_t" + std::to_string(getpid()), domain = "88";
+  const fs::path out = temp("fused-watch");
+  const auto watch = [&](const char* topic, const char* name) {
+    return "( timeout 120 " + std::string(MOSAIC_DDS_PROBE) + " watch --dds cyclonedds --domain " + domain + " --ns " + ns +
+           " --topic " + topic + " --timeout 90 > " + (out / name).string() + " 2>&1 & )";
+  };
+  ASSERT_EQ(sh(watch("reward/responsibility", "reward.log")), 0);
+  ASSERT_EQ(sh(watch("rl/responsibility", "rl.log")), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the probes' participants are up
+  const std::string log = (out / "run.log").string();
+  ASSERT_EQ(sh("timeout 120 " + std::string(MOSAIC_CONTAINER_BIN) + " --launch " + kSource +
+               "/launch_scripts/pendulum_single_process.yaml --process all --quick --seeds 2 --domain " + domain + " --ns " + ns +
+               " --out " + out.string() + " > " + log + " 2>&1"),
+            0)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find(kFused), std::string::npos) << slurp(log);
+  EXPECT_EQ(slurp(out / "trials.csv"), reference());
+  const auto report = [&](const char* name) {
+    for (int i = 0; i < 200 && slurp(out / name).find("watch:") == std::string::npos; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return slurp(out / name);
+  };
+  const std::string reward = report("reward.log"), rl = report("rl.log");
+  unsigned long long rn = 0, rfirst = 0, rlast = 0, rgaps = 0, ln = 0, lfirst = 0, llast = 0, lgaps = 0;
+  char layer[32] = {};
+  ASSERT_EQ(std::sscanf(reward.c_str(), "watch: samples %llu steps %llu..%llu gaps %llu layer %31s", &rn, &rfirst, &rlast, &rgaps, layer), 5)
+      << reward;
+  ASSERT_EQ(std::sscanf(rl.c_str(), "watch: samples %llu steps %llu..%llu gaps %llu", &ln, &lfirst, &llast, &lgaps), 4) << rl;
+  EXPECT_GT(rn, 0u) << reward;
+  EXPECT_EQ(rgaps, 0u) << "every step from the first the reader got: " << reward;
+  EXPECT_EQ(std::string(layer), "reward");
+  EXPECT_EQ(lgaps, 0u) << rl;
+  EXPECT_EQ(rlast, llast) << "to the run's last step: " << reward << rl;
+  EXPECT_EQ(count_processes("[m]osaic_dds_probe watch.*--domain " + domain), 0);
 }
 
 TEST(LockStep, DistributedOnCycloneDdsMatchesTheLibraryRunner) {
@@ -227,7 +303,7 @@ TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
   // the two seeds over two pipelines (1 + 1) on two executor lanes.
   for (const Case& c : {Case{"walker_single_process.yaml", "", 51}, Case{"walker_distributed.yaml", "", 52},
                         Case{"walker_distributed.yaml", "--dds fastdds", 53}, Case{"walker_mixed_vendor.yaml", "", 54},
-                        Case{"walker_agent.yaml", "", 55},
+                        Case{"walker_agent.yaml", "", 55}, Case{"walker_single_process.yaml", "--learner-step messages", 77},
                         Case{"walker_single_process.yaml", "--pipelines 2 --executor multi --threads 2", 56}}) {
     const fs::path out = temp("walker-" + std::to_string(c.domain));
     const std::string log = (out / "launch.log").string();

@@ -335,6 +335,38 @@ TEST(IntraProcess, ASampleGoesThroughDdsOnlyWhileAReaderInAnotherParticipantIsMa
   EXPECT_EQ(pub->matched_readers(), 1);
 }
 
+TEST(IntraProcess, AMatchingSubscriptionCountsAsAReaderButTakesNoSample) {
+  // A fused step's forward, rl and arbiter components read State this way
+  // (framework/fused_step.hpp): the plant sees four readers, one of them takes samples.
+  auto backend = std::make_shared<NoWireBackend>();
+  auto ex = std::make_shared<Executor>(1);
+  Node a(backend, "ip8", "a", ex), b(backend, "ip8", "b", ex);
+  auto pub = a.create_publisher<msg::Action>("to_b", qos());
+  EXPECT_FALSE(pub->has_readers());
+  auto matching = b.create_matching_subscription<msg::Action>("to_b", qos());
+  EXPECT_EQ(pub->matched_readers(), 1) << "a writer counts the matching reader";
+  EXPECT_EQ(matching->matched_writers(), 1) << "and the matching reader counts the writer";
+  EXPECT_FALSE(pub->has_readers()) << "but no sample of it would reach anyone";
+  pub->publish(action(1));
+  ex->spin_some(std::chrono::milliseconds(50));
+  ASSERT_EQ(backend->writers.size(), 1u);
+  NoWireBackend::Writer& w = *backend->writers[0];
+  EXPECT_EQ(w.writes, 0) << "nor DDS: no remote reader";
+  backend->arrive("rt/ip8/to_b", action(2));  // a sample from another participant is taken and dropped
+  ex->spin_some(std::chrono::milliseconds(50));
+  int got = 0;
+  auto taking = b.create_subscription<msg::Action>("to_b", qos(), [&](const msg::Action&) { ++got; });
+  EXPECT_EQ(pub->matched_readers(), 2);
+  EXPECT_TRUE(pub->has_readers()) << "a subscription that takes samples";
+  pub->publish(action(3));
+  ex->spin_some(std::chrono::milliseconds(50));
+  EXPECT_EQ(got, 1) << "the taking subscription gets each sample once, the matching one none";
+  taking.reset();
+  EXPECT_FALSE(pub->has_readers());
+  w.remote = 1;  // a reader in another participant (a live monitor) matched
+  EXPECT_TRUE(pub->has_readers()) << "a remote reader wants the samples";
+}
+
 TEST(PooledSamples, EveryMessageKeepsItsRunIdAndStampSetsAnother) {
   msg::Action a = action(7);
   a.run_id = "a run id longer than sixteen characters";

@@ -248,10 +248,13 @@ class IntraProcess {
  public:
   class Slot {
    public:
+    /// `to` null: a subscription that is matched but takes no sample (Node::create_matching_subscription).
     int add(const std::shared_ptr<Executor::Strand>& strand, std::shared_ptr<const Delivery> to);
     void remove(int id);
     void publish(const std::shared_ptr<const void>& msg) const;
     int subscriptions() const { return subscriptions_.load(std::memory_order_acquire); }
+    /// The subscriptions that take samples.
+    int delivering() const { return delivering_.load(std::memory_order_acquire); }
     int publishers() const { return publishers_.load(std::memory_order_acquire); }
     void add_publisher(int delta) { publishers_.fetch_add(delta, std::memory_order_acq_rel); }
 
@@ -272,7 +275,7 @@ class IntraProcess {
     std::atomic<const std::vector<Entry>*> entries_{nullptr};
     std::vector<std::unique_ptr<const std::vector<Entry>>> lists_;
     int next_id_ = 1;
-    std::atomic<int> subscriptions_{0}, publishers_{0};
+    std::atomic<int> subscriptions_{0}, delivering_{0}, publishers_{0};
   };
   static IntraProcess& instance();
   std::shared_ptr<Slot> slot(const std::string& topic, std::type_index type);
@@ -301,13 +304,13 @@ class Publisher {
   Publisher(const Publisher&) = delete;
   Publisher& operator=(const Publisher&) = delete;
   void publish(const T& msg) {
-    if (slot_ && slot_->subscriptions() > 0) slot_->publish(std::make_shared<const T>(msg));
+    if (slot_ && slot_->delivering() > 0) slot_->publish(std::make_shared<const T>(msg));
     write_to_dds(msg);
   }
   /// The same, moving msg into the in-process copy instead of copying it.
   void publish(T&& msg) {
     write_to_dds(msg);
-    if (slot_ && slot_->subscriptions() > 0) slot_->publish(std::make_shared<const T>(std::move(msg)));
+    if (slot_ && slot_->delivering() > 0) slot_->publish(std::make_shared<const T>(std::move(msg)));
   }
   /// The same, returning the sample as published (shared, immutable) for a
   /// caller that keeps it (lock-step replays): no copy beyond publish(T&&)'s.
@@ -323,11 +326,19 @@ class Publisher {
   /// The same with the sample's owner type-erased (owner.get() == &msg).
   void publish_shared(const T& msg, const std::shared_ptr<const void>& owner) {
     write_to_dds(msg);
-    if (slot_ && slot_->subscriptions() > 0) slot_->publish(owner);
+    if (slot_ && slot_->delivering() > 0) slot_->publish(owner);
   }
   /// Readers in other participants, plus this process's subscriptions when
   /// delivering in-process.
   int matched_readers() const { return writer_->matched_readers() + (slot_ ? slot_->subscriptions() : 0); }
+  /// Whether a sample published now would reach any reader: a subscription
+  /// in this process that takes samples, or a reader in another participant.
+  /// Read in place (atomics, no vendor call): a fused step asks it for each
+  /// message it may skip, every step (components/framework/fused_step.hpp).
+  bool has_readers() const {
+    if (!slot_) return writer_->matched_readers() > 0;
+    return slot_->delivering() > 0 || remote_readers_->load(std::memory_order_acquire) > 0;
+  }
   /// Waits until at least n readers are matched, so no sample is lost to discovery.
   bool wait_for_readers(int n, std::chrono::duration<double> timeout) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
@@ -433,6 +444,16 @@ class Node {
   std::shared_ptr<Subscription<T>> create_shared_subscription(const std::string& topic, const Qos& asked, KeepingCallback<T> callback) {
     return subscribe<T>(topic, asked, std::make_shared<SharedDelivery<T>>(std::move(callback)));
   }
+  /// A reader that every writer of the topic matches and counts like any
+  /// other, and that takes no sample: for a component that gets the topic's
+  /// samples another way (a fused step hands them on in the same call,
+  /// components/framework/fused_step.hpp) while its peers still see it read
+  /// the topic (a lock-step plant waits for its learners' State readers).
+  /// Samples from other participants are taken and dropped unconverted.
+  template <class T>
+  std::shared_ptr<Subscription<T>> create_matching_subscription(const std::string& topic, const Qos& asked) {
+    return subscribe<T>(topic, asked, nullptr);
+  }
 
  private:
   QosIncompatibleHandler qos_handler();
@@ -443,6 +464,7 @@ class Node {
     auto sub = std::make_shared<Subscription<T>>(wire);
     std::weak_ptr<Executor::Strand> strand = strand_;
     auto handler = [strand, to](FromVendor convert, const void* sample) {
+      if (!to) return;  // a matching subscription: taken, dropped
       auto msg = std::make_shared<T>();
       convert(sample, msg.get());
       if (auto st = strand.lock()) st->post(to, std::move(msg));

@@ -1,0 +1,97 @@
+// The fused in-process control step (README "Speed and memory", issue 12
+// target 1). When one process hosts a pipeline's four learner components
+// (reward, forward, rl, arbiter: the generic plug-ins of components/), the
+// container gives them one FusedStep. The reward component then takes
+// State(k) and, in the same call, each stage runs on the numbers the stages
+// before it left in the step's StepFrame (core types, passed by reference):
+// reward_stage, forward_stage, rl_stage, arbiter_stage, then learn_stage
+// with lambda_c(k), in the order MosaicMrLearner::step runs them, so the
+// numbers are those of the library learner and of a distributed run, byte
+// for byte.
+//
+// Each component stays its own plug-in with its own checkpoints, seeds and
+// parameters, and keeps every topic it publishes: a message is built and
+// published when a reader wants it (Publisher::has_readers: the plant's
+// Action and the RL responsibility always; the other learners' messages
+// only for a reader outside the step, such as a live monitor or the
+// walker's plant, from the step it matches on). What no longer runs per
+// step is what carried the numbers between the four components inside the
+// process: their messages, four State checks and inboxes, the in-place
+// deliveries. The forward, rl and arbiter components still read State with
+// a matching subscription (bridge Node::create_matching_subscription), so
+// a plant, ours or another's (README "The lock-step protocol"), sees its
+// four learners' readers as before.
+//
+// The container fuses a pipeline only when all four are in the process,
+// in-process delivery is on, and the process does not journal (a rejoin
+// replays one component's inputs as messages); `--learner-step messages`
+// keeps the message path. The four share the pipeline's executor lane
+// (one thread at a time), so the step touches each component on the thread
+// that runs its strand.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <memory>
+
+#include "mosaic/core/control_step.hpp"
+#include "mosaic/msg/State.hpp"
+
+namespace mosaic {
+
+/// One control step's numbers, passed between the stages of a fused step.
+/// Filled in stage order; the pointers point into each component's own
+/// stage outputs and stay valid until the component's next step.
+struct StepFrame {
+  const msg::State* state = nullptr;   // State(k), alive for the whole step
+  Observation obs;                     // observe(State(k)), once for all stages
+  RewardStageOutput reward;            // lambda^r, r_hat (Eqs 1-5, 21)
+  const ForwardStage* forward = nullptr;  // lambda^f, xdot_hat, J (Eqs 11-16, 22)
+  RlStageOutput rl;                    // TD errors, greedy actions (Eqs 20, 28)
+  const Eigen::VectorXd* lambda_c = nullptr;  // Eqs 17, 19, 23, 24
+};
+
+/// A learner component's side of a fused step.
+class FusedStage {
+ public:
+  enum Role { reward, forward, rl, arbiter, roles };
+  virtual ~FusedStage();
+  virtual Role role() const = 0;
+  /// Step k: this stage on `f` (the stages before it have run), its results into `f`.
+  virtual void fused_step(StepFrame& f) = 0;
+  /// After every stage of step k (the rl component learns with lambda_c(k)).
+  virtual void fused_after(StepFrame&) {}
+  /// State(k) came again (the plant lost an answer): publish once more
+  /// what this stage published for step k.
+  virtual void fused_replay() = 0;
+};
+
+/// A pipeline's fused step: the container makes one per pipeline and hands
+/// it to the four components in their ComponentContext; each joins it in
+/// configure. The reward component, which takes the State, runs the rest.
+class FusedStep {
+ public:
+  void join(FusedStage& stage) { stages_[stage.role()] = &stage; }
+  bool complete() const {
+    for (const FusedStage* s : stages_)
+      if (!s) return false;
+    return true;
+  }
+  /// The frame the reward stage fills for State(k).
+  StepFrame& frame() { return frame_; }
+  /// The forward, rl and arbiter stages of the frame's step, then the rl
+  /// component's learning (called by the reward stage after its own).
+  void run_after_reward() {
+    for (int r = FusedStage::forward; r < FusedStage::roles; ++r) stages_[r]->fused_step(frame_);
+    for (FusedStage* s : stages_) s->fused_after(frame_);
+  }
+  void replay() {
+    for (FusedStage* s : stages_) s->fused_replay();
+  }
+
+ private:
+  std::array<FusedStage*, FusedStage::roles> stages_{};
+  StepFrame frame_;
+};
+
+}  // namespace mosaic
