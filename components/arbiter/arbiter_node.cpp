@@ -8,7 +8,7 @@
 // Parameters: config, run_id, task (else the experiment file's). Runs the
 // core's arbiter_stage (control_step.hpp), the one the library learner runs;
 // in a fused step (framework/fused_step.hpp) on the step's frame, after the
-// rl stage, publishing the action and the RL responsibility for their readers.
+// rl stage; either way it publishes the action and the RL responsibility.
 #include <algorithm>
 
 #include "framework/checkpoints.hpp"
@@ -70,13 +70,15 @@ class ArbiterNode final : public Component, public FusedStage {
     const Eigen::VectorXd& lambda_c = arbiter_stage(*arbiter_, f.obs, td, *f.reward.lambda, *f.forward->lambda,
                                                     f.obs.wants_action ? f.rl.actions : nullptr, u_);
     f.lambda_c = &lambda_c;
-    action_sent_ = f.obs.wants_action && action_pub_.publisher()->has_readers();
-    resp_sent_ = resp_pub_.publisher()->has_readers();
+    // The plant waits for both: built on every step, as on the message path,
+    // so a resend of State(k) replays them even after the plant's readers
+    // were away past their lease.
+    action_sent_ = f.obs.wants_action;
     publish(s, f.obs, lambda_c, td);
   }
   void fused_replay() override {
     if (action_sent_) action_pub_.replay();
-    if (resp_sent_) resp_pub_.replay();
+    resp_pub_.replay();
   }
 
  private:
@@ -190,10 +192,9 @@ class ArbiterNode final : public Component, public FusedStage {
   }
 
   /// Action(k) (u of Eq 29; not on a trial's last state) and the RL
-  /// Responsibility(k), each where its flag says (always on the message
-  /// path), filled in pooled samples (Replayable::next): no allocation per step.
+  /// Responsibility(k), filled in pooled samples (Replayable::next): no allocation per step.
   void publish(const msg::State& s, const Observation& o, const Eigen::VectorXd& lambda_c, const Eigen::VectorXd& td) {
-    if (resp_sent_) {
+    {
       msg::Responsibility& out = resp_pub_.next();
       stamp(out, s);
       assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
@@ -210,7 +211,7 @@ class ArbiterNode final : public Component, public FusedStage {
       assign(a.u, u_);  // Eq 29
       action_pub_.publish_next();
     }
-    if (resp_sent_) resp_pub_.publish_next();
+    resp_pub_.publish_next();
     done_ = s.run_end;
   }
 
@@ -225,10 +226,7 @@ class ArbiterNode final : public Component, public FusedStage {
   int seed_ = -1, n_ = 0, m_ = 0, R_ = 0, F_ = 0;
   bool done_ = false;
   std::shared_ptr<FusedStep> fused_;  // null: the inputs come as messages
-  // What step k publishes: on the message path the RL responsibility
-  // always and the action when one is wanted; in a fused step each only
-  // for a reader (the last step's flags say what a replay sends again).
-  bool action_sent_ = false, resp_sent_ = true;
+  bool action_sent_ = false;  // the last step published an Action (not on a trial's last state)
   uint64_t next_step_ = 0, next_state_ = 0;  // the step to take; one past the newest State held or taken
   std::string run_id_;
   DropCounter drops_{"arbiter"};

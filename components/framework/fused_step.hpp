@@ -10,11 +10,13 @@
 // for byte.
 //
 // Each component stays its own plug-in with its own checkpoints, seeds and
-// parameters, and keeps every topic it publishes: a message is built and
-// published when a reader wants it (Publisher::has_readers: the plant's
-// Action and the RL responsibility always; the other learners' messages
-// only for a reader outside the step, such as a live monitor or the
-// walker's plant, from the step it matches on). What no longer runs per
+// parameters, and keeps every topic it publishes. A message a lock-step
+// peer waits for (the plant's Action and RL responsibility, the walker
+// plant's reward and forward responsibilities: readers the component
+// required at the start) is built on every step, so a resend of State(k)
+// replays it as on the message path; any other only while it has a reader
+// (Publisher::has_readers: a live monitor, from the step it matches on).
+// What no longer runs per
 // step is what carried the numbers between the four components inside the
 // process: their messages, four State checks and inboxes, the in-place
 // deliveries. The forward, rl and arbiter components still read State with

@@ -15,14 +15,16 @@ void ModuleBankNodeBase::configure(bridge::Node& node, const ComponentContext& c
   // In a fused step the rl and arbiter stages take this layer's numbers from
   // the step's frame: the output has no reader to wait for, the
   // responsibility one fewer (the arbiter's).
-  Mutable& out = make_output(node, fused_ ? 0 : 1);
+  output_readers_ = fused_ ? 0 : 1;
+  responsibility_readers_ = task_->responsibility_readers() - (fused_ ? 1 : 0);
+  Mutable& out = make_output(node, output_readers_);
   resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(part_.responsibility_topic, lockstep_qos()));
   if (!fused_ || part_.role == FusedStage::reward)
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
   else  // the reward stage hands State(k) on in the same call
     sub_ = node.create_matching_subscription<msg::State>(topics::state, lockstep_qos());
   state_tag_ = journal_.topic<msg::State>([this](const msg::State& s, const InputJournal::Owner&) { on_state(s); });
-  require_readers(resp_pub_.publisher(), task_->responsibility_readers() - (fused_ ? 1 : 0));
+  require_readers(resp_pub_.publisher(), responsibility_readers_);
   require_writers(sub_);
   if (fused_) fused_->join(*this);
   // Resuming: the bank of the cut's seed as it was at the cut's end.
@@ -59,8 +61,12 @@ void ModuleBankNodeBase::take_step(StepFrame& f) {
                           [&](Checkpoint& c) { put_bank_into(c); });
   journal_.used(state_tag_, s);
   if (static_cast<int>(s.seed) != seed_) use_seed(static_cast<int>(s.seed));
-  output_sent_ = !fused_ || output_wanted();
-  responsibility_sent_ = !fused_ || resp_pub_.publisher()->has_readers();
+  // A message a lock-step peer waits for (its readers were required at the
+  // start) is always built, so a resend of State(k) can replay it even after
+  // its reader was away past its lease; one only readers outside the run may
+  // want is built while it has one.
+  output_sent_ = output_readers_ > 0 || output_wanted();
+  responsibility_sent_ = responsibility_readers_ > 0 || resp_pub_.publisher()->has_readers();
   compute(f.obs, f);
   // Each message is filled in a pooled sample (Replayable::next): no allocation per step.
   if (output_sent_) fill_output_sample(s, f);

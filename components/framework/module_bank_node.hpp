@@ -101,6 +101,7 @@ class ModuleBankNodeBase : public Component, public FusedStage {
   std::string run_id_;
   int seed_ = -1, n_ = 0, m_ = 0, state_tag_ = 0;
   bool done_ = false;
+  int output_readers_ = 1, responsibility_readers_ = 1;  // the readers required at the start (lock-step peers)
   bool output_sent_ = false, responsibility_sent_ = false;  // for the last step taken
   StateSequence sequence_;
   DropCounter drops_;

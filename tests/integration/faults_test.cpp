@@ -132,6 +132,61 @@ TEST(Faults, ALearnerStoppedPastItsLeaseRejoinsAndTheBytesDoNotChange) {
   clean_up(domain);
 }
 
+TEST(Faults, FusedLearnersStoppedPastTheirLeaseRecoverAndTheBytesDoNotChange) {
+  // The four learners in one process run as a fused step
+  // (framework/fused_step.hpp), the plant and recorder in another. Stopped
+  // past Cyclone's lease, the learners' process loses the plant's readers
+  // and what it sent meanwhile; the plant's resend of State(k) must still get
+  // Action(k) and the RL responsibility replayed, as on the message path.
+  const int domain = 89;
+  const fs::path out = temp("fused-stopped");
+  const std::string log = (out / "launch.log").string();
+  const fs::path ref = out / "library";
+  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
+               ref.string() + " > /dev/null"),
+            0);
+  const fs::path file = out / "fused.yaml";
+  std::ofstream(file) << "run:\n  namespace: pendulum\n  dds: cyclonedds\n  transport: loopback\n  parameters: " << kSource
+                      << "/launch_scripts/pendulum.yaml\n  qos: " << kSource << "/launch_scripts/qos.yaml\n"
+                      << "processes:\n"
+                         "  - name: plant\n    components:\n"
+                         "      - {plugin: mosaic::PendulumPlant, name: plant, ros__parameters: {action_deadline: 1.0, deadline_misses_to_fail: 60}}\n"
+                         "      - {plugin: mosaic::Recorder, name: recorder}\n"
+                         "  - name: learners\n    components:\n"
+                         "      - {plugin: mosaic::RewardModules, name: reward}\n"
+                         "      - {plugin: mosaic::ForwardModules, name: forward}\n"
+                         "      - {plugin: mosaic::RlModules, name: rl}\n"
+                         "      - {plugin: mosaic::Arbiter, name: arbiter}\n";
+  int rc = -1;
+  std::thread launcher([&] {
+    rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --domain " +
+            std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
+  });
+  // Both processes ready (the run starts at once): the learners' says it fused them.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto ready = [&] {
+    const std::string text = slurp(log);
+    const size_t first = text.find("component(s) ready");
+    return first != std::string::npos && text.find("component(s) ready", first + 1) != std::string::npos;
+  };
+  while (!ready() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_NE(slurp(log).find("learners fused in 1 step(s)"), std::string::npos) << slurp(log);
+  const int learners = container_pid("learners", domain);
+  ASSERT_GT(learners, 0) << slurp(log);
+  // Longer than Cyclone's participant lease (10 s).
+  ASSERT_EQ(::kill(learners, SIGSTOP), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(12));
+  ASSERT_EQ(::kill(learners, SIGCONT), 0);
+  launcher.join();
+  const std::string text = slurp(log);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("publishing State("), std::string::npos) << text;
+  EXPECT_EQ(slurp(out / "run" / "trials.csv"), slurp(ref / "trials.csv")) << "the recovered run differs from the library runner";
+  EXPECT_EQ(slurp(out / "run" / "summary.json").find("\"deadline_misses\": 0"), std::string::npos) << "the stall was not counted";
+  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
+  clean_up(domain);
+}
+
 TEST(Faults, AFrozenLearnerEndsTheRunAfterKMissedDeadlinesInARow) {
   const int domain = 82;
   const fs::path out = temp("frozen");
