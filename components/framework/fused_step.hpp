@@ -16,10 +16,9 @@
 // required at the start) is built on every step, so a resend of State(k)
 // replays it as on the message path; any other only while it has a reader
 // (Publisher::has_readers: a live monitor, from the step it matches on).
-// What no longer runs per
-// step is what carried the numbers between the four components inside the
-// process: their messages, four State checks and inboxes, the in-place
-// deliveries. The forward, rl and arbiter components still read State with
+// What no longer runs per step is what carried the numbers between the four
+// components inside the process: their messages, three of the four State
+// deliveries, checks and observations, the inboxes. The forward, rl and arbiter components still read State with
 // a matching subscription (bridge Node::create_matching_subscription), so
 // a plant, ours or another's (README "The lock-step protocol"), sees its
 // four learners' readers as before.

@@ -146,17 +146,7 @@ TEST(Faults, FusedLearnersStoppedPastTheirLeaseRecoverAndTheBytesDoNotChange) {
                ref.string() + " > /dev/null"),
             0);
   const fs::path file = out / "fused.yaml";
-  std::ofstream(file) << "run:\n  namespace: pendulum\n  dds: cyclonedds\n  transport: loopback\n  parameters: " << kSource
-                      << "/launch_scripts/pendulum.yaml\n  qos: " << kSource << "/launch_scripts/qos.yaml\n"
-                      << "processes:\n"
-                         "  - name: plant\n    components:\n"
-                         "      - {plugin: mosaic::PendulumPlant, name: plant, ros__parameters: {action_deadline: 1.0, deadline_misses_to_fail: 60}}\n"
-                         "      - {plugin: mosaic::Recorder, name: recorder}\n"
-                         "  - name: learners\n    components:\n"
-                         "      - {plugin: mosaic::RewardModules, name: reward}\n"
-                         "      - {plugin: mosaic::ForwardModules, name: forward}\n"
-                         "      - {plugin: mosaic::RlModules, name: rl}\n"
-                         "      - {plugin: mosaic::Arbiter, name: arbiter}\n";
+  mosaic::test::write_fused_learners_launch(file, kSource, "{action_deadline: 1.0, deadline_misses_to_fail: 60}");
   int rc = -1;
   std::thread launcher([&] {
     rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --domain " +

@@ -108,17 +108,7 @@ TEST(LockStep, FusedLearnersWithTheirPlantInAnotherProcessMatchTheLibraryRunner)
   // sees a remote reader), the other topics stay in the step.
   const fs::path dir = temp("fused-remote-plant");
   const fs::path file = dir / "two_processes.yaml";
-  std::ofstream(file) << "run:\n  namespace: pendulum\n  dds: cyclonedds\n  transport: loopback\n  parameters: " << kSource
-                      << "/launch_scripts/pendulum.yaml\n  qos: " << kSource << "/launch_scripts/qos.yaml\n"
-                      << "processes:\n"
-                         "  - name: plant\n    components:\n"
-                         "      - {plugin: mosaic::PendulumPlant, name: plant}\n"
-                         "      - {plugin: mosaic::Recorder, name: recorder}\n"
-                         "  - name: learners\n    components:\n"
-                         "      - {plugin: mosaic::RewardModules, name: reward}\n"
-                         "      - {plugin: mosaic::ForwardModules, name: forward}\n"
-                         "      - {plugin: mosaic::RlModules, name: rl}\n"
-                         "      - {plugin: mosaic::Arbiter, name: arbiter}\n";
+  mosaic::test::write_fused_learners_launch(file, kSource);
   expect_identical_launch(file.string(), "", 76, kFused);
   expect_identical_launch(file.string(), "--dds fastdds", 86, kFused);
 }

@@ -1,6 +1,7 @@
 // What the tests that drive whole programs share: read a file, make a fresh
 // temporary folder, run a shell command for its exit status, count running
-// processes by pattern (every test checks it leaves none behind).
+// processes by pattern (every test checks it leaves none behind), write the
+// two-process launch file of the fused-learner tests.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -48,6 +49,27 @@ inline int count_processes(const std::string& pattern) {
     ::pclose(f);
   }
   return n;
+}
+
+/// A launch file at `file` with two processes, the pendulum's plant and
+/// recorder in `plant` and its four learners in `learners` (which fuse
+/// them, framework/fused_step.hpp), on the shipped experiment and QoS files
+/// of `source`; `plant_parameters` (a YAML map, or "") goes to the plant.
+inline void write_fused_learners_launch(const std::filesystem::path& file, const std::string& source,
+                                        const std::string& plant_parameters = "") {
+  std::ofstream(file) << "run:\n  namespace: pendulum\n  dds: cyclonedds\n  transport: loopback\n  parameters: " << source
+                      << "/launch_scripts/pendulum.yaml\n  qos: " << source << "/launch_scripts/qos.yaml\n"
+                      << "processes:\n"
+                         "  - name: plant\n    components:\n"
+                         "      - {plugin: mosaic::PendulumPlant, name: plant"
+                      << (plant_parameters.empty() ? "" : ", ros__parameters: " + plant_parameters)
+                      << "}\n"
+                         "      - {plugin: mosaic::Recorder, name: recorder}\n"
+                         "  - name: learners\n    components:\n"
+                         "      - {plugin: mosaic::RewardModules, name: reward}\n"
+                         "      - {plugin: mosaic::ForwardModules, name: forward}\n"
+                         "      - {plugin: mosaic::RlModules, name: rl}\n"
+                         "      - {plugin: mosaic::Arbiter, name: arbiter}\n";
 }
 
 }  // namespace mosaic::test
