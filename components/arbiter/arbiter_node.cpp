@@ -76,7 +76,7 @@ class ArbiterNode final : public Component, public FusedStage {
     action_sent_ = f.obs.wants_action;
     publish(s, f.obs, lambda_c, td);
   }
-  void fused_replay() override {
+  void publish_again() override {
     if (action_sent_) action_pub_.replay();
     resp_pub_.replay();
   }
@@ -194,16 +194,14 @@ class ArbiterNode final : public Component, public FusedStage {
   /// Action(k) (u of Eq 29; not on a trial's last state) and the RL
   /// Responsibility(k), filled in pooled samples (Replayable::next): no allocation per step.
   void publish(const msg::State& s, const Observation& o, const Eigen::VectorXd& lambda_c, const Eigen::VectorXd& td) {
-    {
-      msg::Responsibility& out = resp_pub_.next();
-      stamp(out, s);
-      assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
-      assign_if_changed(out.module_ids, ids_);
-      assign(out.responsibility, lambda_c);
-      assign(out.prior, arbiter_->signal().last_prior());
-      if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
-      assign(out.error, td);
-    }
+    msg::Responsibility& out = resp_pub_.next();
+    stamp(out, s);
+    assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
+    assign_if_changed(out.module_ids, ids_);
+    assign(out.responsibility, lambda_c);
+    assign(out.prior, arbiter_->signal().last_prior());
+    if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
+    assign(out.error, td);
     journal_.commit();  // before anything computed from this step's inputs leaves
     if (action_sent_) {
       msg::Action& a = action_pub_.next();

@@ -366,21 +366,26 @@ int main(int argc, char** argv) {
   // each of the four learner stages once, delivers in-process, and does not
   // journal (a rejoin replays one component's inputs as messages).
   // Indexed by pipeline; the pipelines this process hosts (hosted_first..hosted_last) get one.
+  // Each spec's first instance is made here, once: its stage decides, and a
+  // plug-in's constructor (a robot's driver, say) runs only for instances the run uses.
+  std::vector<std::unique_ptr<Component>> firsts;
+  for (const auto& s : specs) firsts.push_back(component_registry().at(s.plugin)());
   std::vector<std::shared_ptr<FusedStep>> fused;
   if (learner_step == "fused" && intra_process && !journal && !rejoin) {
     int stages[FusedStage::roles] = {};
-    for (const auto& s : specs)
-      if (const auto* st = dynamic_cast<const FusedStage*>(component_registry().at(s.plugin)().get())) ++stages[st->role()];
+    for (const auto& c : firsts)
+      if (const auto* st = dynamic_cast<const FusedStage*>(c.get())) ++stages[st->role()];
     if (std::all_of(std::begin(stages), std::end(stages), [](int n) { return n == 1; })) {
       fused.resize(static_cast<size_t>(pipelines));
       for (int j = hosted_first; j <= hosted_last; ++j) fused[static_cast<size_t>(j)] = std::make_shared<FusedStep>();
     }
   }
   const size_t fused_steps = static_cast<size_t>(std::count_if(fused.begin(), fused.end(), [](const auto& f) { return f != nullptr; }));
-  for (const auto& s : specs) {
+  for (size_t i = 0; i < specs.size(); ++i) {
+    const Spec& s = specs[i];
     // One instance, or with --pipelines J one per pipeline (name_p<j> in
     // <ns>/p<j>, on executor lane j) unless the component aggregates the run.
-    std::unique_ptr<Component> first = component_registry().at(s.plugin)();
+    std::unique_ptr<Component> first = std::move(firsts[i]);
     if (journal && !first->can_rejoin())
       fail(2, "component '" + s.name + "' (" + s.plugin + ") cannot rejoin a running run, so its process '" + process +
                   "' cannot have restart: rejoin (that is for learners; a plant holds the run's clock: give it restart: on-failure)");

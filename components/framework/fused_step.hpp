@@ -64,7 +64,7 @@ class FusedStage {
   virtual void fused_after(StepFrame&) {}
   /// State(k) came again (the plant lost an answer): publish once more
   /// what this stage published for step k.
-  virtual void fused_replay() = 0;
+  virtual void publish_again() = 0;
 };
 
 /// A pipeline's fused step: the container makes one per pipeline and hands
@@ -87,7 +87,7 @@ class FusedStep {
     for (FusedStage* s : stages_) s->fused_after(frame_);
   }
   void replay() {
-    for (FusedStage* s : stages_) s->fused_replay();
+    for (FusedStage* s : stages_) s->publish_again();
   }
 
  private:

@@ -43,7 +43,7 @@ void ModuleBankNodeBase::on_state(const msg::State& s) {
   switch (sequence_.arrive(s.step)) {
     case StateSequence::Arrival::again:  // the plant lost an answer of this step
       if (fused_) return fused_->replay();
-      return fused_replay();
+      return publish_again();
     case StateSequence::Arrival::other: return drops_.drop("state", s.step, sequence_.why_not());
     case StateSequence::Arrival::next: break;
   }
@@ -83,7 +83,7 @@ void ModuleBankNodeBase::take_step(StepFrame& f) {
   done_ = s.run_end;
 }
 
-void ModuleBankNodeBase::fused_replay() {
+void ModuleBankNodeBase::publish_again() {
   if (output_sent_) replay_output();
   if (responsibility_sent_) resp_pub_.replay();
 }

@@ -53,7 +53,7 @@ class ModuleBankNodeBase : public Component, public FusedStage {
   bool can_rejoin() const override { return true; }
   Role role() const final { return part_.role; }
   void fused_step(StepFrame& f) final { take_step(f); }
-  void fused_replay() final;
+  void publish_again() final;
 
  protected:
   explicit ModuleBankNodeBase(Part part);

@@ -74,7 +74,7 @@ class RlNode final : public Component, public FusedStage {
     if (s.trial_end && s.terminal) rl_->terminal(as_vector(s.x), terminal_, *f.lambda_c);
     if (s.run_end) done_ = true;
   }
-  void fused_replay() override {
+  void publish_again() override {
     if (sent_) pub_.replay();
   }
 

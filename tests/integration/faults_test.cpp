@@ -54,14 +54,14 @@ fs::path variant(const fs::path& dir, const std::string& plant_parameters) {
 
 std::string ns() { return "faults_t" + std::to_string(getpid()); }
 
-/// Waits until every one of the four processes has said it is ready.
-bool wait_ready(const std::string& log, std::chrono::seconds limit) {
+/// Waits until every one of the launch's `processes` processes (four by default) has said it is ready.
+bool wait_ready(const std::string& log, std::chrono::seconds limit, size_t processes = 4) {
   const auto end = std::chrono::steady_clock::now() + limit;
   while (std::chrono::steady_clock::now() < end) {
     const std::string text = slurp(log);
     size_t n = 0;
     for (size_t at = text.find("component(s) ready"); at != std::string::npos; at = text.find("component(s) ready", at + 1)) ++n;
-    if (n == 4) return true;
+    if (n == processes) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
@@ -96,30 +96,32 @@ void clean_up(int domain) {
   sh("pkill -KILL -f -- '[m]osaic_(container|launch).*--domain " + std::to_string(domain) + " '");
 }
 
-}  // namespace
-
-TEST(Faults, ALearnerStoppedPastItsLeaseRejoinsAndTheBytesDoNotChange) {
-  const int domain = 81;
-  const fs::path out = temp("stopped");
+/// Runs the launch file `file` (--quick --seeds 2 on Cyclone DDS) and, once
+/// its `processes` containers are ready (their log holding `ready_has`),
+/// stops the container of process `stopped` for 12 s: longer than Cyclone's
+/// participant lease (10 s), so the others drop its participant and what was
+/// sent to it meanwhile. The plant resends State, the stopped side answers
+/// again: the run ends with the library runner's trials.csv and its
+/// deadline misses counted, and leaves no process behind.
+void expect_recovery_from_a_stop_past_the_lease(const fs::path& file, const std::string& stopped, size_t processes, int domain,
+                                                const fs::path& out, const std::string& ready_has = "") {
   const std::string log = (out / "launch.log").string();
   const fs::path ref = out / "library";
   ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
                ref.string() + " > /dev/null"),
             0);
-  const fs::path file = variant(out, "{action_deadline: 1.0, deadline_misses_to_fail: 60}");
   int rc = -1;
   std::thread launcher([&] {
     rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --dds cyclonedds --domain " +
             std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
   });
-  ASSERT_TRUE(wait_ready(log, std::chrono::seconds(60))) << slurp(log);
-  const int rl = container_pid("rl", domain);
-  ASSERT_GT(rl, 0);
-  // Longer than Cyclone's participant lease (10 s): the others drop the rl
-  // participant and what was sent to it meanwhile.
-  ASSERT_EQ(::kill(rl, SIGSTOP), 0);
+  ASSERT_TRUE(wait_ready(log, std::chrono::seconds(60), processes)) << slurp(log);
+  ASSERT_NE(slurp(log).find(ready_has), std::string::npos) << slurp(log);
+  const int pid = container_pid(stopped, domain);
+  ASSERT_GT(pid, 0) << slurp(log);
+  ASSERT_EQ(::kill(pid, SIGSTOP), 0);
   std::this_thread::sleep_for(std::chrono::seconds(12));
-  ASSERT_EQ(::kill(rl, SIGCONT), 0);
+  ASSERT_EQ(::kill(pid, SIGCONT), 0);
   launcher.join();
   const std::string text = slurp(log);
   ASSERT_EQ(rc, 0) << text;
@@ -132,49 +134,23 @@ TEST(Faults, ALearnerStoppedPastItsLeaseRejoinsAndTheBytesDoNotChange) {
   clean_up(domain);
 }
 
+}  // namespace
+
+TEST(Faults, ALearnerStoppedPastItsLeaseRejoinsAndTheBytesDoNotChange) {
+  const fs::path out = temp("stopped");
+  expect_recovery_from_a_stop_past_the_lease(variant(out, "{action_deadline: 1.0, deadline_misses_to_fail: 60}"), "rl", 4, 81, out);
+}
+
 TEST(Faults, FusedLearnersStoppedPastTheirLeaseRecoverAndTheBytesDoNotChange) {
   // The four learners in one process run as a fused step
   // (framework/fused_step.hpp), the plant and recorder in another. Stopped
   // past Cyclone's lease, the learners' process loses the plant's readers
   // and what it sent meanwhile; the plant's resend of State(k) must still get
   // Action(k) and the RL responsibility replayed, as on the message path.
-  const int domain = 89;
   const fs::path out = temp("fused-stopped");
-  const std::string log = (out / "launch.log").string();
-  const fs::path ref = out / "library";
-  ASSERT_EQ(sh(std::string(MOSAIC_PENDULUM_BIN) + " --config " + kSource + "/launch_scripts/pendulum.yaml --quick --seeds 2 --out " +
-               ref.string() + " > /dev/null"),
-            0);
   const fs::path file = out / "fused.yaml";
   mosaic::test::write_fused_learners_launch(file, kSource, "{action_deadline: 1.0, deadline_misses_to_fail: 60}");
-  int rc = -1;
-  std::thread launcher([&] {
-    rc = sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + file.string() + " --quick --seeds 2 --domain " +
-            std::to_string(domain) + " --ns " + ns() + " --out " + (out / "run").string() + " > " + log + " 2>&1");
-  });
-  // Both processes ready (the run starts at once): the learners' says it fused them.
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  const auto ready = [&] {
-    const std::string text = slurp(log);
-    const size_t first = text.find("component(s) ready");
-    return first != std::string::npos && text.find("component(s) ready", first + 1) != std::string::npos;
-  };
-  while (!ready() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_NE(slurp(log).find("learners fused in 1 step(s)"), std::string::npos) << slurp(log);
-  const int learners = container_pid("learners", domain);
-  ASSERT_GT(learners, 0) << slurp(log);
-  // Longer than Cyclone's participant lease (10 s).
-  ASSERT_EQ(::kill(learners, SIGSTOP), 0);
-  std::this_thread::sleep_for(std::chrono::seconds(12));
-  ASSERT_EQ(::kill(learners, SIGCONT), 0);
-  launcher.join();
-  const std::string text = slurp(log);
-  ASSERT_EQ(rc, 0) << text;
-  EXPECT_NE(text.find("publishing State("), std::string::npos) << text;
-  EXPECT_EQ(slurp(out / "run" / "trials.csv"), slurp(ref / "trials.csv")) << "the recovered run differs from the library runner";
-  EXPECT_EQ(slurp(out / "run" / "summary.json").find("\"deadline_misses\": 0"), std::string::npos) << "the stall was not counted";
-  EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain) + " "), 0);
-  clean_up(domain);
+  expect_recovery_from_a_stop_past_the_lease(file, "learners", 2, 89, out, "learners fused in 1 step(s)");
 }
 
 TEST(Faults, AFrozenLearnerEndsTheRunAfterKMissedDeadlinesInARow) {
