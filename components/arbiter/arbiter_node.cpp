@@ -35,9 +35,14 @@ class ArbiterNode final : public Component, public FusedStage {
     action_pub_ = Replayable<msg::Action>(node.create_publisher<msg::Action>(topics::action, lockstep_qos()));
     resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(topics::rl_responsibility, lockstep_qos()));
     fused_ = ctx.fused;
-    require_readers(action_pub_.publisher(), 1);
-    // The RL responsibility's readers: the plant and, unless fused, the rl component.
-    require_readers(resp_pub_.publisher(), fused_ ? 1 : 2);
+    // The lock-step readers: the plant of both (unless it drives the fused
+    // step: then it reads them in the frame) and, unless fused, the rl
+    // component of the RL responsibility.
+    const int plant = fused_ && fused_->plant_drives() ? 0 : 1;
+    action_readers_ = plant;
+    resp_readers_ = plant + (fused_ ? 0 : 1);
+    require_readers(action_pub_.publisher(), action_readers_);
+    require_readers(resp_pub_.publisher(), resp_readers_);
     if (fused_) {
       // The step's frame brings State(k), lambda^r, lambda^f, the TD errors
       // and the candidates (framework/fused_step.hpp); the State reader is
@@ -70,15 +75,18 @@ class ArbiterNode final : public Component, public FusedStage {
     const Eigen::VectorXd& lambda_c = arbiter_stage(*arbiter_, f.obs, td, *f.reward.lambda, *f.forward->lambda,
                                                     f.obs.wants_action ? f.rl.actions : nullptr, u_);
     f.lambda_c = &lambda_c;
-    // The plant waits for both: built on every step, as on the message path,
-    // so a resend of State(k) replays them even after the plant's readers
-    // were away past their lease.
-    action_sent_ = f.obs.wants_action;
+    f.u = f.obs.wants_action ? &u_ : nullptr;
+    // A plant on messages waits for both: built on every step, as on the
+    // message path, so a resend of State(k) replays them even after the
+    // plant's readers were away past their lease. A plant that drives the
+    // step has them in the frame: then only for readers elsewhere.
+    action_sent_ = f.obs.wants_action && (action_readers_ > 0 || action_pub_.publisher()->has_readers());
+    resp_sent_ = resp_readers_ > 0 || resp_pub_.publisher()->has_readers();
     publish(s, f.obs, lambda_c, td);
   }
   void publish_again() override {
     if (action_sent_) action_pub_.replay();
-    resp_pub_.replay();
+    if (resp_sent_) resp_pub_.replay();
   }
 
  private:
@@ -192,16 +200,19 @@ class ArbiterNode final : public Component, public FusedStage {
   }
 
   /// Action(k) (u of Eq 29; not on a trial's last state) and the RL
-  /// Responsibility(k), filled in pooled samples (Replayable::next): no allocation per step.
+  /// Responsibility(k), as action_sent_ and resp_sent_ say, filled in pooled
+  /// samples (Replayable::next): no allocation per step.
   void publish(const msg::State& s, const Observation& o, const Eigen::VectorXd& lambda_c, const Eigen::VectorXd& td) {
-    msg::Responsibility& out = resp_pub_.next();
-    stamp(out, s);
-    assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
-    assign_if_changed(out.module_ids, ids_);
-    assign(out.responsibility, lambda_c);
-    assign(out.prior, arbiter_->signal().last_prior());
-    if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
-    assign(out.error, td);
+    if (resp_sent_) {
+      msg::Responsibility& out = resp_pub_.next();
+      stamp(out, s);
+      assign_if_changed(out.layer, layer_);  // kept by the pooled sample (empty_for_next)
+      assign_if_changed(out.module_ids, ids_);
+      assign(out.responsibility, lambda_c);
+      assign(out.prior, arbiter_->signal().last_prior());
+      if (o.has_transition) assign(out.log_likelihood, arbiter_->signal().log_likelihood());
+      assign(out.error, td);
+    }
     journal_.commit();  // before anything computed from this step's inputs leaves
     if (action_sent_) {
       msg::Action& a = action_pub_.next();
@@ -209,7 +220,7 @@ class ArbiterNode final : public Component, public FusedStage {
       assign(a.u, u_);  // Eq 29
       action_pub_.publish_next();
     }
-    resp_pub_.publish_next();
+    if (resp_sent_) resp_pub_.publish_next();
     done_ = s.run_end;
   }
 
@@ -224,7 +235,9 @@ class ArbiterNode final : public Component, public FusedStage {
   int seed_ = -1, n_ = 0, m_ = 0, R_ = 0, F_ = 0;
   bool done_ = false;
   std::shared_ptr<FusedStep> fused_;  // null: the inputs come as messages
+  int action_readers_ = 1, resp_readers_ = 2;  // the lock-step readers required at the start
   bool action_sent_ = false;  // the last step published an Action (not on a trial's last state)
+  bool resp_sent_ = true;     // the last step published the RL responsibility (always, but in a plant-driven step without readers)
   uint64_t next_step_ = 0, next_state_ = 0;  // the step to take; one past the newest State held or taken
   std::string run_id_;
   DropCounter drops_{"arbiter"};

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
   int observers = 0;          // readers outside the run the plants wait for (RunParameters::observers)
   bool rejoin = false;        // --rejoin: join the run that is going on (RunParameters::rejoin)
   bool journal = false;       // the process has restart: rejoin: its learners journal their inputs
-  std::string learner_step = "fused";  // --learner-step: fuse a pipeline's learners when they are all here (fused_step.hpp)
+  std::string learner_step = "fused";  // --learner-step: fuse a pipeline's learners (and plant) when they are all here (fused_step.hpp)
   std::vector<std::string> component_args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
                    "       [--dds fastdds|cyclonedds] [--ns NS] [--domain D] [--quick] [--seeds N] [--first-seed N]\n"
                    "       [--out DIR] [--config FILE] [--algorithm mosaic-mr|flat|mmrl] [--tau T]\n"
                    "       [--ready-timeout S] [--peer-timeout S] [--executor single|multi] [--threads N] [--security DIR [--identity NAME]]\n"
-                   "       [--checkpoint-every N] [--resume DIR] [--observers N] [--rejoin] [--learner-step fused|messages]\n"
+                   "       [--checkpoint-every N] [--resume DIR] [--observers N] [--rejoin] [--learner-step fused|learners|messages]\n"
                    "  --peer-timeout S: end (status 1, naming the topics) when a component's peers stay\n"
                    "  unmatched for S seconds during the run (default 60)\n"
                    "  --checkpoint-every N: each component writes its part of the run's state every N\n"
@@ -186,7 +186,9 @@ int main(int argc, char** argv) {
                    "  the seeds, in <ns>/p0 .. <ns>/p<J-1>; with --executor multi they run in parallel\n"
                    "  --learner-step fused (default): where this process hosts a pipeline's reward, forward,\n"
                    "  rl and arbiter components, they pass each step's numbers to each other in one call and\n"
-                   "  publish only what a reader wants (the same numbers); messages: every stage on its topics\n"
+                   "  publish only what a reader wants (the same numbers), and a plant that can (the pendulum's)\n"
+                   "  drives that call; learners: the four fused, the plant on messages; messages: every\n"
+                   "  stage on its topics\n"
                    "  --pipeline j (or j-k): of a per_pipeline process (launch file), run only pipeline j\n"
                    "  (j to k) of the J; start one container per share, on one host or several\n"
                    "  --security DIR: authentication, access control and encryption (DDS Security) with the\n"
@@ -371,13 +373,21 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<Component>> firsts;
   for (const auto& s : specs) firsts.push_back(component_registry().at(s.plugin)());
   std::vector<std::shared_ptr<FusedStep>> fused;
-  if (learner_step == "fused" && intra_process && !journal && !rejoin) {
-    int stages[FusedStage::roles] = {};
-    for (const auto& c : firsts)
+  // A plant that can drive the step (FusedPlant), once in the process, does with --learner-step fused.
+  bool plant_drives = false;
+  if (learner_step != "messages" && intra_process && !journal && !rejoin) {
+    int stages[FusedStage::roles] = {}, plants = 0;
+    for (const auto& c : firsts) {
       if (const auto* st = dynamic_cast<const FusedStage*>(c.get())) ++stages[st->role()];
+      if (dynamic_cast<const FusedPlant*>(c.get())) ++plants;
+    }
     if (std::all_of(std::begin(stages), std::end(stages), [](int n) { return n == 1; })) {
+      plant_drives = learner_step == "fused" && plants == 1;
       fused.resize(static_cast<size_t>(pipelines));
-      for (int j = hosted_first; j <= hosted_last; ++j) fused[static_cast<size_t>(j)] = std::make_shared<FusedStep>();
+      for (int j = hosted_first; j <= hosted_last; ++j) {
+        fused[static_cast<size_t>(j)] = std::make_shared<FusedStep>();
+        if (plant_drives) fused[static_cast<size_t>(j)]->drive_by_plant();
+      }
     }
   }
   const size_t fused_steps = static_cast<size_t>(std::count_if(fused.begin(), fused.end(), [](const auto& f) { return f != nullptr; }));
@@ -424,7 +434,9 @@ int main(int argc, char** argv) {
       for (const auto& kv : run_parameter_overrides(run, !config.empty(), !out.empty()))
         params[kv.first.as<std::string>()] = kv.second;
       ComponentContext ctx{name, params, source, nullptr};
-      if (!fused.empty() && dynamic_cast<const FusedStage*>(components.back().get())) ctx.fused = fused[static_cast<size_t>(j)];
+      if (!fused.empty() && (dynamic_cast<const FusedStage*>(components.back().get()) ||
+                             (plant_drives && dynamic_cast<const FusedPlant*>(components.back().get()))))
+        ctx.fused = fused[static_cast<size_t>(j)];
       try {
         components.back()->configure(*nodes.back(), ctx);
       } catch (const std::exception& e) {
@@ -480,7 +492,9 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "mosaic_container: %zu component(s) ready on %s, namespace '%s', domain %d%s%s\n", components.size(),
                backend->vendor().c_str(), ns.c_str(), domain, security.empty() ? "" : (", DDS Security as '" + identity + "'").c_str(),
-               fused_steps == 0 ? "" : (", learners fused in " + std::to_string(fused_steps) + " step(s)").c_str());
+               fused_steps == 0 ? ""
+                                : (", learners fused in " + std::to_string(fused_steps) + " step(s)" + (plant_drives ? " driven by the plant" : ""))
+                                      .c_str());
   // A component is touched only on its node's strand: start, callbacks and
   // ticks never overlap, with one thread or many. Its state reaches this
   // thread through the flags below.

@@ -29,6 +29,17 @@
 // keeps the message path. The four share the pipeline's executor lane
 // (one thread at a time), so the step touches each component on the thread
 // that runs its strand.
+//
+// A plant that opts in (FusedPlant) and is in the same process takes the
+// step itself (`--learner-step fused`, the default; `learners` leaves the
+// plant on messages): it publishes State(k) for readers elsewhere, hands it
+// to FusedStep::take, and reads u(k), lambda_c(k) and delta(k) from the
+// frame in the same call. Then the arbiter's Action and RL responsibility
+// have no lock-step reader left in the process and are built only while
+// someone else reads them, as the other learner topics; the plant's own
+// readers of them, and the reward component's of State, are matching
+// subscriptions, so the graph a DDS tool sees does not change. The plant
+// shares the learners' lane too (it is replicated per pipeline as they are).
 #pragma once
 
 #include <Eigen/Dense>
@@ -50,6 +61,7 @@ struct StepFrame {
   const ForwardStage* forward = nullptr;  // lambda^f, xdot_hat, J (Eqs 11-16, 22)
   RlStageOutput rl;                    // TD errors, greedy actions (Eqs 20, 28)
   const Eigen::VectorXd* lambda_c = nullptr;  // Eqs 17, 19, 23, 24
+  const Eigen::VectorXd* u = nullptr;         // u(k) (Eq 29); null at a trial's last state
 };
 
 /// A learner component's side of a fused step.
@@ -65,6 +77,19 @@ class FusedStage {
   /// State(k) came again (the plant lost an answer): publish once more
   /// what this stage published for step k.
   virtual void publish_again() = 0;
+  /// The head of the step (the reward stage) takes State(k) from a plant
+  /// that drives the step (FusedStep::take) and runs it; the other stages
+  /// never get this call.
+  virtual void take_state(const msg::State&) {}
+};
+
+/// A plant component that can drive its pipeline's fused step (see the top
+/// of this file). The container hands it the pipeline's FusedStep in its
+/// ComponentContext only when the four learners are fused in the same
+/// process; otherwise it runs the lock-step protocol on messages.
+class FusedPlant {
+ public:
+  virtual ~FusedPlant();
 };
 
 /// A pipeline's fused step: the container makes one per pipeline and hands
@@ -73,6 +98,11 @@ class FusedStage {
 class FusedStep {
  public:
   void join(FusedStage& stage) { stages_[stage.role()] = &stage; }
+  /// Set by the container before any component is configured: the
+  /// pipeline's plant takes the step (take), so the learners do not wait
+  /// for their State or the plant for its Action and RL responsibility.
+  void drive_by_plant() { plant_drives_ = true; }
+  bool plant_drives() const { return plant_drives_; }
   bool complete() const {
     for (const FusedStage* s : stages_)
       if (!s) return false;
@@ -89,8 +119,19 @@ class FusedStep {
   void replay() {
     for (FusedStage* s : stages_) s->publish_again();
   }
+  /// The plant's call: State(k) (its own published sample, alive until it
+  /// publishes the next) through the four stages; the frame with their
+  /// answers (lambda_c, u, the TD errors), or null when the head refused
+  /// the State (then it has counted and logged why).
+  const StepFrame* take(const msg::State& s) {
+    frame_.state = nullptr;
+    frame_.lambda_c = nullptr;
+    stages_[FusedStage::reward]->take_state(s);
+    return frame_.state == &s && frame_.lambda_c ? &frame_ : nullptr;
+  }
 
  private:
+  bool plant_drives_ = false;
   std::array<FusedStage*, FusedStage::roles> stages_{};
   StepFrame frame_;
 };

@@ -9,7 +9,7 @@
 //   mosaic_launch FILE [--dds fastdds|cyclonedds] [--seeds N] [--quick]
 //                 [--first-seed N] [--out DIR] [--domain D] [--ns NS] [--ready-timeout S]
 //                 [--algorithm A] [--tau T] [--config FILE] [--pipelines J] [--executor E] [--threads N]
-//                 [--security DIR] [--observers N] [--learner-step fused|messages]
+//                 [--security DIR] [--observers N] [--learner-step fused|learners|messages]
 //
 // Each launch runs in a namespace of its own, <run.namespace>_<16 hex digits>
 // (the hex of its run id), so two launches on one domain never meet; --ns NS
@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
                  "                            [--algorithm A] [--tau T] [--config FILE] [--pipelines J]\n"
                  "                            [--executor single|multi] [--threads N] [--security DIR]\n"
                  "                            [--checkpoint-every N] [--resume DIR] [--observers N]\n"
-                 "                            [--learner-step fused|messages]\n"
+                 "                            [--learner-step fused|learners|messages]\n"
                  "--resume DIR continues a run whose --out was DIR (killed, or stopped) from the last\n"
                  "block that every component checkpointed; give the options it was started with.\n"
                  "Each launch gets a namespace of its own (<run.namespace>_<hex>, printed at the start);\n"

@@ -19,9 +19,9 @@ void ModuleBankNodeBase::configure(bridge::Node& node, const ComponentContext& c
   responsibility_readers_ = task_->responsibility_readers() - (fused_ ? 1 : 0);
   Mutable& out = make_output(node, output_readers_);
   resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(part_.responsibility_topic, lockstep_qos()));
-  if (!fused_ || part_.role == FusedStage::reward)
+  if (!fused_ || (part_.role == FusedStage::reward && !fused_->plant_drives()))
     sub_ = node.create_subscription<msg::State>(topics::state, lockstep_qos(), [this](const msg::State& s) { on_state(s); });
-  else  // the reward stage hands State(k) on in the same call
+  else  // the reward stage hands State(k) on in the same call (and the plant hands it to the reward stage: take_state)
     sub_ = node.create_matching_subscription<msg::State>(topics::state, lockstep_qos());
   state_tag_ = journal_.topic<msg::State>([this](const msg::State& s, const InputJournal::Owner&) { on_state(s); });
   require_readers(resp_pub_.publisher(), responsibility_readers_);

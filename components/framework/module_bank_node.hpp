@@ -54,6 +54,7 @@ class ModuleBankNodeBase : public Component, public FusedStage {
   Role role() const final { return part_.role; }
   void fused_step(StepFrame& f) final { take_step(f); }
   void publish_again() final;
+  void take_state(const msg::State& s) final { on_state(s); }
 
  protected:
   explicit ModuleBankNodeBase(Part part);

@@ -77,7 +77,8 @@ std::string check_run_option(const std::string& a, const std::string& v) {
   if (a == "--ready-timeout" || a == "--peer-timeout") return positive_finite(a, v, 3600, "[s]");
   if (a == "--dds" && v != "fastdds" && v != "cyclonedds") return a + ": expected fastdds or cyclonedds, got '" + v + "'";
   if (a == "--executor" && v != "single" && v != "multi") return a + ": expected single or multi, got '" + v + "'";
-  if (a == "--learner-step" && v != "fused" && v != "messages") return a + ": expected fused or messages, got '" + v + "'";
+  if (a == "--learner-step" && v != "fused" && v != "learners" && v != "messages")
+    return a + ": expected fused, learners or messages, got '" + v + "'";
   if (a == "--algorithm" && v != "mosaic-mr" && v != "flat" && v != "mmrl")
     return a + ": expected mosaic-mr, flat or mmrl, got '" + v + "'";
   if ((a == "--out" || a == "--config" || a == "--ns") && v.empty()) return a + ": must not be empty";

@@ -5,7 +5,7 @@
 # in the same run.
 #
 #   tests/bench/container_vs_library.sh [--build DIR] [--reps N] [--short T] [--long T] [--domain D]
-#                                       [--learner-step fused|messages]
+#                                       [--learner-step fused|learners|messages]
 #
 # Each runner does two --quick --seeds 1 runs whose schedules differ only in
 # trials per block (--short, default 2; --long, default 60): the difference in
@@ -18,7 +18,8 @@
 # its own (made by a first run of each schedule that is not counted). Needs a build
 # (launch_scripts/mosaic build) and GNU time (/usr/bin/time, Debian package time).
 # --learner-step goes to the container (default fused: the four learner
-# components pass each step's numbers in one call, framework/fused_step.hpp).
+# components pass each step's numbers in one call, which the plant drives;
+# learners: the plant on messages; framework/fused_step.hpp).
 set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/quick_runs.sh"
 

@@ -5,7 +5,7 @@
 # move, beside the CPU times of container_vs_library.sh.
 #
 #   tests/bench/instructions_per_step.sh [--build DIR] [--short T] [--long T] [--cache] [--lines] [--keep DIR] [--domain D]
-#                                        [--learner-step fused|messages]
+#                                        [--learner-step fused|learners|messages]
 #
 # As in container_vs_library.sh, each runner does two --quick --seeds 1 runs
 # whose schedules differ only in trials per block (--short, default 20;

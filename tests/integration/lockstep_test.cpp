@@ -87,14 +87,22 @@ void expect_identical_launch(const std::string& file, const std::string& extra, 
   EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(domain)), 0);
 }
 
-// The container's ready line when it fuses a pipeline's four learners (framework/fused_step.hpp).
+// The container's ready line when it fuses a pipeline's four learners
+// (framework/fused_step.hpp), and when their plant, in the same process, drives the step.
 const std::string kFused = "learners fused in 1 step(s)";
+const std::string kDriven = kFused + " driven by the plant";
 
 }  // namespace
 
 TEST(LockStep, SingleProcessContainerMatchesTheLibraryRunner) {
-  // By default the four learners of the one process run as a fused step.
-  expect_identical_launch("pendulum_single_process.yaml", "", 41, kFused);
+  // By default the four learners of the one process run as a fused step,
+  // which the plant drives (its Action and RL responsibility in the frame).
+  expect_identical_launch("pendulum_single_process.yaml", "", 41, kDriven);
+}
+
+TEST(LockStep, SingleProcessContainerWithItsPlantOnMessagesMatchesTheLibraryRunner) {
+  // The four learners fused, the plant on the lock-step messages.
+  expect_identical_launch("pendulum_single_process.yaml", "--learner-step learners", 99, kFused, kDriven);
 }
 
 TEST(LockStep, SingleProcessContainerOnMessagesMatchesTheLibraryRunner) {
@@ -109,15 +117,16 @@ TEST(LockStep, FusedLearnersWithTheirPlantInAnotherProcessMatchTheLibraryRunner)
   const fs::path dir = temp("fused-remote-plant");
   const fs::path file = dir / "two_processes.yaml";
   mosaic::test::write_fused_learners_launch(file, kSource);
-  expect_identical_launch(file.string(), "", 76, kFused);
-  expect_identical_launch(file.string(), "--dds fastdds", 86, kFused);
+  expect_identical_launch(file.string(), "", 76, kFused, kDriven);
+  expect_identical_launch(file.string(), "--dds fastdds", 86, kFused, kDriven);
 }
 
 TEST(LockStep, AReaderOutsideAFusedRunGetsEveryStepOfALearnersTopic) {
-  // In a fused step the reward component builds its Responsibility message
-  // only for a reader (Publisher::has_readers): one in another process, here
-  // a probe started before the run, gets one for every step, as it gets the
-  // RL responsibility that the plant reads anyway.
+  // In a fused step the plant drives, the reward component builds its
+  // Responsibility message and the arbiter the RL one only for a reader
+  // (Publisher::has_readers; the plant reads lambda_c in the step's frame):
+  // one in another process, here a probe started before the run, gets one
+  // for every step.
   const std::string ns = "fusedwatch_t" + std::to_string(getpid()), domain = "88";
   const fs::path out = temp("fused-watch");
   const auto watch = [&](const char* topic, const char* name) {
@@ -133,7 +142,7 @@ TEST(LockStep, AReaderOutsideAFusedRunGetsEveryStepOfALearnersTopic) {
                " --out " + out.string() + " > " + log + " 2>&1"),
             0)
       << slurp(log);
-  EXPECT_NE(slurp(log).find(kFused), std::string::npos) << slurp(log);
+  EXPECT_NE(slurp(log).find(kDriven), std::string::npos) << slurp(log);
   EXPECT_EQ(slurp(out / "trials.csv"), reference());
   const auto report = [&](const char* name) {
     for (int i = 0; i < 200 && slurp(out / name).find("watch:") == std::string::npos; ++i)

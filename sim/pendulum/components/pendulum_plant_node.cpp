@@ -17,6 +17,14 @@
 // misses in a row it ends the run naming the inputs it lacks. It draws initial
 // states and noise from seed stream 3, as the library runner does, so the
 // numbers are the same.
+//
+// When the container fuses this pipeline's four learners in the same process
+// (framework/fused_step.hpp), the plant drives the fused step: it publishes
+// State(k) for readers elsewhere, hands it to FusedStep::take and reads u(k),
+// lambda_c(k) and delta(k) from the step's frame in the same call (no
+// message, queue or deadline between them: nothing can be lost). It runs a
+// trial's steps in one go and posts the next trial to its strand, so the
+// container's ticks and the other components of the lane run in between.
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -24,6 +32,7 @@
 
 #include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
+#include "framework/fused_step.hpp"
 #include "pendulum_run.hpp"
 #include "pendulum_experiment.hpp"
 #include "mosaic/msg/all.hpp"
@@ -31,7 +40,7 @@
 
 namespace mosaic {
 
-class PendulumPlant final : public Component {
+class PendulumPlant final : public Component, public FusedPlant {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     Parameters p(ctx);
@@ -49,28 +58,15 @@ class PendulumPlant final : public Component {
     // The step's chain starts here: its inputs come through the queue (two a step), the learners' in place.
     node.set_in_place_delivery(false);
     summary_pub_ = node.create_publisher<msg::TrialSummary>(topics::trial_summary, trial_summary_qos());
-    // The inputs are held by sharing the published samples (StepInbox), not copied.
-    using Owner = std::shared_ptr<const void>;
-    action_sub_ = node.create_shared_subscription<msg::Action>(topics::action, lockstep_qos(),
-                                                               [this](const msg::Action& a, const Owner& owner) {
-                                                                 // input: this run's, one finite torque, a step being waited for
-                                                                 const std::string why = action_misfit(a, run_.run_id, 1);
-                                                                 if (why.empty() && !done_)
-                                                                   if (const std::string c = answers_.check(a, actions_.find(a.step)); !c.empty())
-                                                                     return fail(c);
-                                                                 if (accept("action", a.step, why)) actions_.put(a.step, a, owner);
-                                                                 advance();
-                                                               });
-    resp_sub_ = node.create_shared_subscription<msg::Responsibility>(
-        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r, const Owner& owner) {
-          std::string why = responsibility_misfit(r, run_.run_id, rl_modules_);
-          if (why.empty() && !(has_size(r.error, rl_modules_, true) && all_finite(r.error))) {
-            why = size_or_why(r.error, rl_modules_, "error", true);
-            if (why.empty()) why = finite_or_why(r.error, "error");
-          }
-          if (accept("rl/responsibility", r.step, why)) rl_.put(r.step, r, owner);
-          advance();
-        });
+    node_ = &node;
+    fused_ = ctx.fused;  // set only when this plant drives its learners' fused step
+    if (fused_) {
+      // The learners answer in the step's frame; the two readers are matched for the graph (and the arbiter) to see.
+      action_sub_ = node.create_matching_subscription<msg::Action>(topics::action, lockstep_qos());
+      resp_sub_ = node.create_matching_subscription<msg::Responsibility>(topics::rl_responsibility, lockstep_qos());
+    } else {
+      subscribe(node);
+    }
     require_readers(state_pub_, state_readers_);
     require_readers(summary_pub_, 1 + run_.params.observers);  // the recorder and --observers
     require_writers(action_sub_);
@@ -103,13 +99,14 @@ class PendulumPlant final : public Component {
       deadline_.set_misses(static_cast<int>(c.integer("deadline_misses")));
       resumed_.reset();
       begin_trial();
-      return;
+    } else {
+      seed_index_ = 0;
+      begin_seed();
     }
-    seed_index_ = 0;
-    begin_seed();
+    if (fused_) run_fused_trial();
   }
   void tick(std::chrono::steady_clock::time_point now) override {
-    if (done_ || !waiting_) return;
+    if (fused_ || done_ || !waiting_) return;  // a fused step has its answers in the same call
     const auto missing = [&] {
       std::string m = waiting_action_ && !actions_.find(step_) ? "action" : "";
       if (!rl_.find(step_)) m += m.empty() ? "rl/responsibility" : " and rl/responsibility";
@@ -126,6 +123,30 @@ class PendulumPlant final : public Component {
   }
 
  private:
+  /// The message path: Action(k) and the RL responsibility of step k, each
+  /// from its topic, input from another process: checked, then held by
+  /// sharing the published samples (StepInbox), not copied.
+  void subscribe(bridge::Node& node) {
+    using Owner = std::shared_ptr<const void>;
+    action_sub_ = node.create_shared_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a, const Owner& owner) {
+      // input: this run's, one finite torque, a step being waited for
+      const std::string why = action_misfit(a, run_.run_id, 1);
+      if (why.empty() && !done_)
+        if (const std::string c = answers_.check(a, actions_.find(a.step)); !c.empty()) return fail(c);
+      if (accept("action", a.step, why)) actions_.put(a.step, a, owner);
+      advance();
+    });
+    resp_sub_ = node.create_shared_subscription<msg::Responsibility>(
+        topics::rl_responsibility, lockstep_qos(), [this](const msg::Responsibility& r, const Owner& owner) {
+          std::string why = responsibility_misfit(r, run_.run_id, rl_modules_);
+          if (why.empty() && !(has_size(r.error, rl_modules_, true) && all_finite(r.error))) {
+            why = size_or_why(r.error, rl_modules_, "error", true);
+            if (why.empty()) why = finite_or_why(r.error, "error");
+          }
+          if (accept("rl/responsibility", r.step, why)) rl_.put(r.step, r, owner);
+          advance();
+        });
+  }
   void fail(const std::string& why) {
     error_ = why;
     std::fprintf(stderr, "plant: %s\n", error_.c_str());
@@ -177,21 +198,25 @@ class PendulumPlant final : public Component {
     deadline_.begin();  // from the next tick: no clock read per step
     state_out_.publish_next();  // kept: published again if step k's inputs miss the deadline
   }
-  void accumulate(const msg::Responsibility& r, bool action_step, bool transition) {
+  /// The trial's sums for its means: lambda_c(k) on a state that wanted an
+  /// action, delta(k)^2 (Eq 20) on a transition.
+  void accumulate(const Eigen::Ref<const Eigen::VectorXd>& lambda_c, const Eigen::Ref<const Eigen::VectorXd>& td, bool action_step,
+                  bool transition) {
     if (lambda_sum_.empty()) {
-      lambda_sum_.assign(r.responsibility.size(), 0.0);
-      td2_sum_.assign(r.responsibility.size(), 0.0);
+      lambda_sum_.assign(static_cast<size_t>(lambda_c.size()), 0.0);
+      td2_sum_.assign(static_cast<size_t>(lambda_c.size()), 0.0);
     }
     if (action_step) {
-      for (size_t k = 0; k < r.responsibility.size(); ++k) lambda_sum_[k] += r.responsibility[k];
+      for (Eigen::Index k = 0; k < lambda_c.size(); ++k) lambda_sum_[static_cast<size_t>(k)] += lambda_c[k];
       ++actions_count_;
     }
     if (transition) {
-      for (size_t k = 0; k < r.error.size(); ++k) td2_sum_[k] += r.error[k] * r.error[k];
+      for (Eigen::Index k = 0; k < td.size(); ++k) td2_sum_[static_cast<size_t>(k)] += td[k] * td[k];
       ++transitions_;
     }
   }
-  /// Acts when the inputs of the current step are there (or the deadline passed).
+  /// The message path: acts when the inputs of the current step are there
+  /// (the deadline's resend covers the rest, tick).
   void advance() {
     while (!done_) {
       const msg::Responsibility* rit = rl_.find(step_);
@@ -199,48 +224,76 @@ class PendulumPlant final : public Component {
         const msg::Action* ait = actions_.find(step_);
         if (!ait || !rit) return;
         answers_.used(*ait);
-        const double T = plant_->clip(ait->u.at(0));
-        accumulate(*rit, true, trial_steps_ > 0);
-        waiting_ = false;
+        const double u = ait->u.at(0);
+        accumulate(as_vector(rit->responsibility), as_vector(rit->error), true, trial_steps_ > 0);
         actions_.drop_through(step_);
         rl_.drop_through(step_);
-        const double r = sim::pendulum_reward(run_.config.task, env_, x_, T);
-        cumulative_ += r * run_.config.plant.dt;
-        const Eigen::Vector2d next = plant_->step(x_, T, sim::windy(env_), rng_);
-        if (!next.allFinite()) {
-          error_ = "seed " + std::to_string(seed_) + ", block " + std::to_string(block_) + ", trial " + std::to_string(trial_) +
-                   ", step " + std::to_string(trial_steps_ + 1) + ": the pendulum state is not finite";
-          std::fprintf(stderr, "plant: %s\n", error_.c_str());
-          done_ = true;
-          return;
-        }
-        ++trial_steps_;
-        over_rotated_ = std::abs(next[1]) > run_.config.task.over_rotation_speed;
-        const bool end = over_rotated_ || trial_steps_ == steps_per_trial_;
-        msg::State& s = base_state();
-        s.x = {next[0], next[1]};
-        s.x_prev = {x_[0], x_[1]};
-        s.u_prev = {T};
-        s.r_prev = r;
-        euler_derivative(space_, next, x_, run_.config.plant.dt, xdot_);
-        assign(s.xdot_prev, xdot_);
-        s.trial_end = end;
-        s.terminal = over_rotated_;
-        if (over_rotated_) s.terminal_reason = "over_rotation";
-        s.run_end = end && is_last_trial();
-        x_ = next;
-        publish(!end);
-        if (!end) return;
+        if (!act(u)) return;
         continue;  // wait for the RL responsibility of the final transition
       }
       // The trial's last state: no action, but its TD error counts.
       if (!rit) return;
-      waiting_ = false;
-      accumulate(*rit, false, true);
+      accumulate(as_vector(rit->responsibility), as_vector(rit->error), false, true);
       rl_.drop_through(step_);
+      waiting_ = false;
       finish_trial();
-      if (done_) return;
     }
+  }
+  /// The fused path (the plant drives its learners' step): the rest of a
+  /// trial from the State just published, each step's answers in the frame
+  /// of the same call; then the next trial's first State, whose steps are
+  /// posted to this strand (the lane's other work runs between trials).
+  void run_fused_trial() {
+    static const Eigen::VectorXd kNone;  // no TD errors at a trial's first state
+    while (!done_) {
+      const StepFrame* f = fused_->take(*state_out_.last());
+      if (!f || (waiting_action_ && !f->u))
+        return fail("step " + std::to_string(step_) + ": the fused learners did not answer the plant's State");
+      const Eigen::VectorXd& td = f->rl.td_errors ? *f->rl.td_errors : kNone;
+      if (waiting_action_) {
+        accumulate(*f->lambda_c, td, true, trial_steps_ > 0);
+        act((*f->u)[0]);
+        continue;
+      }
+      accumulate(*f->lambda_c, td, false, true);
+      waiting_ = false;
+      finish_trial();
+      if (!done_) node_->post([this] { run_fused_trial(); });
+      return;
+    }
+  }
+  /// u(k), clipped, applied: the pendulum steps to x(k+1) (Section 3) and
+  /// State(k+1) is published. True when that state is the trial's last (it
+  /// wants no action; its TD error is still to come); false when it wants
+  /// an action, or the state was not finite (the run has failed).
+  bool act(double u) {
+    const double T = plant_->clip(u);
+    waiting_ = false;
+    const double r = sim::pendulum_reward(run_.config.task, env_, x_, T);
+    cumulative_ += r * run_.config.plant.dt;
+    const Eigen::Vector2d next = plant_->step(x_, T, sim::windy(env_), rng_);
+    if (!next.allFinite()) {
+      fail("seed " + std::to_string(seed_) + ", block " + std::to_string(block_) + ", trial " + std::to_string(trial_) +
+           ", step " + std::to_string(trial_steps_ + 1) + ": the pendulum state is not finite");
+      return false;
+    }
+    ++trial_steps_;
+    over_rotated_ = std::abs(next[1]) > run_.config.task.over_rotation_speed;
+    const bool end = over_rotated_ || trial_steps_ == steps_per_trial_;
+    msg::State& s = base_state();
+    s.x = {next[0], next[1]};
+    s.x_prev = {x_[0], x_[1]};
+    s.u_prev = {T};
+    s.r_prev = r;
+    euler_derivative(space_, next, x_, run_.config.plant.dt, xdot_);
+    assign(s.xdot_prev, xdot_);
+    s.trial_end = end;
+    s.terminal = over_rotated_;
+    if (over_rotated_) s.terminal_reason = "over_rotation";
+    s.run_end = end && is_last_trial();
+    x_ = next;
+    publish(!end);
+    return end;
   }
   bool is_last_trial() const {
     return seed_index_ + 1 == run_.config.seeds && block_ == run_.schedule.blocks() && trial_ == run_.schedule.trials_per_block;
@@ -294,6 +347,8 @@ class PendulumPlant final : public Component {
   ComponentCheckpoints ckpt_;
   std::optional<Checkpoint> resumed_;
   std::optional<sim::Pendulum> plant_;
+  bridge::Node* node_ = nullptr;
+  std::shared_ptr<FusedStep> fused_;  // null: the learners answer on messages
   std::shared_ptr<bridge::Publisher<msg::State>> state_pub_;
   std::shared_ptr<bridge::Publisher<msg::TrialSummary>> summary_pub_;
   std::shared_ptr<bridge::Subscription<msg::Action>> action_sub_;
