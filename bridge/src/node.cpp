@@ -151,6 +151,8 @@ bool Executor::Strand::run(int max, int& ran) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!queue_.empty()) {
+        // Yielding work waits for the next turn: still owned, the caller schedules the strand at the lane's back.
+        if (n > 0 && queue_.front().yielding) return true;
         w = queue_.pop_front();
         queued_.fetch_sub(1, std::memory_order_seq_cst);
       }

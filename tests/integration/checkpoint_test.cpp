@@ -177,7 +177,7 @@ bool every_component_checkpointed(const fs::path& out, const std::vector<std::st
   }
 }
 
-/// A distributed launch `file` (four processes), run once uninterrupted and
+/// A launch `file` (`containers_expected` processes), run once uninterrupted and
 /// once with the launcher and every container killed with SIGKILL at a
 /// random step, then `--resume`: `files` are the uninterrupted run's, byte
 /// for byte. The kill comes at a random moment after every one of
@@ -187,7 +187,8 @@ bool every_component_checkpointed(const fs::path& out, const std::vector<std::st
 /// first block is shorter than `max_delay_ms`, and a kill after some
 /// containers had ended found fewer than four (the CI run of ece5d9f).
 void kill_and_resume_launch(const std::string& file, const std::string& config, const std::string& name, int domain,
-                            const std::vector<std::string>& components, int max_delay_ms, const std::vector<std::string>& files) {
+                            const std::vector<std::string>& components, int max_delay_ms, const std::vector<std::string>& files,
+                            size_t containers_expected = 4) {
   const fs::path plain = temp(name + "-plain"), killed = temp(name + "-killed"), logs = temp(name + "-logs");
   const std::string ns = name + "_t" + std::to_string(::getpid());
   const std::string launch = MOSAIC_LAUNCH_BIN;
@@ -218,7 +219,7 @@ void kill_and_resume_launch(const std::string& file, const std::string& config, 
   for (int i = 0; i < 200 && count_processes("[m]osaic_container.*--ns " + ns) > 0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(started) << slurp(run.out_file);
-  EXPECT_EQ(containers.size(), 4u);
+  EXPECT_EQ(containers.size(), containers_expected);
   EXPECT_EQ(count_processes("[m]osaic_container.*--ns " + ns), 0);
   ASSERT_FALSE(fs::exists(killed / "trials.csv")) << "the run ended before it was killed: nothing was resumed";
   std::vector<std::string> resume = args(killed);
@@ -243,6 +244,17 @@ void kill_and_resume_launch(const std::string& file, const std::string& config, 
 TEST(CheckpointResume, DistributedRunKilledAtARandomStepResumesToTheSameTrials) {
   kill_and_resume_launch(kSource + "/launch_scripts/pendulum_distributed.yaml", kConfig, "ckpt", 73,
                          {"plant", "reward", "forward", "rl", "arbiter", "recorder"}, 1500, {"trials.csv", "blocks.csv"});
+}
+
+// The single-process launch, whose plant drives the fused learner step
+// (framework/fused_step.hpp) a trial at a time: killed at a random step and
+// resumed to the same files byte for byte. Found the plant's next trial
+// keeping the lane from the recorder for up to 64 trials (Node::post_yielding),
+// so a kill left the recorder's checkpoints five blocks behind the others',
+// no block in common, and the resume started afresh.
+TEST(CheckpointResume, SingleProcessRunWithThePlantDrivingTheFusedStepResumesToTheSameTrials) {
+  kill_and_resume_launch(kSource + "/launch_scripts/pendulum_single_process.yaml", kConfig, "ckpt1", 100,
+                         {"plant", "reward", "forward", "rl", "arbiter", "recorder"}, 1500, {"trials.csv", "blocks.csv"}, 1);
 }
 
 // The walker's distributed launch (walker plant, the generic reward, forward,

@@ -242,7 +242,8 @@ class PendulumPlant final : public Component, public FusedPlant {
   /// The fused path (the plant drives its learners' step): the rest of a
   /// trial from the State just published, each step's answers in the frame
   /// of the same call; then the next trial's first State, whose steps are
-  /// posted to this strand (the lane's other work runs between trials).
+  /// posted to this strand behind the lane's other work (the recorder's
+  /// summaries, the ticks: Node::post_yielding), which runs between trials.
   void run_fused_trial() {
     static const Eigen::VectorXd kNone;  // no TD errors at a trial's first state
     while (!done_) {
@@ -258,7 +259,7 @@ class PendulumPlant final : public Component, public FusedPlant {
       accumulate(*f->lambda_c, td, false, true);
       waiting_ = false;
       finish_trial();
-      if (!done_) node_->post([this] { run_fused_trial(); });
+      if (!done_) node_->post_yielding([this] { run_fused_trial(); });  // the lane's other strands first
       return;
     }
   }

@@ -56,6 +56,7 @@ template <class T>
 class FifoRing {
  public:
   bool empty() const { return size_ == 0; }
+  const T& front() const { return slots_[head_]; }
   void push_back(T&& v) {
     if (size_ == slots_.size()) grow();
     slots_[(head_ + size_) & (slots_.size() - 1)] = std::move(v);
@@ -105,6 +106,7 @@ class Executor {
     std::shared_ptr<const Delivery> to;  // with msg; else fn
     std::shared_ptr<const void> msg;
     std::function<void()> fn;
+    bool yielding = false;  // fn runs at the start of a turn of its strand (Strand::post_yielding)
     bool empty() const { return !to && !fn; }
     void operator()() const {
       if (to) to->deliver(msg);
@@ -117,6 +119,13 @@ class Executor {
    public:
     Strand(Executor* ex, int lane) : ex_(ex), lane_(lane) {}
     void post(std::function<void()> work) { push(Work{nullptr, nullptr, std::move(work)}); }
+    /// The same, but `work` starts a turn of the strand on its lane: when the
+    /// strand reaches it after other work in the same turn, it goes to the
+    /// back of the lane first, so the lane's other strands with work (their
+    /// messages, their ticks) run before it. For the next part of a long job
+    /// that posts itself (a plant's next trial), which would otherwise keep
+    /// the lane for a whole turn of up to 256 items.
+    void post_yielding(std::function<void()> work) { push(Work{nullptr, nullptr, std::move(work), true}); }
     /// A message for a subscription: no allocation beyond the queue's.
     void post(std::shared_ptr<const Delivery> to, std::shared_ptr<const void> msg) {
       push(Work{std::move(to), std::move(msg), {}});
@@ -403,6 +412,8 @@ class Node {
   std::shared_ptr<Executor> executor_ptr() { return executor_; }
   /// Runs `work` on this node's strand: never at the same time as its callbacks.
   void post(std::function<void()> work) { strand_->post(std::move(work)); }
+  /// The same after the other strands of its lane with work have had a turn (Strand::post_yielding).
+  void post_yielding(std::function<void()> work) { strand_->post_yielding(std::move(work)); }
   /// "" or what the first of this node's callbacks that threw said (Strand::failure).
   std::string failure() const { return strand_->failure(); }
   /// Whether samples published in this process may run this node's callbacks
