@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -139,6 +140,32 @@ TEST(IntraProcess, AnInPlaceSampleNeverOvertakesQueuedWork) {
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[0], "b's posted work");
   EXPECT_EQ(log[1], "b7");
+}
+
+/// Strand a runs a job of `parts` parts, each posting the next to a (with
+/// post_yielding or post) and some work to b, a strand of the same lane.
+std::string interleaving(bool yielding, int parts) {
+  auto backend = std::make_shared<NoWireBackend>();
+  auto ex = std::make_shared<Executor>(1);
+  Node a(backend, "ip9", "a", ex), b(backend, "ip9", "b", ex);
+  std::string log;
+  std::function<void(int)> part = [&](int i) {
+    log += "a" + std::to_string(i) + " ";
+    b.post([&log, i] { log += "b" + std::to_string(i) + " "; });
+    if (i + 1 == parts) return;
+    if (yielding) a.post_yielding([&part, i] { part(i + 1); });
+    else a.post([&part, i] { part(i + 1); });
+  };
+  a.post([&] { part(0); });
+  ex->spin_for(std::chrono::milliseconds(50));
+  return log;
+}
+
+TEST(IntraProcess, YieldingWorkLetsTheLanesOtherStrandsRunFirst) {
+  // A plant's next trial (Node::post_yielding): b's work runs between a's parts.
+  EXPECT_EQ(interleaving(true, 4), "a0 b0 a1 b1 a2 b2 a3 b3 ");
+  // Posted plainly, a keeps the lane for its turn (up to 256 items) and b waits for all of it.
+  EXPECT_EQ(interleaving(false, 4), "a0 a1 a2 a3 b0 b1 b2 b3 ");
 }
 
 TEST(IntraProcess, AThrowingCallbackFailsItsOwnStrandOnly) {
