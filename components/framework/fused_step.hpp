@@ -122,7 +122,9 @@ class FusedStep {
   /// The plant's call: State(k) (its own published sample, alive until it
   /// publishes the next) through the four stages; the frame with their
   /// answers (lambda_c, u, the TD errors), or null when the head refused
-  /// the State (then it has counted and logged why).
+  /// the State (then it has counted and logged why). What a stage throws
+  /// goes up the plant's call: the container ends the run naming the plant,
+  /// with the stage's message.
   const StepFrame* take(const msg::State& s) {
     frame_.state = nullptr;
     frame_.lambda_c = nullptr;
