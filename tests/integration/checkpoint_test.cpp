@@ -249,7 +249,7 @@ TEST(CheckpointResume, DistributedRunKilledAtARandomStepResumesToTheSameTrials) 
 // The single-process launch, whose plant drives the fused learner step
 // (framework/fused_step.hpp) a trial at a time: killed at a random step and
 // resumed to the same files byte for byte. Found the plant's next trial
-// keeping the lane from the recorder for up to 64 trials (Node::post_yielding),
+// keeping the lane from the recorder for a whole turn of up to 64 or 256 trials (Node::post_yielding),
 // so a kill left the recorder's checkpoints five blocks behind the others',
 // no block in common, and the resume started afresh.
 TEST(CheckpointResume, SingleProcessRunWithThePlantDrivingTheFusedStepResumesToTheSameTrials) {

@@ -23,8 +23,9 @@
 // State(k) for readers elsewhere, hands it to FusedStep::take and reads u(k),
 // lambda_c(k) and delta(k) from the step's frame in the same call (no
 // message, queue or deadline between them: nothing can be lost). It runs a
-// trial's steps in one go and posts the next trial to its strand, so the
-// container's ticks and the other components of the lane run in between.
+// trial's steps in one go and posts the next trial to its strand with
+// Node::post_yielding, so the container's ticks and the other components of
+// the lane (the recorder's trial summaries) run in between.
 #include <cmath>
 #include <cstdio>
 #include <map>

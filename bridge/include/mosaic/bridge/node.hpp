@@ -124,7 +124,7 @@ class Executor {
     /// back of the lane first, so the lane's other strands with work (their
     /// messages, their ticks) run before it. For the next part of a long job
     /// that posts itself (a plant's next trial), which would otherwise keep
-    /// the lane for a whole turn of up to 256 items.
+    /// the lane for a whole turn: 64 items on a worker, 256 in spin_some.
     void post_yielding(std::function<void()> work) { push(Work{nullptr, nullptr, std::move(work), true}); }
     /// A message for a subscription: no allocation beyond the queue's.
     void post(std::shared_ptr<const Delivery> to, std::shared_ptr<const void> msg) {
