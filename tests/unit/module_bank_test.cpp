@@ -159,3 +159,36 @@ TEST(LocalModelBank, OnlineRuleTracksANewModel) {
   }
   EXPECT_LT((bank.bank().weights(0) - Wtrue).norm(), 1e-3);
 }
+
+TEST(LocalModelBank, OnlineSolveOfEq8HoldsForEveryModuleOfAPartLane) {
+  // The on-line Eq 8 solve runs four modules side by side, with a dummy
+  // system in the lanes past the last module (3 modules: one such lane; 5:
+  // a second group with three). Every module's W must still solve its own
+  // W (<z z^T> + ridge I) = <y z^T> from its own Eq 10 statistics.
+  for (int modules : {3, 5}) {
+    auto p = forward_params(modules);
+    p.bank.online_learning_rate = 0.05;
+    ForwardModuleBank bank(StateSpace{{false, false}}, 1, p);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> s(-2, 2);
+    for (int m = 0; m < modules; ++m) {  // distinct modules, so each lane has its own responsibility
+      Eigen::MatrixXd W = Eigen::MatrixXd::Zero(2, 4);
+      W(1, 1) = -1.0 - m;
+      bank.bank_for_test().set_module(m, Eigen::VectorXd(), Eigen::MatrixXd(), W);
+    }
+    Eigen::VectorXd u(1);
+    for (int t = 0; t < 50; ++t) {
+      const Eigen::Vector2d x(s(rng), s(rng));
+      u << s(rng);
+      bank.observe(x, u, Eigen::Vector2d(s(rng), s(rng)));
+    }
+    for (int m = 0; m < modules; ++m) {
+      const auto st = bank.bank().module_state(m);
+      const Eigen::MatrixXd Szz = st.Szz.selfadjointView<Eigen::Lower>();  // lower triangle current
+      const Eigen::MatrixXd A = Szz + p.bank.ridge * Eigen::MatrixXd::Identity(Szz.rows(), Szz.cols());
+      const Eigen::MatrixXd W = A.llt().solve(st.Syz.transpose()).transpose();
+      ASSERT_TRUE(st.W.allFinite()) << modules << " modules, module " << m;
+      EXPECT_LT((st.W - W).norm(), 1e-9 * (1.0 + W.norm())) << modules << " modules, module " << m;
+    }
+  }
+}

@@ -262,11 +262,21 @@ void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
   // Eq 8 re-solved for every module: the operations of solve_normal_equations,
   // four modules side by side (lane b is module m0 + b) so that their square
   // roots and divisions overlap instead of forming one long chain; unused
-  // lanes work on a dummy identity system.
+  // lanes work on a dummy identity system. The dummy is filled only when
+  // some lane is unused (modules() not a multiple of B), and only in the
+  // p x p and q x p entries the solve reads: zeroing the whole of both arrays
+  // (4 KB) on every call wrote 64 cache lines a step that a bank of four
+  // modules never reads, evicting as many lines of the step's own data
+  // (README "Speed and memory"). No used lane reads a dummy, so the numbers
+  // are the same either way.
   constexpr int B = 4;
-  double dummy_S[kMaxFeatures * kMaxFeatures] = {}, dummy_R[kMaxFeatures * kMaxFeatures] = {},
-         dummy_W[kMaxFeatures * kMaxFeatures];
-  for (int i = 0; i < p; ++i) dummy_S[i * p + i] = 1.0;
+  double dummy_S[kMaxFeatures * kMaxFeatures], dummy_R[kMaxFeatures * kMaxFeatures],
+      dummy_W[kMaxFeatures * kMaxFeatures];
+  if (modules() % B != 0) {
+    std::fill_n(dummy_S, p * p, 0.0);
+    for (int i = 0; i < p; ++i) dummy_S[i * p + i] = 1.0;
+    std::fill_n(dummy_R, q * p, 0.0);
+  }
   const double ridge = params_.ridge;
   for (int m0 = 0; m0 < modules(); m0 += B) {
     const double* S[B];
