@@ -4,8 +4,8 @@
 # counted by valgrind's callgrind: a figure a busy or noisy machine does not
 # move, beside the CPU times of container_vs_library.sh.
 #
-#   tests/bench/instructions_per_step.sh [--build DIR] [--short T] [--long T] [--cache] [--lines] [--keep DIR] [--domain D]
-#                                        [--learner-step fused|learners|messages]
+#   tests/bench/instructions_per_step.sh [--build DIR] [--short T] [--long T] [--cache] [--d1 SIZE,ASSOC,LINE] [--lines]
+#                                        [--keep DIR] [--domain D] [--learner-step fused|learners|messages]
 #
 # As in container_vs_library.sh, each runner does two --quick --seeds 1 runs
 # whose schedules differ only in trials per block (--short, default 20;
@@ -13,7 +13,9 @@
 # control steps is a step's cost, with start-up, pretraining and module
 # loading taken out. --cache adds callgrind's cache simulation (first-level
 # instruction and data misses per step; valgrind models the caches of the
-# machine it runs on). --lines also counts the code every step runs through,
+# machine it runs on; --d1 sets the first-level data cache it models instead,
+# e.g. 65536,64,64 for a fully associative 64 KB one, and implies --cache).
+# --lines also counts the code every step runs through,
 # in 64-byte cache lines per object (tests/bench/code_lines.py; needs python3).
 # --keep DIR keeps the callgrind files there (for callgrind_annotate).
 # About a minute per run under valgrind. Needs a build (launch_scripts/mosaic
@@ -23,24 +25,26 @@ set -euo pipefail
 . "$(dirname "${BASH_SOURCE[0]}")/quick_runs.sh"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-BUILD="$ROOT/build" SHORT=20 LONG=40 CACHE=no LINES=no KEEP="" DOMAIN=96 STEP=fused
+BUILD="$ROOT/build" SHORT=20 LONG=40 CACHE=no LINES=no KEEP="" DOMAIN=96 STEP=fused D1=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="$2"; shift 2 ;;
     --short) SHORT="$2"; shift 2 ;;
     --long) LONG="$2"; shift 2 ;;
     --cache) CACHE=yes; shift ;;
+    --d1) D1="$2"; CACHE=yes; shift 2 ;;
     --lines) LINES=yes; shift ;;
     --keep) KEEP="$2"; shift 2 ;;
     --domain) DOMAIN="$2"; shift 2 ;;
     --learner-step) STEP="$2"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "instructions_per_step.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 for v in "$SHORT" "$LONG" "$DOMAIN"; do
   case "$v" in ''|*[!0-9]*) echo "instructions_per_step.sh: --short, --long and --domain take non-negative integers" >&2; exit 2 ;; esac
 done
+[ -z "$D1" ] || [[ "$D1" =~ ^[0-9]+,[0-9]+,[0-9]+$ ]] || { echo "instructions_per_step.sh: --d1 takes SIZE,ASSOC,LINE in bytes and ways (e.g. 32768,8,64), not '$D1'" >&2; exit 2; }
 [ "$LONG" -gt "$SHORT" ] || { echo "instructions_per_step.sh: --long must exceed --short" >&2; exit 2; }
 command -v valgrind >/dev/null || { echo "instructions_per_step.sh: needs valgrind (apt-get install valgrind)" >&2; exit 2; }
 for b in mosaic_pendulum mosaic_container; do
@@ -65,6 +69,7 @@ counts() {
   local out="$WORK/$name$t.cg"
   local per_instruction=()
   [ "$LINES" = no ] || per_instruction=(--dump-instr=yes --compress-pos=no --compress-strings=no)
+  [ -z "$D1" ] || per_instruction+=(--D1="$D1")
   valgrind --tool=callgrind --cache-sim="$CACHE" "${per_instruction[@]}" --callgrind-out-file="$out" "$@" >"$WORK/log" 2>&1 ||
     { cat "$WORK/log" >&2; echo "instructions_per_step.sh: $name ($t trials per block) failed under valgrind" >&2; exit 1; }
   [ -z "$KEEP" ] || cp "$out" "$KEEP/"
