@@ -86,7 +86,11 @@ class FusedStage {
 /// A plant component that can drive its pipeline's fused step (see the top
 /// of this file). The container hands it the pipeline's FusedStep in its
 /// ComponentContext only when the four learners are fused in the same
-/// process; otherwise it runs the lock-step protocol on messages.
+/// process; otherwise it runs the lock-step protocol on messages. Its
+/// contract: when it drives, it reads every learner number it waits for on
+/// the message path from the frame (u and lambda_c; the walker's plant also
+/// lambda_r and lambda_f), so the learners require no lock-step reader of
+/// their messages and build them only for readers elsewhere.
 class FusedPlant {
  public:
   virtual ~FusedPlant();

@@ -14,9 +14,12 @@ void ModuleBankNodeBase::configure(bridge::Node& node, const ComponentContext& c
   configure_stage(*task_);
   // In a fused step the rl and arbiter stages take this layer's numbers from
   // the step's frame: the output has no reader to wait for, the
-  // responsibility one fewer (the arbiter's).
+  // responsibility one fewer (the arbiter's); none when the plant drives
+  // the step, since a plant that reads it (the walker's, one of the task's
+  // responsibility_readers) then reads it in the frame too.
   output_readers_ = fused_ ? 0 : 1;
-  responsibility_readers_ = task_->responsibility_readers() - (fused_ ? 1 : 0);
+  responsibility_readers_ =
+      !fused_ ? task_->responsibility_readers() : fused_->plant_drives() ? 0 : task_->responsibility_readers() - 1;
   Mutable& out = make_output(node, output_readers_);
   resp_pub_ = Replayable<msg::Responsibility>(node.create_publisher<msg::Responsibility>(part_.responsibility_topic, lockstep_qos()));
   if (!fused_ || (part_.role == FusedStage::reward && !fused_->plant_drives()))

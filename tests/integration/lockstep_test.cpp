@@ -286,24 +286,35 @@ TEST(LockStep, MosaicRunPendulumStudyThroughTheContainerMatchesTheLibraryRunner)
 // files) and the generic learners or the walker agent, in one process, in
 // four on each vendor and on both, and in two pipelines on a multi-threaded
 // executor, give the library runner's trials.csv, trajectory.csv and
-// modules.json byte for byte.
+// modules.json byte for byte. In one process the walker plant drives the
+// fused learners' step by default (lambda_c, lambda_r and lambda_f in the
+// step's frame), or stays on the messages (--learner-step learners).
 TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
   const fs::path ref = temp("walker-reference");
   ASSERT_EQ(sh(std::string(MOSAIC_WALKER_BIN) + " --config " + kSource + "/launch_scripts/walker.yaml --quick --seeds 2 --out " +
                ref.string() + " > /dev/null"),
             0);
+  // summary.json's start counts: from "start_draws" to the trial starts' fractions.
+  const auto start_counts = [](const std::string& summary) {
+    const size_t from = summary.find("\"start_draws\""), to = summary.find("\"reward_rate\"");
+    return from == std::string::npos || to == std::string::npos || to < from ? std::string("(none)") : summary.substr(from, to - from);
+  };
   struct Case {
     const char* file;
     const char* extra;
     int domain;
+    std::string log_has = "", log_lacks = "";  // the container's ready line says how the step ran
   };
   // The generic reward, forward, rl and arbiter components in one process, in
   // four on each vendor and on both; the whole learner as one component; and
   // the two seeds over two pipelines (1 + 1) on two executor lanes.
-  for (const Case& c : {Case{"walker_single_process.yaml", "", 51}, Case{"walker_distributed.yaml", "", 52},
+  ASSERT_NE(start_counts(slurp(ref / "summary.json")), "(none)");
+  for (const Case& c : {Case{"walker_single_process.yaml", "", 51, kDriven}, Case{"walker_distributed.yaml", "", 52},
                         Case{"walker_distributed.yaml", "--dds fastdds", 53}, Case{"walker_mixed_vendor.yaml", "", 54},
                         Case{"walker_agent.yaml", "", 55}, Case{"walker_single_process.yaml", "--learner-step messages", 77},
-                        Case{"walker_single_process.yaml", "--pipelines 2 --executor multi --threads 2", 56}}) {
+                        Case{"walker_single_process.yaml", "--learner-step learners", 57, kFused, kDriven},
+                        Case{"walker_single_process.yaml", "--pipelines 2 --executor multi --threads 2", 56,
+                             "learners fused in 2 step(s) driven by the plant"}}) {
     const fs::path out = temp("walker-" + std::to_string(c.domain));
     const std::string log = (out / "launch.log").string();
     ASSERT_EQ(sh("timeout 150 " + std::string(MOSAIC_LAUNCH_BIN) + " " + kSource + "/launch_scripts/" + c.file +
@@ -318,6 +329,10 @@ TEST(LockStep, WalkerComponentsMatchTheLibraryRunner) {
       EXPECT_EQ(slurp(out / f), expected) << c.file << " " << c.extra << ": " << f << " differs from the library runner";
     }
     EXPECT_NE(slurp(out / "summary.json").find("\"deadline_misses\": 0"), std::string::npos);
+    // The recorder counts the starts the plant drew (walker_run_starts: in one process, the plant's own).
+    EXPECT_EQ(start_counts(slurp(out / "summary.json")), start_counts(slurp(ref / "summary.json"))) << c.file << " " << c.extra;
+    if (!c.log_has.empty()) EXPECT_NE(slurp(log).find(c.log_has), std::string::npos) << c.file << " " << c.extra << ": " << slurp(log);
+    if (!c.log_lacks.empty()) EXPECT_EQ(slurp(log).find(c.log_lacks), std::string::npos) << c.file << " " << c.extra << ": " << slurp(log);
     EXPECT_EQ(count_processes("[m]osaic_container.*--domain " + std::to_string(c.domain)), 0);
   }
 }

@@ -35,6 +35,17 @@
 // the plant writes, after each due trial, where the run stands: the next
 // seed and trial, the step count and the deadline misses (the trial starts
 // are the seed's, drawn again from seed stream 2).
+//
+// When the container fuses this pipeline's four learners in the same process
+// (framework/fused_step.hpp), the walker plant drives the fused step, as the
+// pendulum's does: it publishes State(k) for readers elsewhere, hands it to
+// FusedStep::take and reads u(k), lambda_c(k), and lambda_r(k) and
+// lambda_f(k) (for the top reward and forward modules of the trial's book)
+// from the step's frame in the same call: the numbers the three
+// responsibilities carry on the message path, with no message, queue or
+// deadline between them. It runs a trial's steps in one go and posts the
+// next trial to its strand with Node::post_yielding, so the container's
+// ticks and the recorder's trial rows and samples run in between.
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -43,6 +54,7 @@
 #include "mosaic/task/seed_stream.hpp"
 #include "framework/checkpoints.hpp"
 #include "framework/component.hpp"
+#include "framework/fused_step.hpp"
 #include "framework/lockstep.hpp"
 #include "walker_run.hpp"
 #include "walker_starts.hpp"
@@ -50,7 +62,7 @@
 
 namespace mosaic {
 
-class WalkerPlant final : public Component {
+class WalkerPlant final : public Component, public FusedPlant {
  public:
   void configure(bridge::Node& node, const ComponentContext& ctx) override {
     Parameters p(ctx);
@@ -63,21 +75,15 @@ class WalkerPlant final : public Component {
     trial_pub_ = node.create_publisher<msg::WalkerTrial>(topics::walker_trial, trial_summary_qos());
     sample_pub_ = node.create_publisher<msg::WalkerSample>(topics::walker_sample, lockstep_qos());
     state_pub_ = node.create_publisher<msg::State>(topics::state, lockstep_qos());
-    action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a) {
-      // input: this run's, one finite torque, a step being waited for
-      const std::string why = action_misfit(a, run_.run_id, 1);
-      if (why.empty() && !done_)
-        if (const std::string c = answers_.check(a, actions_); !c.empty()) return fail(c);
-      if (drops_.admit("action", a.step, step_, why)) actions_[a.step] = a;
-      advance();
-    });
-    const size_t sizes[3] = {static_cast<size_t>(c().arbiter.rl_modules), static_cast<size_t>(c().arbiter.reward_modules),
-                             static_cast<size_t>(c().arbiter.forward_modules)};
-    for (int l = 0; l < 3; ++l)
-      resp_sub_[l] = node.create_subscription<msg::Responsibility>(kLayers[l], lockstep_qos(), [this, l, sizes](const msg::Responsibility& r) {
-        if (drops_.admit(kLayers[l], r.step, step_, responsibility_misfit(r, run_.run_id, sizes[l]))) resp_[l][r.step] = r;
-        advance();
-      });
+    node_ = &node;
+    fused_ = ctx.fused;  // set only when this plant drives its learners' fused step
+    if (fused_) {
+      // The learners answer in the step's frame; the four readers are matched for the graph (and the learners) to see.
+      action_sub_ = node.create_matching_subscription<msg::Action>(topics::action, lockstep_qos());
+      for (int l = 0; l < 3; ++l) resp_sub_[l] = node.create_matching_subscription<msg::Responsibility>(kLayers[l], lockstep_qos());
+    } else {
+      subscribe(node);
+    }
     require_readers(state_pub_, state_readers_);
     // The recorder (and --observers); walker_sample is volatile, so the recorder must be matched before step 0.
     require_readers(trial_pub_, 1 + run_.params.observers);
@@ -108,10 +114,11 @@ class WalkerPlant final : public Component {
       deadline_.set_misses(static_cast<int>(ck.integer("deadline_misses")));
       begin_seed(static_cast<int>(ck.integer("next_trial")));
       resumed_.reset();
-      return;
+    } else {
+      seed_index_ = 0;
+      begin_seed();
     }
-    seed_index_ = 0;
-    begin_seed();
+    if (fused_) run_fused_trial();
   }
   void fail(const std::string& why) {
     error_ = why;
@@ -119,7 +126,7 @@ class WalkerPlant final : public Component {
     done_ = true;
   }
   void tick(std::chrono::steady_clock::time_point now) override {
-    if (done_ || !waiting_) return;
+    if (fused_ || done_ || !waiting_) return;  // a fused step has its answers in the same call
     const auto missing = [&] {
       std::string m = !trial_run_->done() && !actions_.count(step_) ? "action" : "";
       for (int l = 0; l < 3; ++l)
@@ -137,15 +144,36 @@ class WalkerPlant final : public Component {
   }
 
  private:
+  /// The message path: Action(k) and the three responsibilities of step k,
+  /// each from its topic, input from another process: checked, then held
+  /// until the step is taken.
+  void subscribe(bridge::Node& node) {
+    action_sub_ = node.create_subscription<msg::Action>(topics::action, lockstep_qos(), [this](const msg::Action& a) {
+      // input: this run's, one finite torque, a step being waited for
+      const std::string why = action_misfit(a, run_.run_id, 1);
+      if (why.empty() && !done_)
+        if (const std::string c = answers_.check(a, actions_); !c.empty()) return fail(c);
+      if (drops_.admit("action", a.step, step_, why)) actions_[a.step] = a;
+      advance();
+    });
+    const size_t sizes[3] = {static_cast<size_t>(c().arbiter.rl_modules), static_cast<size_t>(c().arbiter.reward_modules),
+                             static_cast<size_t>(c().arbiter.forward_modules)};
+    for (int l = 0; l < 3; ++l)
+      resp_sub_[l] = node.create_subscription<msg::Responsibility>(kLayers[l], lockstep_qos(), [this, l, sizes](const msg::Responsibility& r) {
+        if (drops_.admit(kLayers[l], r.step, step_, responsibility_misfit(r, run_.run_id, sizes[l]))) resp_[l][r.step] = r;
+        advance();
+      });
+  }
+
   const WalkerExperimentConfig& c() const { return run_.config; }
   void begin_seed(int trial = 0) {
     seed_ = c().first_seed + seed_index_;
-    starts_ = walker_trial_starts(c().plant, c().task, c().trials, seed_);  // the library runner's starts
+    starts_ = &walker_run_starts(run_, seed_);  // the library runner's starts (shared with the recorder)
     trial_ = trial;
     begin_trial();
   }
   void begin_trial() {
-    trial_run_.emplace(c().plant, c().task, starts_.states[trial_]);
+    trial_run_.emplace(c().plant, c().task, starts_->states[trial_]);
     book_.emplace(seed_, trial_, c().arbiter.rl_modules, trial_ == 0);
     msg::State s = base_state();
     s.trial_start = true;
@@ -174,8 +202,10 @@ class WalkerPlant final : public Component {
     deadline_.begin(std::chrono::steady_clock::now());
     last_state_ = state_pub_->publish_kept(std::move(s));  // published again if step k's inputs miss the deadline
   }
-  static int top(const msg::Responsibility& r) {
-    return static_cast<int>(std::max_element(r.responsibility.begin(), r.responsibility.end()) - r.responsibility.begin());
+  /// The top module of a responsibility (the first of equal ones), as the library runner's book counts it.
+  template <class V>
+  static int top(const V& lambda) {
+    return static_cast<int>(std::max_element(lambda.begin(), lambda.end()) - lambda.begin());
   }
   void advance() {
     while (!done_ && waiting_) {
@@ -196,24 +226,52 @@ class WalkerPlant final : public Component {
       }
       answers_.used(ait->second);
       const double u = ait->second.u.at(0);
-      book_->before(*trial_run_, as_vector(now[0]->responsibility), top(*now[1]), top(*now[2]));
+      book_->before(*trial_run_, as_vector(now[0]->responsibility), top(now[1]->responsibility), top(now[2]->responsibility));
       forget_through(step_);
-      const Eigen::Vector4d x_prev = trial_run_->state().x;
-      const double r = trial_run_->apply(u);
-      const double u_applied = trial_run_->applied_torque();
-      book_->after(*trial_run_, r);
-      ++control_steps_;
-      if (trial_ == 0) publish_sample(book_->trajectory().back());
-      msg::State s = base_state();
-      s.x_prev = {x_prev[0], x_prev[1], x_prev[2], x_prev[3]};
-      s.u_prev = {u_applied};
-      s.r_prev = r;
-      const Eigen::Vector4d xd = (trial_run_->state().x - x_prev) / c().plant.dt;
-      s.xdot_prev = {xd[0], xd[1], xd[2], xd[3]};
-      s.terminal = trial_run_->fallen();  // the walker's trial end by a fall
-      if (s.terminal) s.terminal_reason = "fall";
-      publish(std::move(s));
+      apply(u);
     }
+  }
+  /// The fused path (the plant drives its learners' step): the rest of a
+  /// trial from the State just published, each step's answers in the frame
+  /// of the same call (lambda_c(k) from the arbiter, lambda_r(k) and
+  /// lambda_f(k) from the reward and forward stages: the numbers their
+  /// Responsibility messages carry); then the next trial's first State, whose
+  /// steps are posted to this strand behind the lane's other work
+  /// (Node::post_yielding).
+  void run_fused_trial() {
+    while (!done_) {
+      const StepFrame* f = fused_->take(*last_state_);
+      const bool last = trial_run_->done();
+      if (!f || !f->reward.lambda || !f->forward || !f->forward->lambda || (!last && !f->u))
+        return fail("step " + std::to_string(step_) + ": the fused learners did not answer the walker plant's State");
+      waiting_ = false;
+      if (last) {
+        finish_trial();
+        if (!done_) node_->post_yielding([this] { run_fused_trial(); });  // the lane's other strands first
+        return;
+      }
+      book_->before(*trial_run_, *f->lambda_c, top(*f->reward.lambda), top(*f->forward->lambda));
+      apply((*f->u)[0]);
+    }
+  }
+  /// u(k) applied: the walker steps to x(k+1) (its book takes the step) and
+  /// State(k+1) is published.
+  void apply(double u) {
+    const Eigen::Vector4d x_prev = trial_run_->state().x;
+    const double r = trial_run_->apply(u);
+    const double u_applied = trial_run_->applied_torque();
+    book_->after(*trial_run_, r);
+    ++control_steps_;
+    if (trial_ == 0) publish_sample(book_->trajectory().back());
+    msg::State s = base_state();
+    s.x_prev = {x_prev[0], x_prev[1], x_prev[2], x_prev[3]};
+    s.u_prev = {u_applied};
+    s.r_prev = r;
+    const Eigen::Vector4d xd = (trial_run_->state().x - x_prev) / c().plant.dt;
+    s.xdot_prev = {xd[0], xd[1], xd[2], xd[3]};
+    s.terminal = trial_run_->fallen();  // the walker's trial end by a fall
+    if (s.terminal) s.terminal_reason = "fall";
+    publish(std::move(s));
   }
   /// Drops the pending messages of steps up to `step` (used, or late for a missed deadline).
   void forget_through(uint64_t step) {
@@ -297,9 +355,11 @@ class WalkerPlant final : public Component {
   std::shared_ptr<bridge::Publisher<msg::WalkerSample>> sample_pub_;
   std::shared_ptr<bridge::Subscription<msg::Action>> action_sub_;
   std::shared_ptr<bridge::Subscription<msg::Responsibility>> resp_sub_[3];
+  bridge::Node* node_ = nullptr;
+  std::shared_ptr<FusedStep> fused_;  // null: the learners answer on messages
   std::map<uint64_t, msg::Action> actions_;
   std::map<uint64_t, msg::Responsibility> resp_[3];
-  WalkerStarts starts_;
+  const WalkerStarts* starts_ = nullptr;  // this seed's (walker_run_starts: alive for the process)
   std::optional<WalkerTrial> trial_run_;
   std::optional<WalkerTrialBook> book_;
   int seed_index_ = 0, seed_ = 0, trial_ = 0;

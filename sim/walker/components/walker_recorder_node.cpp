@@ -201,7 +201,7 @@ class WalkerRecorder final : public Component {
       std::vector<WalkerSeedResult> results;
       for (auto& [s, r] : seeds_) {
         r.modules = walker_modules(run_, s);
-        r.starts = walker_trial_starts(run_.config.plant, run_.config.task, run_.config.trials, s).counts;  // as the plant drew them
+        r.starts = walker_run_starts(run_, s).counts;  // as the plant drew them (the same draws; in its process, the same object)
         results.push_back(std::move(r));
       }
       WalkerSummary summary = summarize_walker(results);

@@ -105,7 +105,23 @@ WalkerModules load_or_pretrain(const WalkerRun& run, int seed) {
   return m;
 }
 
+struct StartsKey {
+  std::string source;
+  int trials, seed;
+  auto operator<=>(const StartsKey&) const = default;
+};
+SeedCache<StartsKey, WalkerStarts>& starts_cache() {
+  static SeedCache<StartsKey, WalkerStarts> cache;
+  return cache;
+}
+
 }  // namespace
+
+const WalkerStarts& walker_run_starts(const WalkerRun& run, int seed) {
+  return starts_cache().get(StartsKey{run.config.source, run.config.trials, seed}, [&] {
+    return walker_trial_starts(run.config.plant, run.config.task, run.config.trials, seed);
+  });
+}
 
 const WalkerModules& walker_modules(const WalkerRun& run, int seed) {
   return modules_cache().get(cache_key(run, seed), [&] { return load_or_pretrain(run, seed); });

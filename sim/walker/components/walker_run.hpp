@@ -8,6 +8,7 @@
 #include "framework/component.hpp"
 #include "framework/parameters.hpp"
 #include "walker_experiment.hpp"
+#include "walker_starts.hpp"
 
 namespace mosaic {
 
@@ -31,6 +32,13 @@ WalkerRun load_walker_run(Parameters& p);
 /// the same the library runner builds; cached per process, so a component
 /// that needs them in configure() and at the end pays once.
 const WalkerModules& walker_modules(const WalkerRun& run, int seed);
+
+/// Seed `seed`'s trial starts (walker_trial_starts: the library runner's),
+/// cached per process: the plant draws them at the seed's start and the
+/// recorder counts them at the end, and the search for a feasible first step
+/// behind each start (walker_starts.hpp) is worth paying once. The starts
+/// depend only on the experiment file (plant, task, trials) and the seed.
+const WalkerStarts& walker_run_starts(const WalkerRun& run, int seed);
 
 /// Pretrains every seed of the run into the process's cache, one thread per
 /// core: called in configure(), before the lock-step run (no Action deadline
