@@ -36,6 +36,14 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # same outputs; 0.9% fewer instructions a control step in the library runner,
 # 1.2% in the container, tests/bench/instructions_per_step.sh).
 add_compile_options(-fno-semantic-interposition)
+# The same at link time, for calls between translation units: a shared
+# library's (libmosaic_framework.so holds the core, task support and
+# framework; each plug-in its component) calls to its own functions bind to
+# them directly instead of through the PLT and a GOT load, as the library
+# runner's static calls do (README "Speed and memory"). Functions only: data
+# (vtables, typeinfo, the in-process registry) keeps one address per process.
+string(APPEND CMAKE_SHARED_LINKER_FLAGS " -Wl,-Bsymbolic-functions")
+string(APPEND CMAKE_MODULE_LINKER_FLAGS " -Wl,-Bsymbolic-functions")
 if(MOSAIC_NATIVE)
   add_compile_options(-march=native)
 endif()
