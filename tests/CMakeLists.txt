@@ -55,20 +55,22 @@ if(MOSAIC_BUILD_TESTS)
 
   # The Python packages, mosaic_analysis (components/analysis) and mosaic_dds
   # (bridge/python), with pytest in the analysis virtualenv that
-  # launch_scripts/mosaic makes (-DMOSAIC_VENV=build/venv).
+  # launch_scripts/mosaic makes (-DMOSAIC_VENV=build/venv). Each test's
+  # tmp_path folders go under build/pytest-<test> (pytest clears the folder
+  # at its start), not pytest's default /tmp/pytest-of-<user>.
   set(MOSAIC_VENV "" CACHE PATH "The analysis virtualenv (made by launch_scripts/mosaic venv); empty: no Python tests")
   if(MOSAIC_VENV)
     set(PY_ENV "MOSAIC_BIN_DIR=${CMAKE_BINARY_DIR}/bin;MOSAIC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/components/analysis:${PROJECT_SOURCE_DIR}/bridge/python;PYTHONDONTWRITEBYTECODE=1")
     set(ANALYSIS_TESTS ${PROJECT_SOURCE_DIR}/components/analysis/tests)
     foreach(t plot install)
-      add_test(NAME python.${t} COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${ANALYSIS_TESTS}/test_${t}.py)
+      add_test(NAME python.${t} COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/pytest-${t} ${ANALYSIS_TESTS}/test_${t}.py)
       set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS python)
     endforeach()
     set(PY_TESTS ${PROJECT_SOURCE_DIR}/bridge/python/tests)
-    add_test(NAME python.topics COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PY_TESTS}/test_topics.py)
+    add_test(NAME python.topics COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/pytest-topics ${PY_TESTS}/test_topics.py)
     set_tests_properties(python.topics PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS python)
     foreach(t live cyclonedds_tool)
-      add_test(NAME python.${t} COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PY_TESTS}/test_${t}.py)
+      add_test(NAME python.${t} COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/pytest-${t} ${PY_TESTS}/test_${t}.py)
       set_tests_properties(python.${t} PROPERTIES ENVIRONMENT "${PY_ENV}" TIMEOUT 300 LABELS "python;dds" RESOURCE_LOCK dds_runs)
     endforeach()
   endif()

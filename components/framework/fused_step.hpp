@@ -35,6 +35,7 @@
 // plant on messages): it publishes State(k) for readers elsewhere, hands it
 // to FusedStep::take, and reads u(k), lambda_c(k) and delta(k) from the
 // frame in the same call. Then the arbiter's Action and RL responsibility
+// (and the reward and forward responsibilities the walker's plant reads)
 // have no lock-step reader left in the process and are built only while
 // someone else reads them, as the other learner topics; the plant's own
 // readers of them, and the reward component's of State, are matching

@@ -37,7 +37,8 @@ gtest_discover_tests(mosaic_point_mass_tests TEST_PREFIX point_mass. DISCOVERY_T
 
 if(MOSAIC_VENV)
   add_test(NAME point_mass.python_plant
-           COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_python_plant.py)
+           COMMAND ${MOSAIC_VENV}/bin/python -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_BINARY_DIR}/pytest-point_mass_python_plant
+                   ${CMAKE_CURRENT_SOURCE_DIR}/test_python_plant.py)  # tmp_path under the build, not /tmp
   set_tests_properties(point_mass.python_plant PROPERTIES
     ENVIRONMENT "${PY_ENV};POINT_MASS_BIN=$<TARGET_FILE:mosaic_point_mass>"
     TIMEOUT 300 LABELS "python;dds;point_mass" RESOURCE_LOCK dds_runs)
