@@ -199,7 +199,7 @@ class WalkerPlant final : public Component, public FusedPlant {
     step_ = s.step;
     ++next_step_;
     waiting_ = true;
-    deadline_.begin(std::chrono::steady_clock::now());
+    deadline_.begin();  // from the next tick: no clock read per step
     last_state_ = state_pub_->publish_kept(std::move(s));  // published again if step k's inputs miss the deadline
   }
   /// The top module of a responsibility (the first of equal ones), as the library runner's book counts it.
@@ -242,7 +242,7 @@ class WalkerPlant final : public Component, public FusedPlant {
     while (!done_) {
       const StepFrame* f = fused_->take(*last_state_);
       const bool last = trial_run_->done();
-      if (!f || !f->reward.lambda || !f->forward || !f->forward->lambda || (!last && !f->u))
+      if (!f || (!last && !f->u))  // a frame with lambda_c has lambda_r and lambda_f too (the arbiter read them)
         return fail("step " + std::to_string(step_) + ": the fused learners did not answer the walker plant's State");
       waiting_ = false;
       if (last) {

@@ -117,7 +117,7 @@ class PointMassPlant final : public Component {
     ++next_step_;
     waiting_ = true;
     waiting_action_ = wants_action;
-    deadline_.begin(std::chrono::steady_clock::now());
+    deadline_.begin();  // from the next tick: no clock read per step
     last_state_ = state_pub_->publish_kept(std::move(s));  // published again if step k's inputs miss the deadline
   }
   bool is_last_trial() const { return seed_ + 1 == c().first_seed + c().seeds && n_ + 1 == c().trials(); }
