@@ -141,6 +141,9 @@ class BlockTracker {
     block_ = cut.block;
     written_ = cut;
   }
+  /// Whether State(seed, block) is in the block seen last: then next()
+  /// would end no block and change nothing (the per-step fast path).
+  bool same_block(int seed, int block) const { return seed == seed_ && block == block_; }
   std::pair<ResumeCut, bool> next(int seed, int block) {
     ResumeCut ended;
     bool seed_ends = false;

@@ -212,7 +212,18 @@ void log_rejoin(const std::string& component, ResumeCut cut, long long records);
 /// journal goes on in the cut's segment (made before the checkpoint can be on
 /// disk, so a checkpoint never lacks its segment).
 template <class Fill>
-void checkpoint_at_block_end(BlockTracker& blocks, const ComponentCheckpoints& ckpt, InputJournal& journal, int seed, int block,
+[[gnu::noinline]] void checkpoint_at_new_block(BlockTracker& blocks, const ComponentCheckpoints& ckpt, InputJournal& journal,
+                                               int seed, int block, uint64_t step, Fill&& fill);
+template <class Fill>
+inline void checkpoint_at_block_end(BlockTracker& blocks, const ComponentCheckpoints& ckpt, InputJournal& journal, int seed,
+                                    int block, uint64_t step, Fill&& fill) {
+  // Inline, every step but a block's first: one comparison, no call.
+  if (blocks.same_block(seed, block)) [[likely]] return;
+  checkpoint_at_new_block(blocks, ckpt, journal, seed, block, step, std::forward<Fill>(fill));
+}
+/// checkpoint_at_block_end at the first State of a block.
+template <class Fill>
+void checkpoint_at_new_block(BlockTracker& blocks, const ComponentCheckpoints& ckpt, InputJournal& journal, int seed, int block,
                              uint64_t step, Fill&& fill) {
   const auto [ended, seed_ends] = blocks.next(seed, block);
   if (!ended.valid() || !ckpt.due(ended.block, seed_ends)) return;

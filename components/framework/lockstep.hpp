@@ -89,7 +89,14 @@ inline Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v)
 }
 inline std::vector<double> to_std(const Eigen::Ref<const Eigen::VectorXd>& v) { return {v.data(), v.data() + v.size()}; }
 /// out = v, in out's storage (no allocation once it has the capacity).
-inline void assign(std::vector<double>& out, const Eigen::Ref<const Eigen::VectorXd>& v) { out.assign(v.data(), v.data() + v.size()); }
+/// Element by element: a pooled sample's sequences come empty with their
+/// capacity kept (empty_for_next), so each push_back is a store, where
+/// vector::assign is an out-of-line call (about 40 instructions for the two
+/// numbers of a pendulum state; callgrind, README "Speed and memory").
+inline void assign(std::vector<double>& out, const Eigen::Ref<const Eigen::VectorXd>& v) {
+  out.clear();
+  for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v[i]);
+}
 
 /// Empties every field of m but the `kept` ones (fields of m): numbers 0,
 /// strings and sequences empty but keeping their capacity, so the message
@@ -109,7 +116,8 @@ void clear_fields_except(M& m, const Kept&... kept) {
 
 /// What Replayable::next() does to a pooled sample before it is filled
 /// again: every field emptied (clear_fields_except), except that every
-/// message keeps its run_id and a Responsibility its layer and module_ids. Their publishers
+/// message keeps its run_id, a Responsibility its layer and module_ids and a
+/// State its sub_environment. Their publishers
 /// send the same ones every step and set them with assign_if_changed
 /// (stamp for the run id), so a step neither copies nor rebuilds the
 /// strings (the three Responsibility messages of a step: 336 of the
@@ -120,6 +128,7 @@ void empty_for_next(M& m) {
   clear_fields_except(m, m.run_id);
 }
 void empty_for_next(msg::Responsibility& r);
+inline void empty_for_next(msg::State& s) { clear_fields_except(s, s.run_id, s.sub_environment); }
 
 /// Input checks for messages from other processes: each returns "" when the
 /// message fits the run, else why not (a component drops it and counts it).

@@ -166,6 +166,7 @@ class PendulumPlant final : public Component, public FusedPlant {
   void begin_trial() {
     x_ = random_initial_state(run_.config.task, rng_);
     env_ = run_.schedule.at(block_);
+    env_name_ = sim::name(env_);
     cumulative_ = 0.0;
     trial_steps_ = 0;
     over_rotated_ = false;
@@ -174,7 +175,7 @@ class PendulumPlant final : public Component, public FusedPlant {
     actions_count_ = transitions_ = 0;
     msg::State& s = base_state();
     s.trial_start = true;
-    s.x = {x_[0], x_[1]};
+    assign(s.x, x_);
     publish(true);
   }
   /// The next State, in a pooled sample (Replayable::next: no allocation per step).
@@ -187,7 +188,7 @@ class PendulumPlant final : public Component, public FusedPlant {
     s.block = static_cast<uint32_t>(block_);
     s.trial = static_cast<uint32_t>(trial_);
     s.trial_step = static_cast<uint32_t>(trial_steps_);
-    s.sub_environment = sim::name(env_);
+    assign_if_changed(s.sub_environment, env_name_);  // kept by the pooled sample (empty_for_next below)
     return s;
   }
   /// Publishes the State base_state() returned.
@@ -283,9 +284,13 @@ class PendulumPlant final : public Component, public FusedPlant {
     over_rotated_ = std::abs(next[1]) > run_.config.task.over_rotation_speed;
     const bool end = over_rotated_ || trial_steps_ == steps_per_trial_;
     msg::State& s = base_state();
-    s.x = {next[0], next[1]};
-    s.x_prev = {x_[0], x_[1]};
-    s.u_prev = {T};
+    // The sequences come empty in the pooled sample (empty_for_next), with their
+    // capacity: push_back stores in place (vector::assign is an out-of-line call).
+    s.x.push_back(next[0]);
+    s.x.push_back(next[1]);
+    s.x_prev.push_back(x_[0]);
+    s.x_prev.push_back(x_[1]);
+    s.u_prev.push_back(T);
     s.r_prev = r;
     euler_derivative(space_, next, x_, run_.config.plant.dt, xdot_);
     assign(s.xdot_prev, xdot_);
@@ -363,6 +368,7 @@ class PendulumPlant final : public Component, public FusedPlant {
   Eigen::VectorXd xdot_;
   const StateSpace space_ = pendulum_state_space();
   sim::SubEnvironment env_ = sim::SubEnvironment::purple;
+  std::string env_name_ = sim::name(env_);  // State's sub_environment, set once a trial
   int seed_index_ = 0, seed_ = 0, block_ = 1, trial_ = 1, trial_steps_ = 0, steps_per_trial_ = 200;
   uint64_t step_ = 0, next_step_ = 0;
   size_t rl_modules_ = 0;
