@@ -9,6 +9,86 @@
 
 namespace mosaic {
 
+namespace {
+
+/// The responsibility-weighted sums of Eqs 8-9 over the samples:
+/// S(i, j) += (w z_i) z_j for i <= j (row-major upper triangle, p x p) and
+/// R(r, j) += z_j (w y_r) (q x p, column-major), each entry summed over t in
+/// sample order, the operations of the rank-1 update and outer product of
+/// Eigen that they replace. P and Q > 0 fix p and q at compile time for the
+/// banks the tasks use (the pendulum's reward bank p = 3, q = 1, its forward
+/// bank p = 4, q = 2), so the loops over them unroll; every entry still sees
+/// the same multiplications and additions in the same order, so the sums are
+/// the same bits as with P = Q = 0 (p and q at run time).
+template <int P, int Q>
+void accumulate_moments(int p_run, int q_run, int T, const double* __restrict w, const double* __restrict Z,
+                        const double* __restrict Y, double* __restrict S, double* __restrict R) {
+  const int p = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
+  for (int t = 0; t < T; ++t) {
+    const double wt = w[t];
+    if (wt < 1e-12) continue;
+    const double* z = Z + static_cast<Eigen::Index>(t) * p;
+    for (int i = 0; i < p; ++i) {
+      const double wz = wt * z[i];
+      for (int j = i; j < p; ++j) S[i * p + j] += wz * z[j];
+    }
+    const double* y = Y + static_cast<Eigen::Index>(t) * q;
+    double wy[LocalModelBank::kMaxFeatures];
+    for (int r = 0; r < q; ++r) wy[r] = wt * y[r];
+    for (int j = 0; j < p; ++j)
+      for (int r = 0; r < q; ++r) R[j * q + r] += z[j] * wy[r];
+  }
+}
+
+/// Y(:, m) = W_m z_m for every module, each output summed over the features
+/// in order from 0 and then added to 0 (as Eigen's column-major
+/// matrix-vector product into a zeroed result: the same bits). P, Q as in
+/// accumulate_moments.
+template <int P, int Q>
+void predict_modules(int p_run, int q_run, int modules, const Eigen::MatrixXd* W, const Eigen::MatrixXd* Z, int t,
+                     double* __restrict Y, Eigen::Index y_stride) {
+  const int p = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
+  for (int m = 0; m < modules; ++m) {
+    const double* __restrict Wm = W[m].data();
+    const double* __restrict zm = Z[m].data() + static_cast<Eigen::Index>(t) * p;
+    for (int r = 0; r < q; ++r) {
+      double c = 0.0;
+      for (int j = 0; j < p; ++j) c += Wm[j * q + r] * zm[j];
+      Y[m * y_stride + r] = c + 0.0;
+    }
+  }
+}
+
+/// The feature vectors of LocalModelBank::features_of, one column of Z per
+/// sample: z = [1, d_k (k < s), d_i d_l (i <= l, degree 2), u], d_k the
+/// deviation of state coordinate dim[k] from the module's origin (wrapped
+/// when periodic). S > 0 and DEG > 0 fix s and the degree at compile time
+/// (the pendulum's reward bank s = 1, degree 2; its forward bank s = 2,
+/// degree 1), so the loops over them unroll; each entry is the same
+/// operation on the same numbers either way.
+template <int S, int DEG>
+void feature_columns(int s_run, int degree_run, int T, int n, int a_dim, int p, const int* dim, const double* origin,
+                     const bool* in_prior, const bool* periodic, const double* __restrict X,
+                     const double* __restrict U, double* __restrict Z) {
+  const int s = S > 0 ? S : s_run, degree = DEG > 0 ? DEG : degree_run;
+  for (int t = 0; t < T; ++t) {
+    double* __restrict out = Z + static_cast<Eigen::Index>(t) * p;
+    const double* x = X + static_cast<Eigen::Index>(t) * n;
+    out[0] = 1.0;
+    for (int k = 0; k < s; ++k) {
+      const double v = in_prior[k] ? x[dim[k]] - origin[k] : x[dim[k]];
+      out[1 + k] = periodic[k] ? wrap_angle(v) : v;
+    }
+    int j = 1 + s;
+    if (degree == 2)
+      for (int i = 0; i < s; ++i)
+        for (int l = i; l < s; ++l) out[j++] = out[1 + i] * out[1 + l];
+    for (int a = 0; a < a_dim; ++a) out[j++] = U[static_cast<Eigen::Index>(t) * a_dim + a];
+  }
+}
+
+}  // namespace
+
 int PolynomialFeatures::size(int action_dim) const {
   const int s = static_cast<int>(state_dims.size());
   int n = 1 + s;
@@ -123,25 +203,13 @@ void LocalModelBank::features_of(int m, const TransitionData& data, Eigen::Matri
     origin[k] = at >= 0 ? centre[at] : 0.0;
     periodic[k] = space_.periodic[dim[k]];
   }
-  const int T = data.size(), n = static_cast<int>(data.X.rows()), a_dim = static_cast<int>(data.U.rows());
+  const int T = data.size(), n = static_cast<int>(data.X.rows());
+  const int a_dim = f.action ? static_cast<int>(data.U.rows()) : 0;
   Z.resize(feature_dim_, T);
-  const double* __restrict X = data.X.data();
-  const double* __restrict U = data.U.data();
-  for (int t = 0; t < T; ++t) {
-    double* __restrict out = Z.data() + static_cast<Eigen::Index>(t) * feature_dim_;
-    const double* x = X + static_cast<Eigen::Index>(t) * n;
-    out[0] = 1.0;
-    for (int k = 0; k < s; ++k) {
-      const double v = in_prior[k] ? x[dim[k]] - origin[k] : x[dim[k]];
-      out[1 + k] = periodic[k] ? wrap_angle(v) : v;
-    }
-    int j = 1 + s;
-    if (f.degree == 2)
-      for (int i = 0; i < s; ++i)
-        for (int l = i; l < s; ++l) out[j++] = out[1 + i] * out[1 + l];
-    if (f.action)
-      for (int a = 0; a < a_dim; ++a) out[j++] = U[static_cast<Eigen::Index>(t) * a_dim + a];
-  }
+  const auto columns = s == 1 && f.degree == 2   ? feature_columns<1, 2>
+                       : s == 2 && f.degree == 1 ? feature_columns<2, 1>
+                                                 : feature_columns<0, 0>;
+  columns(s, f.degree, T, n, a_dim, feature_dim_, dim, origin, in_prior, periodic, data.X.data(), data.U.data(), Z.data());
 }
 
 void LocalModelBank::predict(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
@@ -171,16 +239,13 @@ void LocalModelBank::drop_stored() {
 
 void LocalModelBank::predict_stored(int t, Eigen::Ref<Eigen::MatrixXd> Y) const {
   // The products of predict(), in its order, on the stored features.
-  const int p = feature_dim_, q = output_dim_;
-  for (int m = 0; m < modules(); ++m) {
-    const double* z = fit_Z_[m].col(t).data();
-    const Eigen::MatrixXd& W = W_[m];
-    for (int r = 0; r < q; ++r) {
-      double c = 0.0;
-      for (int j = 0; j < p; ++j) c += W(r, j) * z[j];
-      Y(r, m) = c + 0.0;
-    }
-  }
+  const int p = feature_dim_, q = output_dim_, M = modules();
+  if (p == 3 && q == 1)
+    predict_modules<3, 1>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(), Y.outerStride());
+  else if (p == 4 && q == 2)
+    predict_modules<4, 2>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(), Y.outerStride());
+  else
+    predict_modules<0, 0>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(), Y.outerStride());
 }
 
 void LocalModelBank::spatial_log_prior(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const {
@@ -376,22 +441,12 @@ void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& l
     // (Syz(r, j) += z_j (w y_r)), which they replace for the same bits.
     Eigen::MatrixXd Szz = params_.ridge * Eigen::MatrixXd::Identity(feature_dim_, feature_dim_);
     Eigen::MatrixXd Syz = Eigen::MatrixXd::Zero(output_dim_, feature_dim_);
-    double* __restrict S = Szz.data();
-    double* __restrict R = Syz.data();
-    for (int t = 0; t < data.size(); ++t) {
-      const double wt = w[t];
-      if (wt < 1e-12) continue;
-      const double* z = Z.col(t).data();
-      for (int i = 0; i < p; ++i) {
-        const double wz = wt * z[i];
-        for (int j = i; j < p; ++j) S[i * p + j] += wz * z[j];
-      }
-      const double* y = data.Y.col(t).data();
-      double wy[kMaxFeatures];
-      for (int r = 0; r < q; ++r) wy[r] = wt * y[r];
-      for (int j = 0; j < p; ++j)
-        for (int r = 0; r < q; ++r) R[j * q + r] += z[j] * wy[r];
-    }
+    if (p == 3 && q == 1)
+      accumulate_moments<3, 1>(p, q, data.size(), w.data(), Z.data(), data.Y.data(), Szz.data(), Syz.data());
+    else if (p == 4 && q == 2)
+      accumulate_moments<4, 2>(p, q, data.size(), w.data(), Z.data(), data.Y.data(), Szz.data(), Syz.data());
+    else
+      accumulate_moments<0, 0>(p, q, data.size(), w.data(), Z.data(), data.Y.data(), Szz.data(), Syz.data());
     Szz.triangularView<Eigen::Upper>() = Szz.transpose();
     W_[m] = Szz.ldlt().solve(Syz.transpose()).transpose();
     // Seed the on-line statistics (Eq 10) with the batch means.
