@@ -12,8 +12,9 @@ namespace mosaic {
 namespace {
 
 /// The responsibility-weighted sums of Eqs 8-9 over the samples:
-/// S(i, j) += (w z_i) z_j for i <= j (row-major upper triangle, p x p) and
-/// R(r, j) += z_j (w y_r) (q x p, column-major), each entry summed over t in
+/// S[i p + j] += (w z_i) z_j for i <= j (the lower triangle of the
+/// column-major p x p Szz) and R(r, j) += z_j (w y_r) (the column-major
+/// q x p Syz), each entry summed over t in
 /// sample order, the operations of the rank-1 update and outer product of
 /// Eigen that they replace. P and Q > 0 fix p and q at compile time for the
 /// banks the tasks use (the pendulum's reward bank p = 3, q = 1, its forward
