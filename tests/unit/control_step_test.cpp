@@ -4,8 +4,6 @@
 // and Eqs 1-29 say on a trial's first state, a transition and its last state.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -45,55 +43,6 @@ TEST(ControlStep, EulerDerivativeWrapsPeriodicCoordinates) {
   euler_derivative(space, o.x, o.x_prev, 0.05, xdot);
   EXPECT_NEAR(xdot[0], 0.02 / 0.05, 1e-9);  // across the wrap, not -2 pi / dt
   EXPECT_DOUBLE_EQ(xdot[1], 1.0 / 0.05);
-}
-
-namespace {
-
-/// wrap_angle as three tests in turn (the form before its selects): the
-/// reference its bits must match, since every output file depends on them.
-double wrap_angle_by_branches(double a) {
-  constexpr double pi = std::numbers::pi, two_pi = 2.0 * std::numbers::pi;
-  if (a >= -pi && a < pi) return a;
-  if (a >= pi && a < 3.0 * pi) {
-    const double r = a - two_pi;
-    if (r >= -pi && r < pi) return r;
-  }
-  if (a < -pi && a >= -3.0 * pi) {
-    const double r = a + two_pi;
-    if (r >= -pi && r < pi) return r;
-  }
-  a = std::fmod(a + pi, two_pi);
-  if (a < 0) a += two_pi;
-  return a - std::numbers::pi;
-}
-
-}  // namespace
-
-TEST(StateSpace, WrapAngleTakesTheNearestTurnBitForBitAsTheBranchesDid) {
-  constexpr double pi = std::numbers::pi;
-  std::vector<double> a;
-  for (int i = -40000; i <= 40000; ++i) a.push_back(i * (4.0 * pi / 40000));  // [-4 pi, 4 pi]
-  for (double edge : {pi, -pi, 3.0 * pi, -3.0 * pi, 2.0 * pi, -2.0 * pi, 0.0})
-  {  // each edge and its four neighbours on either side
-    double up = edge, down = edge;
-    a.push_back(edge);
-    for (int k = 0; k < 4; ++k) {
-      a.push_back(up = std::nextafter(up, 1e9));
-      a.push_back(down = std::nextafter(down, -1e9));
-    }
-  }
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> wide(-1e4, 1e4);
-  for (int i = 0; i < 10000; ++i) a.push_back(wide(rng));
-  a.push_back(-0.0);
-  for (double x : a) {
-    const double w = wrap_angle(x), ref = wrap_angle_by_branches(x);
-    ASSERT_EQ(std::signbit(w), std::signbit(ref)) << x;
-    ASSERT_EQ(w, ref) << "at " << x;
-    ASSERT_GE(w, -pi) << x;
-    ASSERT_LT(w, pi) << x;
-  }
-  EXPECT_TRUE(std::isnan(wrap_angle(std::numeric_limits<double>::quiet_NaN())));
 }
 
 TEST(ControlStep, StagesApartEqualTheLearnerBitForBit) {

@@ -12,17 +12,16 @@ namespace mosaic {
 /// Wraps an angle [rad] into [-pi, pi).
 inline double wrap_angle(double a) {
   constexpr double pi = std::numbers::pi, two_pi = 2.0 * std::numbers::pi;
-  // Fast path for the common case of at most one turn away: a, a - 2 pi
-  // or a + 2 pi, picked by selects rather than branches (a difference of
-  // two angles wraps about as often as not, so a branch on it is
-  // mispredicted often; this runs for every module at every sample of the
-  // EM and every control step). The value is that of the three tests in
-  // turn, bit for bit: a in [-pi, pi) stays, a in [pi, 3 pi) takes
-  // a - 2 pi and a in [-3 pi, -pi) takes a + 2 pi when that lands in
-  // [-pi, pi); anything else (and NaN) goes to fmod.
-  const bool up = (a >= pi) & (a < 3.0 * pi), down = (a < -pi) & (a >= -3.0 * pi);
-  const double shifted = up ? a - two_pi : down ? a + two_pi : a;
-  if ((shifted >= -pi) & (shifted < pi)) [[likely]] return shifted;
+  // Fast path for the common case of at most one turn away.
+  if (a >= -pi && a < pi) return a;
+  if (a >= pi && a < 3.0 * pi) {
+    const double r = a - two_pi;
+    if (r >= -pi && r < pi) return r;
+  }
+  if (a < -pi && a >= -3.0 * pi) {
+    const double r = a + two_pi;
+    if (r >= -pi && r < pi) return r;
+  }
   a = std::fmod(a + pi, two_pi);
   if (a < 0) a += two_pi;
   return a - std::numbers::pi;
