@@ -147,7 +147,7 @@ class BlockTracker {
   std::pair<ResumeCut, bool> next(int seed, int block) {
     ResumeCut ended;
     bool seed_ends = false;
-    if (seed_ >= 0 && (seed != seed_ || block != block_)) {
+    if (seed_ >= 0 && !same_block(seed, block)) {
       ended = {seed_, block_};
       seed_ends = seed != seed_;
     }

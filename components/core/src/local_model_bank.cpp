@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace mosaic {
 
@@ -39,6 +40,20 @@ void accumulate_moments(int p_run, int q_run, int T, const double* __restrict w,
     for (int j = 0; j < p; ++j)
       for (int r = 0; r < q; ++r) R[j * q + r] += z[j] * wy[r];
   }
+}
+
+/// f(P, Q) with P and Q as std::integral_constant: the pendulum's two bank
+/// sizes (p, q) = (3, 1) and (4, 2) fixed at compile time, any other as 0, 0
+/// (accumulate_moments, predict_modules).
+template <class F>
+void with_bank_sizes(int p, int q, F&& f) {
+  using std::integral_constant;
+  if (p == 3 && q == 1)
+    f(integral_constant<int, 3>{}, integral_constant<int, 1>{});
+  else if (p == 4 && q == 2)
+    f(integral_constant<int, 4>{}, integral_constant<int, 2>{});
+  else
+    f(integral_constant<int, 0>{}, integral_constant<int, 0>{});
 }
 
 /// Y(:, m) = W_m z_m for every module, each output summed over the features
@@ -241,12 +256,10 @@ void LocalModelBank::drop_stored() {
 void LocalModelBank::predict_stored(int t, Eigen::Ref<Eigen::MatrixXd> Y) const {
   // The products of predict(), in its order, on the stored features.
   const int p = feature_dim_, q = output_dim_, M = modules();
-  if (p == 3 && q == 1)
-    predict_modules<3, 1>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(), Y.outerStride());
-  else if (p == 4 && q == 2)
-    predict_modules<4, 2>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(), Y.outerStride());
-  else
-    predict_modules<0, 0>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(), Y.outerStride());
+  with_bank_sizes(p, q, [&](auto P, auto Q) {
+    predict_modules<decltype(P)::value, decltype(Q)::value>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(),
+                                                            Y.outerStride());
+  });
 }
 
 void LocalModelBank::spatial_log_prior(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd& out) const {
@@ -436,18 +449,14 @@ void LocalModelBank::m_step(const TransitionData& data, const Eigen::MatrixXd& l
     Eigen::MatrixXd& Z = fit_Z_[m];
     features_of(m, data, Z);
     if (spatial) spatial_[m].log_density_of(data.X, fit_log_spatial_.data() + m, fit_log_spatial_.rows());
-    // Eqs 8-9: W = <y z^T> <z z^T>^-1 with responsibility-weighted sums.
-    // The sums are written out in the order of Eigen's rank-1 update
-    // (S(j, i) += (w z_i) z_j, lower triangle) and outer product
-    // (Syz(r, j) += z_j (w y_r)), which they replace for the same bits.
+    // Eqs 8-9: W = <y z^T> <z z^T>^-1 with responsibility-weighted sums
+    // (accumulate_moments: in the order of the Eigen products they replace).
     Eigen::MatrixXd Szz = params_.ridge * Eigen::MatrixXd::Identity(feature_dim_, feature_dim_);
     Eigen::MatrixXd Syz = Eigen::MatrixXd::Zero(output_dim_, feature_dim_);
-    if (p == 3 && q == 1)
-      accumulate_moments<3, 1>(p, q, data.size(), w.data(), Z.data(), data.Y.data(), Szz.data(), Syz.data());
-    else if (p == 4 && q == 2)
-      accumulate_moments<4, 2>(p, q, data.size(), w.data(), Z.data(), data.Y.data(), Szz.data(), Syz.data());
-    else
-      accumulate_moments<0, 0>(p, q, data.size(), w.data(), Z.data(), data.Y.data(), Szz.data(), Syz.data());
+    with_bank_sizes(p, q, [&](auto P, auto Q) {
+      accumulate_moments<decltype(P)::value, decltype(Q)::value>(p, q, data.size(), w.data(), Z.data(), data.Y.data(),
+                                                                 Szz.data(), Syz.data());
+    });
     Szz.triangularView<Eigen::Upper>() = Szz.transpose();
     W_[m] = Szz.ldlt().solve(Syz.transpose()).transpose();
     // Seed the on-line statistics (Eq 10) with the batch means.
