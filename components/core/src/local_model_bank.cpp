@@ -44,7 +44,7 @@ void accumulate_moments(int p_run, int q_run, int T, const double* __restrict w,
 
 /// f(P, Q) with P and Q as std::integral_constant: the pendulum's two bank
 /// sizes (p, q) = (3, 1) and (4, 2) fixed at compile time, any other as 0, 0
-/// (accumulate_moments, predict_modules).
+/// (accumulate_moments, predict_modules, online_update_modules).
 template <class F>
 void with_bank_sizes(int p, int q, F&& f) {
   using std::integral_constant;
@@ -58,15 +58,15 @@ void with_bank_sizes(int p, int q, F&& f) {
 
 /// Y(:, m) = W_m z_m for every module, each output summed over the features
 /// in order from 0 and then added to 0 (as Eigen's column-major
-/// matrix-vector product into a zeroed result: the same bits). P, Q as in
-/// accumulate_moments.
-template <int P, int Q>
-void predict_modules(int p_run, int q_run, int modules, const Eigen::MatrixXd* W, const Eigen::MatrixXd* Z, int t,
+/// matrix-vector product into a zeroed result: the same bits). z_of(m) points
+/// at module m's p features. P, Q as in accumulate_moments.
+template <int P, int Q, class FeaturesOf>
+void predict_modules(int p_run, int q_run, int modules, const Eigen::MatrixXd* W, FeaturesOf&& z_of,
                      double* __restrict Y, Eigen::Index y_stride) {
   const int p = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
   for (int m = 0; m < modules; ++m) {
     const double* __restrict Wm = W[m].data();
-    const double* __restrict zm = Z[m].data() + static_cast<Eigen::Index>(t) * p;
+    const double* __restrict zm = z_of(m);
     for (int r = 0; r < q; ++r) {
       double c = 0.0;
       for (int j = 0; j < p; ++j) c += Wm[j * q + r] * zm[j];
@@ -75,16 +75,17 @@ void predict_modules(int p_run, int q_run, int modules, const Eigen::MatrixXd* W
   }
 }
 
-/// The feature vectors of LocalModelBank::features_of, one column of Z per
-/// sample: z = [1, d_k (k < s), d_i d_l (i <= l, degree 2), u], d_k the
-/// deviation of state coordinate dim[k] from the module's origin (wrapped
-/// when periodic). S > 0 and DEG > 0 fix s and the degree at compile time
+/// The feature vectors of LocalModelBank::features_at and features_of, one
+/// column of Z per sample: z = [1, d_k (k < s), d_i d_l (i <= l, degree 2),
+/// u], d_k the deviation of state coordinate dim[k] from the module's spatial
+/// centre entry prior_entry[k] (from 0 when it is -1), wrapped when
+/// periodic[k]. S > 0 and DEG > 0 fix s and the degree at compile time
 /// (the pendulum's reward bank s = 1, degree 2; its forward bank s = 2,
 /// degree 1), so the loops over them unroll; each entry is the same
 /// operation on the same numbers either way.
 template <int S, int DEG>
-void feature_columns(int s_run, int degree_run, int T, int n, int a_dim, int p, const int* dim, const double* origin,
-                     const bool* in_prior, const bool* periodic, const double* __restrict X,
+void feature_columns(int s_run, int degree_run, int T, int n, int a_dim, int p, const int* dim, const int* prior_entry,
+                     const bool* periodic, const double* centre, const double* __restrict X,
                      const double* __restrict U, double* __restrict Z) {
   const int s = S > 0 ? S : s_run, degree = DEG > 0 ? DEG : degree_run;
   for (int t = 0; t < T; ++t) {
@@ -92,7 +93,7 @@ void feature_columns(int s_run, int degree_run, int T, int n, int a_dim, int p, 
     const double* x = X + static_cast<Eigen::Index>(t) * n;
     out[0] = 1.0;
     for (int k = 0; k < s; ++k) {
-      const double v = in_prior[k] ? x[dim[k]] - origin[k] : x[dim[k]];
+      const double v = prior_entry[k] >= 0 ? x[dim[k]] - centre[prior_entry[k]] : x[dim[k]];
       out[1 + k] = periodic[k] ? wrap_angle(v) : v;
     }
     int j = 1 + s;
@@ -100,6 +101,105 @@ void feature_columns(int s_run, int degree_run, int T, int n, int a_dim, int p, 
       for (int i = 0; i < s; ++i)
         for (int l = i; l < s; ++l) out[j++] = out[1 + i] * out[1 + l];
     for (int a = 0; a < a_dim; ++a) out[j++] = U[static_cast<Eigen::Index>(t) * a_dim + a];
+  }
+}
+
+/// feature_columns for s and the degree: fixed at compile time for the
+/// pendulum's two banks, at run time for any other.
+auto feature_columns_for(int s, int degree) {
+  return s == 1 && degree == 2   ? feature_columns<1, 2>
+         : s == 2 && degree == 1 ? feature_columns<2, 1>
+                                 : feature_columns<0, 0>;
+}
+
+/// LocalModelBank::online_update for `modules` modules: Eq 10's running
+/// sums Szz[m], Syz[m] (column-major p x p and q x p) with the
+/// responsibilities lambda and the features Z (column-major p x modules:
+/// module m's in column m), then Eq 8 re-solved into W[m] (q x p). P, Q as in
+/// accumulate_moments: the same operations in the same order either way.
+template <int P, int Q>
+void online_update_modules(int p_run, int q_run, int modules, double eta, double ridge, const double* lambda,
+                           const double* Z, const double* y, Eigen::MatrixXd* Szz, Eigen::MatrixXd* Syz,
+                           Eigen::MatrixXd* Wout) {
+  constexpr int kMaxFeatures = LocalModelBank::kMaxFeatures;
+  const int p = P > 0 ? P : p_run, q = Q > 0 ? Q : q_run;
+  for (int m = 0; m < modules; ++m) {
+    const double* z = Z + static_cast<Eigen::Index>(m) * p;
+    const double w = eta * lambda[m], keep = 1.0 - eta;
+    double* __restrict S = Szz[m].data();
+    for (int j = 0; j < p; ++j)
+      for (int i = j; i < p; ++i)  // lower triangle: all the solve reads
+        S[j * p + i] = keep * S[j * p + i] + w * z[i] * z[j];
+    double* __restrict R = Syz[m].data();
+    for (int j = 0; j < p; ++j)
+      for (int r = 0; r < q; ++r) R[j * q + r] = keep * R[j * q + r] + w * y[r] * z[j];
+  }
+  // Eq 8 re-solved for every module: the operations of solve_normal_equations,
+  // four modules side by side (lane b is module m0 + b) so that their square
+  // roots and divisions overlap instead of forming one long chain; unused
+  // lanes work on a dummy identity system. The dummy is filled only when
+  // some lane is unused (modules not a multiple of B), and only in the
+  // p x p and q x p entries the solve reads: zeroing the whole of both arrays
+  // (4 KB) on every call wrote 64 cache lines a step that a bank of four
+  // modules never reads, evicting as many lines of the step's own data
+  // (README "Speed and memory"). No used lane reads a dummy, so the numbers
+  // are the same either way.
+  constexpr int B = 4;
+  double dummy_S[kMaxFeatures * kMaxFeatures], dummy_R[kMaxFeatures * kMaxFeatures],
+      dummy_W[kMaxFeatures * kMaxFeatures];
+  if (modules % B != 0) {
+    std::fill_n(dummy_S, p * p, 0.0);
+    for (int i = 0; i < p; ++i) dummy_S[i * p + i] = 1.0;
+    std::fill_n(dummy_R, q * p, 0.0);
+  }
+  for (int m0 = 0; m0 < modules; m0 += B) {
+    const double* S[B];
+    const double* R[B];
+    double* W[B];
+    for (int b = 0; b < B; ++b) {
+      const bool used = m0 + b < modules;
+      S[b] = used ? Szz[m0 + b].data() : dummy_S;
+      R[b] = used ? Syz[m0 + b].data() : dummy_R;
+      W[b] = used ? Wout[m0 + b].data() : dummy_W;
+    }
+    double L[kMaxFeatures][kMaxFeatures][B], inv_diag[kMaxFeatures][B];
+    for (int j = 0; j < p; ++j) {
+      double d[B];
+      for (int b = 0; b < B; ++b) d[b] = S[b][j * p + j] + ridge;
+      for (int k = 0; k < j; ++k)
+        for (int b = 0; b < B; ++b) d[b] -= L[j][k][b] * L[j][k][b];
+      for (int b = 0; b < B; ++b) {
+        L[j][j][b] = std::sqrt(std::max(d[b], 1e-300));
+        inv_diag[j][b] = 1.0 / L[j][j][b];
+      }
+      for (int i = j + 1; i < p; ++i) {
+        double sum[B];
+        for (int b = 0; b < B; ++b) sum[b] = S[b][j * p + i];
+        for (int k = 0; k < j; ++k)
+          for (int b = 0; b < B; ++b) sum[b] -= L[i][k][b] * L[j][k][b];
+        for (int b = 0; b < B; ++b) L[i][j][b] = sum[b] * inv_diag[j][b];
+      }
+    }
+    double yv[kMaxFeatures][B], wv[kMaxFeatures][B];
+    for (int r = 0; r < q; ++r) {
+      // L y = Syz(r, :)^T, then L^T w = y.
+      for (int i = 0; i < p; ++i) {
+        double sum[B];
+        for (int b = 0; b < B; ++b) sum[b] = R[b][i * q + r];
+        for (int k = 0; k < i; ++k)
+          for (int b = 0; b < B; ++b) sum[b] -= L[i][k][b] * yv[k][b];
+        for (int b = 0; b < B; ++b) yv[i][b] = sum[b] * inv_diag[i][b];
+      }
+      for (int i = p - 1; i >= 0; --i) {
+        double sum[B];
+        for (int b = 0; b < B; ++b) sum[b] = yv[i][b];
+        for (int k = i + 1; k < p; ++k)
+          for (int b = 0; b < B; ++b) sum[b] -= L[k][i][b] * wv[k][b];
+        for (int b = 0; b < B; ++b) wv[i][b] = sum[b] * inv_diag[i][b];
+      }
+      for (int i = 0; i < p; ++i)
+        for (int b = 0; b < B; ++b) W[b][i * q + r] = wv[i][b];
+    }
   }
 }
 
@@ -143,6 +243,18 @@ LocalModelBank::LocalModelBank(StateSpace space, int output_dim, int action_dim,
   if (feature_dim_ > kMaxFeatures || output_dim_ > kMaxFeatures)
     throw std::invalid_argument("a local model may have at most " + std::to_string(kMaxFeatures) + " features and outputs");
   signal_ = ResponsibilitySignal(params_.modules, params_.responsibility);
+  layout_.s = static_cast<int>(params_.features.state_dims.size());
+  for (int k = 0; k < layout_.s; ++k) {
+    const int dim = params_.features.state_dims[k];
+    if (dim < 0 || dim >= space_.dim())
+      throw std::invalid_argument("the features read state coordinate " + std::to_string(dim) + " of a " +
+                                  std::to_string(space_.dim()) + "-dimensional state");
+    layout_.dim[k] = dim;
+    layout_.prior_entry[k] = -1;  // the last entry wins, as when the deviation is written coordinate by coordinate
+    for (size_t i = 0; i < params_.spatial_dims.size(); ++i)
+      if (params_.spatial_dims[i] == dim) layout_.prior_entry[k] = static_cast<int>(i);
+    layout_.periodic[k] = space_.periodic[dim];
+  }
   for (int m = 0; m < params_.modules; ++m) {
     spatial_.emplace_back(space_, params_.spatial_dims);
     W_.push_back(Eigen::MatrixXd::Zero(output_dim_, feature_dim_));
@@ -173,77 +285,37 @@ void LocalModelBank::set_module(int m, const Eigen::VectorXd& centre, const Eige
 
 void LocalModelBank::features_at(int m, const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> z) const {
-  // Deviation from the module origin; coordinates outside the spatial prior are
-  // taken as they are (origin 0), wrapped when periodic. Only the coordinates z
-  // reads (features.state_dims) are formed; the values are those of
-  // PolynomialFeatures::compute on the full deviation, bit for bit (this runs
-  // for every module at every sample of every EM iteration).
+  // feature_columns at one sample. Only the coordinates z reads
+  // (features.state_dims) are formed; the values are those of
+  // PolynomialFeatures::compute on the full deviation, bit for bit.
   const PolynomialFeatures& f = params_.features;
-  const auto& dims = spatial_[m].dims();
-  const Eigen::VectorXd& centre = spatial_[m].centre();
-  const int s = static_cast<int>(f.state_dims.size());
-  // z = [1, d_s, d_s,i d_s,j (i <= j), u]; d_s is written straight into z[1..s].
-  double* __restrict out = z.data();
-  out[0] = 1.0;
-  for (int k = 0; k < s; ++k) {
-    const int dim = f.state_dims[k];
-    int in_prior = -1;  // the last entry wins, as when the deviation is written coordinate by coordinate
-    for (size_t i = 0; i < dims.size(); ++i)
-      if (dims[i] == dim) in_prior = static_cast<int>(i);
-    const double v = in_prior >= 0 ? x[dim] - centre[in_prior] : x[dim];
-    out[1 + k] = space_.periodic[dim] ? wrap_angle(v) : v;
-  }
-  int k = 1 + s;
-  if (f.degree == 2)
-    for (int i = 0; i < s; ++i)
-      for (int j = i; j < s; ++j) out[k++] = out[1 + i] * out[1 + j];
-  if (f.action)
-    for (Eigen::Index a = 0; a < u.size(); ++a) out[k++] = u[a];
+  const FeatureLayout& l = layout_;
+  const int a_dim = f.action ? static_cast<int>(u.size()) : 0;
+  feature_columns_for(l.s, f.degree)(l.s, f.degree, 1, static_cast<int>(x.size()), a_dim, feature_dim_, l.dim,
+                                     l.prior_entry, l.periodic, spatial_[m].centre().data(), x.data(), u.data(),
+                                     z.data());
 }
 
 void LocalModelBank::features_of(int m, const TransitionData& data, Eigen::MatrixXd& Z) const {
-  // features_at at every sample, with its per-coordinate look-ups made once.
+  // feature_columns at every sample.
   const PolynomialFeatures& f = params_.features;
-  const auto& dims = spatial_[m].dims();
-  const Eigen::VectorXd& centre = spatial_[m].centre();
-  const int s = static_cast<int>(f.state_dims.size());
-  int dim[kMaxFeatures];
-  double origin[kMaxFeatures];
-  bool periodic[kMaxFeatures], in_prior[kMaxFeatures];
-  for (int k = 0; k < s; ++k) {
-    dim[k] = f.state_dims[k];
-    int at = -1;  // the last entry wins, as in features_at
-    for (size_t i = 0; i < dims.size(); ++i)
-      if (dims[i] == dim[k]) at = static_cast<int>(i);
-    in_prior[k] = at >= 0;
-    origin[k] = at >= 0 ? centre[at] : 0.0;
-    periodic[k] = space_.periodic[dim[k]];
-  }
+  const FeatureLayout& l = layout_;
   const int T = data.size(), n = static_cast<int>(data.X.rows());
   const int a_dim = f.action ? static_cast<int>(data.U.rows()) : 0;
   Z.resize(feature_dim_, T);
-  const auto columns = s == 1 && f.degree == 2   ? feature_columns<1, 2>
-                       : s == 2 && f.degree == 1 ? feature_columns<2, 1>
-                                                 : feature_columns<0, 0>;
-  columns(s, f.degree, T, n, a_dim, feature_dim_, dim, origin, in_prior, periodic, data.X.data(), data.U.data(), Z.data());
+  feature_columns_for(l.s, f.degree)(l.s, f.degree, T, n, a_dim, feature_dim_, l.dim, l.prior_entry, l.periodic,
+                                     spatial_[m].centre().data(), data.X.data(), data.U.data(), Z.data());
 }
 
 void LocalModelBank::predict(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                              Eigen::Ref<Eigen::MatrixXd> Y) const {
-  // Y_m = W_m z, summed over the features in order from 0 as Eigen's
-  // column-major matrix-vector product does ((0 + W_0 z_0) + W_1 z_1 ...,
-  // then added to the zeroed result), so the values are the same bits.
-  const int p = feature_dim_, q = output_dim_;
-  for (int m = 0; m < modules(); ++m) {
-    auto z = Z_.col(m);
-    features_at(m, x, u, z);
-    const Eigen::MatrixXd& W = W_[m];
-    for (int r = 0; r < q; ++r) {
-      double c = 0.0;
-      for (int j = 0; j < p; ++j) c += W(r, j) * z[j];
-      Y(r, m) = c + 0.0;
-    }
-  }
+  // Every module's features into its column of Z_, then Y_m = W_m z_m.
+  const int p = feature_dim_, q = output_dim_, M = modules();
+  for (int m = 0; m < M; ++m) features_at(m, x, u, Z_.col(m));
+  with_bank_sizes(p, q, [&](auto P, auto Q) {
+    predict_modules<decltype(P)::value, decltype(Q)::value>(
+        p, q, M, W_.data(), [&](int m) { return Z_.col(m).data(); }, Y.data(), Y.outerStride());
+  });
 }
 
 void LocalModelBank::drop_stored() {
@@ -257,8 +329,9 @@ void LocalModelBank::predict_stored(int t, Eigen::Ref<Eigen::MatrixXd> Y) const 
   // The products of predict(), in its order, on the stored features.
   const int p = feature_dim_, q = output_dim_, M = modules();
   with_bank_sizes(p, q, [&](auto P, auto Q) {
-    predict_modules<decltype(P)::value, decltype(Q)::value>(p, q, M, W_.data(), fit_Z_.data(), t, Y.data(),
-                                                            Y.outerStride());
+    predict_modules<decltype(P)::value, decltype(Q)::value>(
+        p, q, M, W_.data(), [&](int m) { return fit_Z_[m].data() + static_cast<Eigen::Index>(t) * p; }, Y.data(),
+        Y.outerStride());
   });
 }
 
@@ -279,7 +352,7 @@ const Eigen::VectorXd& LocalModelBank::observe(const Eigen::Ref<const Eigen::Vec
   for (int m = 0; m < modules(); ++m) sq_[m] = (predictions_.col(m) - y).squaredNorm();
   spatial_log_prior(x, log_spatial_);
   signal_.observe(sq_, log_spatial_);
-  if (params_.online_learning_rate > 0.0) online_update(x, u, y);
+  if (params_.online_learning_rate > 0.0) online_update(y);
   return signal_.responsibility();
 }
 
@@ -318,94 +391,17 @@ void LocalModelBank::solve_normal_equations(int m) {
   }
 }
 
-void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& x,
-                                   const Eigen::Ref<const Eigen::VectorXd>& u,
-                                   const Eigen::Ref<const Eigen::VectorXd>& y) {
+void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& y) {
   // Eq 10: <.>(t) = (1 - eta) <.>(t - dt) + eta . lambda(t), then Eq 8 re-solved.
   // The statistics are kept about each module's current origin; the spatial
   // prior's centre is not moved on-line (it is fixed by the batch fit).
-  const double eta = params_.online_learning_rate;
-  const auto& lambda = signal_.responsibility();
   // Called right after predict(x, u): Z_ holds every module's features.
   const int p = feature_dim_, q = output_dim_;
-  for (int m = 0; m < modules(); ++m) {
-    const double* z = Z_.col(m).data();
-    const double w = eta * lambda[m], keep = 1.0 - eta;
-    Eigen::MatrixXd& S = Szz_[m];
-    for (int j = 0; j < p; ++j)
-      for (int i = j; i < p; ++i) S(i, j) = keep * S(i, j) + w * z[i] * z[j];  // lower triangle: all the solve reads
-    Eigen::MatrixXd& R = Syz_[m];
-    for (int j = 0; j < p; ++j)
-      for (int r = 0; r < q; ++r) R(r, j) = keep * R(r, j) + w * y[r] * z[j];
-  }
-  // Eq 8 re-solved for every module: the operations of solve_normal_equations,
-  // four modules side by side (lane b is module m0 + b) so that their square
-  // roots and divisions overlap instead of forming one long chain; unused
-  // lanes work on a dummy identity system. The dummy is filled only when
-  // some lane is unused (modules() not a multiple of B), and only in the
-  // p x p and q x p entries the solve reads: zeroing the whole of both arrays
-  // (4 KB) on every call wrote 64 cache lines a step that a bank of four
-  // modules never reads, evicting as many lines of the step's own data
-  // (README "Speed and memory"). No used lane reads a dummy, so the numbers
-  // are the same either way.
-  constexpr int B = 4;
-  double dummy_S[kMaxFeatures * kMaxFeatures], dummy_R[kMaxFeatures * kMaxFeatures],
-      dummy_W[kMaxFeatures * kMaxFeatures];
-  if (modules() % B != 0) {
-    std::fill_n(dummy_S, p * p, 0.0);
-    for (int i = 0; i < p; ++i) dummy_S[i * p + i] = 1.0;
-    std::fill_n(dummy_R, q * p, 0.0);
-  }
-  const double ridge = params_.ridge;
-  for (int m0 = 0; m0 < modules(); m0 += B) {
-    const double* S[B];
-    const double* R[B];
-    double* W[B];
-    for (int b = 0; b < B; ++b) {
-      const bool used = m0 + b < modules();
-      S[b] = used ? Szz_[m0 + b].data() : dummy_S;
-      R[b] = used ? Syz_[m0 + b].data() : dummy_R;
-      W[b] = used ? W_[m0 + b].data() : dummy_W;
-    }
-    double L[kMaxFeatures][kMaxFeatures][B], inv_diag[kMaxFeatures][B];
-    for (int j = 0; j < p; ++j) {
-      double d[B];
-      for (int b = 0; b < B; ++b) d[b] = S[b][j * p + j] + ridge;
-      for (int k = 0; k < j; ++k)
-        for (int b = 0; b < B; ++b) d[b] -= L[j][k][b] * L[j][k][b];
-      for (int b = 0; b < B; ++b) {
-        L[j][j][b] = std::sqrt(std::max(d[b], 1e-300));
-        inv_diag[j][b] = 1.0 / L[j][j][b];
-      }
-      for (int i = j + 1; i < p; ++i) {
-        double sum[B];
-        for (int b = 0; b < B; ++b) sum[b] = S[b][j * p + i];
-        for (int k = 0; k < j; ++k)
-          for (int b = 0; b < B; ++b) sum[b] -= L[i][k][b] * L[j][k][b];
-        for (int b = 0; b < B; ++b) L[i][j][b] = sum[b] * inv_diag[j][b];
-      }
-    }
-    double yv[kMaxFeatures][B], wv[kMaxFeatures][B];
-    for (int r = 0; r < q; ++r) {
-      // L y = Syz(r, :)^T, then L^T w = y.
-      for (int i = 0; i < p; ++i) {
-        double sum[B];
-        for (int b = 0; b < B; ++b) sum[b] = R[b][i * q + r];
-        for (int k = 0; k < i; ++k)
-          for (int b = 0; b < B; ++b) sum[b] -= L[i][k][b] * yv[k][b];
-        for (int b = 0; b < B; ++b) yv[i][b] = sum[b] * inv_diag[i][b];
-      }
-      for (int i = p - 1; i >= 0; --i) {
-        double sum[B];
-        for (int b = 0; b < B; ++b) sum[b] = yv[i][b];
-        for (int k = i + 1; k < p; ++k)
-          for (int b = 0; b < B; ++b) sum[b] -= L[k][i][b] * wv[k][b];
-        for (int b = 0; b < B; ++b) wv[i][b] = sum[b] * inv_diag[i][b];
-      }
-      for (int i = 0; i < p; ++i)
-        for (int b = 0; b < B; ++b) W[b][i * q + r] = wv[i][b];
-    }
-  }
+  with_bank_sizes(p, q, [&](auto P, auto Q) {
+    online_update_modules<decltype(P)::value, decltype(Q)::value>(
+        p, q, modules(), params_.online_learning_rate, params_.ridge, signal_.responsibility().data(), Z_.data(),
+        y.data(), Szz_.data(), Syz_.data(), W_.data());
+  });
 }
 
 double LocalModelBank::e_step(const TransitionData& data, Eigen::MatrixXd& lambda) {

@@ -190,8 +190,8 @@ class LocalModelBank {
   /// order of spatial_dims), formed once per fit_em for the circular means.
   void m_step(const TransitionData& data, const Eigen::MatrixXd& lambda, const Eigen::MatrixXd& sin_x,
               const Eigen::MatrixXd& cos_x);
-  void online_update(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
-                     const Eigen::Ref<const Eigen::VectorXd>& y);
+  /// Eq 10 and Eq 8 for target y, right after predict() at the same (x, u).
+  void online_update(const Eigen::Ref<const Eigen::VectorXd>& y);
   void solve_normal_equations(int m);
   /// The parameters a batch EM start ends with, for every module: spatial
   /// priors, W and the Eq 10 statistics. The EM keeps those of its best
@@ -216,6 +216,17 @@ class LocalModelBank {
   StateSpace space_;
   int output_dim_ = 0, action_dim_ = 0, feature_dim_ = 0;
   LocalModelBankParams params_;
+  // Which state coordinates the features read, fixed by the parameters
+  // (every module's spatial prior covers params_.spatial_dims): for k < s,
+  // coordinate dim[k], its deviation taken from entry prior_entry[k] of the
+  // module's spatial centre (from 0 when -1), wrapped when periodic[k].
+  struct FeatureLayout {
+    int s = 0;
+    int dim[kMaxFeatures] = {};
+    int prior_entry[kMaxFeatures] = {};
+    bool periodic[kMaxFeatures] = {};
+  };
+  FeatureLayout layout_;
   ResponsibilitySignal signal_;
   std::vector<SpatialPrior> spatial_;
   std::vector<Eigen::MatrixXd> W_;  // q x p each
