@@ -15,23 +15,40 @@ Arbiter::Arbiter(const ArbiterParams& p) : params_(p), signal_(p.rl_modules, p.r
   pair_.resize(p.reward_modules * p.forward_modules);
 }
 
-const Eigen::VectorXd& Arbiter::selection_frequency(const Eigen::VectorXd& lambda_r, const Eigen::VectorXd& lambda_f) {
-  // Written out in the order Eigen evaluates the row sums (from column 0 on)
-  // and the scaled row additions, without its per-cell expression set-up.
-  const int F = params_.forward_modules, K = params_.rl_modules;
-  const Eigen::Index cells = counts_.rows();
-  const double* counts = counts_.data();  // column-major: counts(cell, k) = counts[k * cells + cell]
-  double* f = frequency_.data();
+namespace {
+
+/// Eq 23's P(k | lambda^r, lambda^f) = sum_ji lambda^r_j lambda^f_i counts(ji, k)
+/// / sum_k' counts(ji, k') into f (K entries), the cell products into pair:
+/// the row sums and the scaled row additions written out in the order Eigen
+/// evaluates them (from column 0 on), without its per-cell expression set-up.
+/// counts is column-major (cells x K). K_FIXED > 0 fixes K at compile time
+/// (the pendulum's 4 RL modules) so the loops over k unroll; each number sees
+/// the same operations in the same order either way.
+template <int K_FIXED>
+void selection_frequency_into(int reward_modules, int forward_modules, int K_run, const double* __restrict counts,
+                              const double* lambda_r, const double* lambda_f, double* __restrict pair,
+                              double* __restrict f) {
+  const int K = K_FIXED > 0 ? K_FIXED : K_run, F = forward_modules;
+  const Eigen::Index cells = static_cast<Eigen::Index>(reward_modules) * F;
   for (int k = 0; k < K; ++k) f[k] = 0.0;
-  for (int j = 0; j < params_.reward_modules; ++j)
+  for (int j = 0; j < reward_modules; ++j)
     for (int i = 0; i < F; ++i) {
-      const int cell = j * F + i;
-      pair_[cell] = lambda_r[j] * lambda_f[i];
+      const Eigen::Index cell = static_cast<Eigen::Index>(j) * F + i;
+      pair[cell] = lambda_r[j] * lambda_f[i];
       double total = counts[cell];
       for (int k = 1; k < K; ++k) total += counts[k * cells + cell];
-      const double share = pair_[cell] / total;
+      const double share = pair[cell] / total;
       for (int k = 0; k < K; ++k) f[k] += share * counts[k * cells + cell];
     }
+}
+
+}  // namespace
+
+const Eigen::VectorXd& Arbiter::selection_frequency(const Eigen::VectorXd& lambda_r, const Eigen::VectorXd& lambda_f) {
+  const int K = params_.rl_modules;
+  const auto into = K == 4 ? selection_frequency_into<4> : selection_frequency_into<0>;
+  into(params_.reward_modules, params_.forward_modules, K, counts_.data(), lambda_r.data(), lambda_f.data(),
+       pair_.data(), frequency_.data());
   return frequency_;
 }
 
