@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "mosaic/core/forward_module_bank.hpp"
 #include "mosaic/core/reward_module_bank.hpp"
@@ -158,6 +160,40 @@ TEST(LocalModelBank, OnlineRuleTracksANewModel) {
     bank.observe(x, u, y);
   }
   EXPECT_LT((bank.bank().weights(0) - Wtrue).norm(), 1e-3);
+}
+
+TEST(LocalModelBank, OnlineRuleTracksANewModelAtSizesKnownOnlyAtRunTime) {
+  // Eq 10 as above in a bank whose sizes are not among those compiled in
+  // (3-D state: p = 5 features, q = 3 outputs; the pendulum's are p = 3,
+  // q = 1 and p = 4, q = 2), so the run-time path does the sums and the solve.
+  auto p = forward_params(1);
+  p.bank.features = {{0, 1, 2}, 1, true};
+  p.bank.online_learning_rate = 0.05;
+  ForwardModuleBank bank(StateSpace{{false, false, false}}, 1, p);
+  ASSERT_EQ(bank.bank().feature_dim(), 5);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> s(-2, 2);
+  Eigen::MatrixXd Wtrue(3, 5);
+  Wtrue << 0.2, 0, 1, 0, 0, 0.3, -6.0, -0.2, 0.5, 1.5, -0.1, 0.4, 0, -2.0, 0.7;
+  Eigen::VectorXd u(1), z(5);
+  for (int t = 0; t < 2000; ++t) {
+    const Eigen::Vector3d x(s(rng), s(rng), s(rng));
+    u << s(rng);
+    z << 1, x[0], x[1], x[2], u[0];
+    bank.observe(x, u, Wtrue * z);
+  }
+  EXPECT_LT((bank.bank().weights(0) - Wtrue).norm(), 1e-3);
+}
+
+TEST(LocalModelBank, FeaturesOfACoordinateOutsideTheStateAreRejected) {
+  LocalModelBankParams p;
+  p.features = {{0, 2}, 1, false};
+  try {
+    LocalModelBank bank(StateSpace{{true, false}}, 1, 0, p);
+    FAIL() << "a feature of coordinate 2 in a 2-D state was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("state coordinate 2 of a 2-dimensional state"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LocalModelBank, OnlineSolveOfEq8HoldsForEveryModuleOfAPartLane) {
