@@ -11,14 +11,20 @@ double log_gaussian(double squared_error, double variance) {
   return -0.5 * std::log(2.0 * std::numbers::pi * variance) - 0.5 * squared_error / variance;
 }
 
-double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
-                             Eigen::Ref<Eigen::VectorXd> p) {
-  const Eigen::Index n = log_w.size();
+namespace {
+
+/// normalize_log_weights on n entries; N > 0 fixes n at compile time (the
+/// banks of four modules the pendulum's three banks use), so the loops
+/// unroll. Each entry sees the same operations in the same order either way.
+/// log_w and p may be the same vector.
+template <int N>
+double normalize_log_weights_n(Eigen::Index n_run, const double* log_w, double* p) {
+  const Eigen::Index n = N > 0 ? N : n_run;
   double top = -std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < n; ++i)
     if (log_w[i] > top) top = log_w[i];  // NaN compares false: never the max
   if (!std::isfinite(top)) {
-    p.setConstant(1.0 / static_cast<double>(n));
+    for (Eigen::Index i = 0; i < n; ++i) p[i] = 1.0 / static_cast<double>(n);
     return -std::numeric_limits<double>::infinity();
   }
   double sum = 0.0;
@@ -29,8 +35,17 @@ double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
     p[i] = w;
     sum += w;
   }
-  p /= sum;  // sum >= 1: the max term contributes exp(0)
+  for (Eigen::Index i = 0; i < n; ++i) p[i] /= sum;  // sum >= 1: the max term contributes exp(0)
   return top + std::log(sum);
+}
+
+}  // namespace
+
+double normalize_log_weights(const Eigen::Ref<const Eigen::VectorXd>& log_w,
+                             Eigen::Ref<Eigen::VectorXd> p) {
+  const Eigen::Index n = log_w.size();
+  if (n == 4) return normalize_log_weights_n<4>(n, log_w.data(), p.data());
+  return normalize_log_weights_n<0>(n, log_w.data(), p.data());
 }
 
 double episode_group_posterior(const Eigen::Ref<const Eigen::MatrixXd>& log_emission, int per_group,
