@@ -33,6 +33,24 @@ TEST(LogSumExp, StaysFiniteWhenEveryWeightUnderflows) {
   EXPECT_NEAR(p[0], 1.0 / (1.0 + std::exp(-2.0)), 1e-12);
 }
 
+TEST(LogSumExp, FourEntriesTheBanksUseAndInPlace) {
+  // Four entries (the size compiled in for the pendulum's banks): softmax,
+  // a NaN and a -inf entry getting probability 0, the same numbers with the
+  // weights normalised in place (log_w and p one vector) as into another.
+  Eigen::VectorXd lw(4), p(4);
+  lw << 0.3, std::numeric_limits<double>::quiet_NaN(), -2.0, -std::numeric_limits<double>::infinity();
+  const double lse = normalize_log_weights(lw, p);
+  const double z = std::exp(0.3) + std::exp(-2.0);
+  EXPECT_NEAR(lse, std::log(z), 1e-12);
+  EXPECT_NEAR(p[0], std::exp(0.3) / z, 1e-12);
+  EXPECT_EQ(p[1], 0.0);
+  EXPECT_NEAR(p[2], std::exp(-2.0) / z, 1e-12);
+  EXPECT_EQ(p[3], 0.0);
+  Eigen::VectorXd in_place = lw;
+  EXPECT_EQ(normalize_log_weights(in_place, in_place), lse);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(in_place[i], p[i]) << i;
+}
+
 TEST(LogSumExp, AllImpossibleGivesUniform) {
   Eigen::VectorXd lw = Eigen::VectorXd::Constant(4, -std::numeric_limits<double>::infinity()), p(4);
   EXPECT_EQ(normalize_log_weights(lw, p), -std::numeric_limits<double>::infinity());
