@@ -134,7 +134,10 @@ void online_update_modules(int p_run, int q_run, int modules, double eta, double
     for (int j = 0; j < p; ++j)
       for (int r = 0; r < q; ++r) R[j * q + r] = keep * R[j * q + r] + w * y[r] * z[j];
   }
-  // Eq 8 re-solved for every module: the operations of solve_normal_equations,
+  // Eq 8 re-solved for every module, W (Szz + ridge I) = Syz, by a Cholesky
+  // factorisation written out for the small p here (p <= kMaxFeatures;
+  // Eigen's general dynamic-size LLT costs several times more at p = 3 or 4,
+  // and this runs every control step), L y = Syz(r, :)^T, then L^T w = y;
   // four modules side by side (lane b is module m0 + b) so that their square
   // roots and divisions overlap instead of forming one long chain; unused
   // lanes work on a dummy identity system. The dummy is filled only when
@@ -263,10 +266,8 @@ LocalModelBank::LocalModelBank(StateSpace space, int output_dim, int action_dim,
   }
   predictions_.resize(output_dim_, params_.modules);
   Z_.resize(feature_dim_, params_.modules);
-  z_.resize(feature_dim_);
   sq_.resize(params_.modules);
   log_spatial_.resize(params_.spatial_dims.empty() ? 0 : params_.modules);
-  d_.resize(space_.dim());
 }
 
 Eigen::VectorXd LocalModelBank::origin(int m) const {
@@ -354,41 +355,6 @@ const Eigen::VectorXd& LocalModelBank::observe(const Eigen::Ref<const Eigen::Vec
   signal_.observe(sq_, log_spatial_);
   if (params_.online_learning_rate > 0.0) online_update(y);
   return signal_.responsibility();
-}
-
-void LocalModelBank::solve_normal_equations(int m) {
-  // Eq 8 for module m: W (Szz + ridge I) = Syz, by a Cholesky factorisation
-  // written out for the small p here (p <= kMaxFeatures); Eigen's general
-  // dynamic-size LLT costs several times more at p = 3 or 4, and this runs
-  // every control step for every module.
-  const int p = feature_dim_, q = output_dim_;
-  double L[kMaxFeatures][kMaxFeatures], inv_diag[kMaxFeatures];
-  const Eigen::MatrixXd& S = Szz_[m];
-  for (int j = 0; j < p; ++j) {
-    double d = S(j, j) + params_.ridge;
-    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
-    L[j][j] = std::sqrt(std::max(d, 1e-300));
-    inv_diag[j] = 1.0 / L[j][j];
-    for (int i = j + 1; i < p; ++i) {
-      double sum = S(i, j);
-      for (int k = 0; k < j; ++k) sum -= L[i][k] * L[j][k];
-      L[i][j] = sum * inv_diag[j];
-    }
-  }
-  double y[kMaxFeatures];
-  for (int r = 0; r < q; ++r) {
-    // L y = Syz(r, :)^T, then L^T w = y.
-    for (int i = 0; i < p; ++i) {
-      double sum = Syz_[m](r, i);
-      for (int k = 0; k < i; ++k) sum -= L[i][k] * y[k];
-      y[i] = sum * inv_diag[i];
-    }
-    for (int i = p - 1; i >= 0; --i) {
-      double sum = y[i];
-      for (int k = i + 1; k < p; ++k) sum -= L[k][i] * W_[m](r, k);
-      W_[m](r, i) = sum * inv_diag[i];
-    }
-  }
 }
 
 void LocalModelBank::online_update(const Eigen::Ref<const Eigen::VectorXd>& y) {

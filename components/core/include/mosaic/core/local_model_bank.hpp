@@ -192,7 +192,6 @@ class LocalModelBank {
               const Eigen::MatrixXd& cos_x);
   /// Eq 10 and Eq 8 for target y, right after predict() at the same (x, u).
   void online_update(const Eigen::Ref<const Eigen::VectorXd>& y);
-  void solve_normal_equations(int m);
   /// The parameters a batch EM start ends with, for every module: spatial
   /// priors, W and the Eq 10 statistics. The EM keeps those of its best
   /// start (and the episode fit those of its first) and restores them.
@@ -236,7 +235,6 @@ class LocalModelBank {
   // scratch
   Eigen::MatrixXd predictions_;
   mutable Eigen::MatrixXd Z_;  // features of every module at the last predict(), p x M
-  mutable Eigen::VectorXd z_, d_;
   Eigen::VectorXd sq_, log_spatial_;
   // Batch EM over fixed data: the features z of every module at every sample
   // (p x T per module) and the spatial log prior (Eq 6 / 16; M x T) for the
